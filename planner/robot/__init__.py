@@ -1,0 +1,67 @@
+"""Robot models: model files -> CasADi serial arms and the planar 3-RRR parallel robot."""
+
+from __future__ import annotations
+
+import os
+from functools import lru_cache
+from pathlib import Path
+
+from planner.errors import ModelFileError, UnknownNameError
+from planner.yamlio import load_yaml, validate
+
+MODELS_DIR = Path(os.environ.get("PLANNER_MODELS", Path(__file__).resolve().parents[2] / "models"))
+
+
+def available_models() -> list[str]:
+    """Names of the model files in the models folder."""
+    return sorted(p.stem for p in MODELS_DIR.glob("*.yaml"))
+
+
+def resolve_model_path(name_or_path: str | os.PathLike, relative_to: Path | None = None) -> Path:
+    """``models/NAME.yaml`` for a bare name, else a path (relative to ``relative_to`` if given)."""
+    s = str(name_or_path)
+    if not any(c in s for c in "/\\") and not s.endswith((".yaml", ".yml")):
+        path = MODELS_DIR / f"{s}.yaml"
+        if not path.exists():
+            raise UnknownNameError("robot", s, available_models())
+        return path
+    path = Path(s)
+    if not path.is_absolute() and relative_to is not None:
+        path = relative_to / path
+    if not path.exists():
+        raise UnknownNameError("robot", s, available_models())
+    return path
+
+
+def load_robot(name_or_path: str | os.PathLike, relative_to: Path | None = None):
+    """Load a robot by model name (``models/NAME.yaml``) or by path.
+
+    Returns:
+        A :class:`~planner.robot.serial.SerialRobot` or a
+        :class:`~planner.robot.parallel.Parallel3RRR`, cached per file.
+
+    Raises:
+        UnknownNameError: no such model.
+        ModelFileError: the file is malformed; the message names the file, line and field.
+    """
+    return _load(resolve_model_path(name_or_path, relative_to).resolve())
+
+
+@lru_cache(maxsize=None)
+def _load(path: Path):
+    from planner.robot.spec import Parallel3RRRSpec, SerialSpec
+
+    data, lines = load_yaml(path, ModelFileError)
+    if not isinstance(data, dict):
+        raise ModelFileError(str(path), "", "expected a mapping at the top level", 1)
+    kind = data.get("kind", "serial")
+    if kind == "serial":
+        from planner.robot.serial import SerialRobot
+
+        return SerialRobot(validate(SerialSpec, data, path, lines, ModelFileError), str(path))
+    if kind == "planar_3rrr":
+        from planner.robot.parallel import Parallel3RRR
+
+        return Parallel3RRR(validate(Parallel3RRRSpec, data, path, lines, ModelFileError), str(path))
+    raise ModelFileError(str(path), "kind", f"unknown kind {kind!r}; expected serial or planar_3rrr",
+                         lines.get(("kind",)))
