@@ -1,0 +1,141 @@
+"""Analytic inverse kinematics of the Lynxmotion 5-DoF arm.
+
+Seed report §3 as corrected in SEED_NOTES.md: the wrist point is r_w = r + L3 sin(psi),
+z_w = z - d1 - L3 cos(psi) with psi = q2 + q3 + q4; q3 = +-acos(c3) and q2 = atan2(z_w, r_w) -
+atan2(L2 s3, L1 + L2 c3) (Craig §4.7, two-link planar arm).
+
+Branch order (stable): (front, elbow up), (front, elbow down), (back, elbow up), (back, elbow down).
+"front" has q1 = atan2(y, x), the arm leaning towards the target; "back" has q1 + pi, the arm
+reaching over its shoulder. "Elbow up" puts the elbow above the shoulder-wrist line.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from planner.errors import UnreachableError
+
+BRANCHES = ("front/elbow-up", "front/elbow-down", "back/elbow-up", "back/elbow-down")
+_AXIS_EPS = 1e-9
+
+
+def _fmt(p) -> str:
+    return "(" + ", ".join(f"{float(v):.4g}" for v in p) + ")"
+
+
+def _wrap(a):
+    return (np.asarray(a) + np.pi) % (2 * np.pi) - np.pi
+
+
+class LynxmotionIK:
+    """Closed-form IK for the DH geometry of ``models/lynxmotion.yaml``."""
+
+    def __init__(self, robot):
+        dh = robot.spec.dh
+        self.robot = robot
+        self.d1 = float(dh[0][2])
+        self.L1 = float(dh[2][1])
+        self.L2 = float(dh[3][1])
+        self.L3 = float(dh[4][2])
+        self.reach = self.L1 + self.L2 + self.L3
+        self.q_min, self.q_max = robot.q_min, robot.q_max
+
+    def _branches(self, position, psi, roll, q1_front):
+        """All four branches as (4, 5) with a mask of the geometrically real ones."""
+        x, y, z = position
+        rho = float(np.hypot(x, y))
+        out = np.full((4, 5), np.nan)
+        for b, (sign_r, q1) in enumerate([(1.0, q1_front), (1.0, q1_front), (-1.0, q1_front + np.pi), (-1.0, q1_front + np.pi)]):
+            r = sign_r * rho
+            rw = r + self.L3 * np.sin(psi)
+            zw = z - self.d1 - self.L3 * np.cos(psi)
+            c3 = (rw**2 + zw**2 - self.L1**2 - self.L2**2) / (2 * self.L1 * self.L2)
+            if abs(c3) > 1 + 1e-12:
+                continue
+            c3 = min(1.0, max(-1.0, c3))
+            # elbow up: on the front the elbow is above the line when q3 < 0; mirrored on the back.
+            s3 = -np.sqrt(1 - c3 * c3) if (b % 2 == 0) == (sign_r > 0) else np.sqrt(1 - c3 * c3)
+            q3 = np.arctan2(s3, c3)
+            q2 = np.arctan2(zw, rw) - np.arctan2(self.L2 * s3, self.L1 + self.L2 * c3)
+            q4 = psi - q2 - q3
+            out[b] = [q1, q2, q3, q4, roll]
+        out[:, [0, 1, 2, 3, 4]] = np.where(np.isnan(out), np.nan, _wrap(out))
+        return out
+
+    def _q1(self, position, near):
+        x, y, _ = position
+        if np.hypot(x, y) > _AXIS_EPS:
+            return float(np.arctan2(y, x))
+        return float(near[0]) if near is not None else 0.0
+
+    def _within(self, q):
+        return np.all((q >= self.q_min - 1e-12) & (q <= self.q_max + 1e-12), axis=-1)
+
+    def solve(self, position, pitch, roll, near):
+        position = np.asarray(position, float)
+        shoulder = np.array([0.0, 0.0, self.d1])
+        dist = float(np.linalg.norm(position - shoulder))
+        if dist > self.reach + 1e-12:
+            raise UnreachableError(
+                f"point {_fmt(position)} is {dist:.4f} m from the shoulder {_fmt(shoulder)}; "
+                f"the reach is {self.reach:.2f} m (L1 + L2 + L3)",
+                point=position, distance=dist, reach=self.reach,
+            )
+        if pitch is None:
+            pitch = self.choose_pitch(position, near)
+        q1 = self._q1(position, near)
+        sols = self._branches(position, float(pitch), float(roll), q1)
+        real = ~np.isnan(sols[:, 0])
+        if not real.any():
+            raise UnreachableError(
+                f"point {_fmt(position)} with tool pitch {pitch:.4f} rad puts the wrist out of "
+                f"the L1 + L2 = {self.L1 + self.L2:.2f} m reach of the shoulder",
+                point=position, distance=dist, reach=self.reach,
+            )
+        ok = real & self._within(np.nan_to_num(sols))
+        if not ok.any():
+            q = sols[real][0]
+            viol = np.maximum(self.q_min - q, q - self.q_max)
+            j = int(np.argmax(viol))
+            raise UnreachableError(
+                f"point {_fmt(position)} with tool pitch {pitch:.4f} rad: every IK branch violates a "
+                f"joint limit; e.g. q{j + 1} = {np.degrees(q[j]):.1f} deg outside "
+                f"[{np.degrees(self.q_min[j]):.0f}, {np.degrees(self.q_max[j]):.0f}] deg",
+                point=position, distance=dist, reach=self.reach, joint=j + 1,
+            )
+        return [sols[b].copy() for b in range(4) if ok[b]]
+
+    def branch_names(self, position, pitch, roll=0.0, near=None) -> list[str]:
+        """Names (see ``BRANCHES``) of the branches :meth:`solve` returns, in its order."""
+        sols = self._branches(np.asarray(position, float), float(pitch), float(roll), self._q1(position, near))
+        real = ~np.isnan(sols[:, 0])
+        ok = real & self._within(np.nan_to_num(sols))
+        return [BRANCHES[b] for b in range(4) if ok[b]]
+
+    def choose_pitch(self, position, near=None, n: int = 721) -> float:
+        """The pitch psi maximising min(joint-limit margin, reach margin) over the valid branches.
+
+        The joint margin is the distance to the nearest limit normalised by the joint's range;
+        the reach margin is 1 - |c3| of the two-link wrist solution.
+        """
+        position = np.asarray(position, float)
+        q1 = self._q1(position, near)
+        best, best_score = None, -np.inf
+        for psi in np.linspace(-np.pi, np.pi, n):
+            sols = self._branches(position, psi, 0.0, q1)
+            for q in sols:
+                if np.isnan(q[0]) or not self._within(q):
+                    continue
+                span = self.q_max - self.q_min
+                joint_margin = float(np.min(np.minimum(q - self.q_min, self.q_max - q)[1:4] / span[1:4]))
+                c3 = np.cos(q[2])
+                score = min(joint_margin, 0.5 * (1 - abs(c3)))
+                if score > best_score:
+                    best, best_score = psi, score
+        if best is None:
+            dist = float(np.linalg.norm(position - np.array([0, 0, self.d1])))
+            raise UnreachableError(
+                f"point {_fmt(position)}: no tool pitch gives an IK solution within the joint limits",
+                point=position, distance=dist, reach=self.reach,
+            )
+        return float(best)
