@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Annotated, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInfo, field_validator, model_validator
 
 
 def _finite(x: float) -> float:
@@ -70,11 +70,17 @@ class SerialSpec(_Frozen):
     ik: Literal["lynxmotion", "numeric"] = "numeric"
     seed_ranges: Ranges | None = None
 
+    @field_validator("links")
+    @classmethod
+    def _one_link_per_row(cls, links: list[LinkSpec], info: ValidationInfo) -> list[LinkSpec]:
+        dh = info.data.get("dh")  # absent when dh itself failed; that error is reported instead
+        if dh is not None and len(links) != len(dh):
+            raise ValueError(f"expected {len(dh)} entries (one per dh row), got {len(links)}")
+        return links
+
     @model_validator(mode="after")
     def _lengths(self) -> SerialSpec:
         n = len(self.dh)
-        if len(self.links) != n:
-            raise ValueError(f"links: expected {n} entries (one per dh row), got {len(self.links)}")
         for name in ("position_lower", "position_upper"):
             if len(getattr(self.limits, name)) != n:
                 raise ValueError(f"limits.{name}: expected {n} entries, got {len(getattr(self.limits, name))}")
