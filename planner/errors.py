@@ -133,3 +133,21 @@ class ObstacleError(PlannerError):
 
 class SolverError(PlannerError):
     """A back-end (toppra, ruckig, CasADi, OSQP) failed; the original error is chained."""
+
+
+class UnreachableGoalError(PlannerError):
+    """Bug2's boundary walk came back to its hit point: no path to the goal exists.
+
+    Attributes:
+        pillars: 0-based indices of the pillars whose (inflated) boundary was walked.
+        hit_point: Where the walk began and ended, in [m]. Shape (2,).
+        goal: The goal in [m]. Shape (2,).
+        turn: The boundary-following direction, "left" or "right".
+    """
+
+    def __init__(self, message: str, pillars: Sequence[int], hit_point, goal=None, turn: str | None = None):
+        self.pillars = tuple(int(i) for i in pillars)
+        self.hit_point = hit_point
+        self.goal = goal
+        self.turn = turn
+        super().__init__(message)

@@ -139,3 +139,17 @@ class LynxmotionIK:
                 point=position, distance=dist, reach=self.reach,
             )
         return float(best)
+
+    def singularity_measure(self, Q) -> np.ndarray:
+        """Smallest singular value of the position Jacobian at fixed pitch, per configuration.
+
+        With q4 = psi - q2 - q3, the tool moves with (q1, q2, q3); the Jacobian loses rank on the
+        base axis (q1 moves nothing) and with the elbow stretched or folded. Q: (N, 5) -> (N,).
+        """
+        Q = np.atleast_2d(Q)
+        out = np.empty(len(Q))
+        for k, q in enumerate(Q):
+            J = self.robot.jacobian(q)[:3]
+            Jt = np.column_stack([J[:, 0], J[:, 1] - J[:, 3], J[:, 2] - J[:, 3]])
+            out[k] = np.linalg.svd(Jt, compute_uv=False)[-1]
+        return out

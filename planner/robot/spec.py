@@ -90,6 +90,12 @@ class SerialSpec(_Frozen):
                 raise ValueError(f"limits.{name}: expected {n} entries, got {len(v)}")
         if any(lo >= hi for lo, hi in zip(self.limits.position_lower, self.limits.position_upper)):
             raise ValueError("limits: position_lower must be below position_upper on every joint")
+        if self.seed_ranges is not None:
+            for name in ("lower", "upper"):
+                if len(getattr(self.seed_ranges, name)) != n:
+                    raise ValueError(f"seed_ranges.{name}: expected {n} entries, got {len(getattr(self.seed_ranges, name))}")
+            if any(lo > hi for lo, hi in zip(self.seed_ranges.lower, self.seed_ranges.upper)):
+                raise ValueError("seed_ranges: lower must not exceed upper on any joint")
         return self
 
 

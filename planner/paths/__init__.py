@@ -1,0 +1,1 @@
+"""Geometric paths: waypoints to paths q(s) or Cartesian curves p(s)."""

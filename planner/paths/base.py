@@ -1,0 +1,99 @@
+"""Geometric joint paths q(s): the input of every path-following planner.
+
+Paths are parameterised by a length (joint-space chord length for joint lines, Cartesian arc
+length for Cartesian curves), so that tiny motions keep derivatives of order one — toppra fails
+on motions of ~1e-3 rad over s in [0, 1]. ``eval(s, k)`` returns the k-th derivative (k = 0..3)
+at every s, shape (N, n).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+
+class GeometricPath:
+    """Interface: ``length`` [path units], ``dof``, ``eval(s, order)``, ``waypoints`` (joint, (k, n))."""
+
+    length: float
+    dof: int
+
+    def eval(self, s, order: int = 0) -> np.ndarray:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    @property
+    def start(self) -> np.ndarray:
+        return self.eval(np.array([0.0]))[0]
+
+    @property
+    def end(self) -> np.ndarray:
+        return self.eval(np.array([self.length]))[0]
+
+
+@dataclass(frozen=True, eq=False)
+class JointLine(GeometricPath):
+    """Straight line in joint space from ``q0`` to ``q1``, s = joint-space distance in [rad].
+
+    A zero-length line (repeated waypoint) has length 0 and is skipped by the planners.
+    """
+
+    q0: np.ndarray
+    q1: np.ndarray
+
+    @property
+    def length(self) -> float:
+        return float(np.linalg.norm(self.q1 - self.q0))
+
+    @property
+    def dof(self) -> int:
+        return len(self.q0)
+
+    @property
+    def direction(self) -> np.ndarray:
+        L = self.length
+        return (self.q1 - self.q0) / L if L > 0 else np.zeros_like(self.q0)
+
+    def eval(self, s, order: int = 0) -> np.ndarray:
+        s = np.atleast_1d(np.asarray(s, float))
+        if order == 0:
+            return self.q0 + s[:, None] * self.direction
+        if order == 1:
+            return np.broadcast_to(self.direction, (len(s), self.dof)).copy()
+        return np.zeros((len(s), self.dof))
+
+
+@dataclass(frozen=True, eq=False)
+class SplinePath(GeometricPath):
+    """A C2 cubic spline through joint samples ``q[k]`` at path positions ``s[k]``.
+
+    Used for Cartesian curves turned into joint paths by IK at dense points: q' and q'' are
+    continuous, q''' piecewise constant.
+    """
+
+    s_knots: np.ndarray
+    q_knots: np.ndarray
+
+    def __post_init__(self):
+        object.__setattr__(self, "_spline", CubicSpline(self.s_knots, self.q_knots, axis=0, bc_type="not-a-knot"))
+
+    @property
+    def length(self) -> float:
+        return float(self.s_knots[-1])
+
+    @property
+    def dof(self) -> int:
+        return self.q_knots.shape[1]
+
+    def eval(self, s, order: int = 0) -> np.ndarray:
+        s = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
+        return self._spline(s, order)
+
+    def __getstate__(self):
+        return {"s_knots": self.s_knots, "q_knots": self.q_knots}
+
+    def __setstate__(self, state):
+        object.__setattr__(self, "s_knots", state["s_knots"])
+        object.__setattr__(self, "q_knots", state["q_knots"])
+        self.__post_init__()

@@ -1,0 +1,152 @@
+"""Cartesian curves (straight lines, circular arcs) and their joint paths by dense IK.
+
+A curve is sampled by arc length; each sample is solved by the robot's IK on the branch nearest
+the previous sample (branch continuity); the joint samples are joined by a C2 cubic spline in s,
+so that q'(s) and q''(s) are continuous as TOPPRA needs. A branch jump or a singularity crossing
+is an error naming the segment and the point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.errors import PathError, PlannerError
+from planner.paths.base import SplinePath
+
+_SINGULAR = 1e-3  # smallest singular value of the task Jacobian treated as singular [m/rad]
+
+
+@dataclass(frozen=True)
+class Line3:
+    """Straight line from ``p0`` to ``p1`` in [m]."""
+
+    p0: np.ndarray
+    p1: np.ndarray
+
+    @property
+    def length(self) -> float:
+        return float(np.linalg.norm(self.p1 - self.p0))
+
+    def point(self, u: np.ndarray) -> np.ndarray:
+        """Points at arc lengths ``u`` in [m] from ``p0``. Shape (N, 3)."""
+        L = self.length
+        d = (self.p1 - self.p0) / L if L > 0 else np.zeros(3)
+        return self.p0 + np.asarray(u)[:, None] * d
+
+
+@dataclass(frozen=True)
+class Arc3:
+    """Circular arc c + r (cos(th) e1 + sin(th) e2), th from ``theta0`` to ``theta0 + sweep``."""
+
+    center: np.ndarray
+    e1: np.ndarray
+    e2: np.ndarray
+    radius: float
+    theta0: float
+    sweep: float
+
+    @property
+    def length(self) -> float:
+        return abs(self.sweep) * self.radius
+
+    def point(self, u: np.ndarray) -> np.ndarray:
+        th = self.theta0 + np.sign(self.sweep) * np.asarray(u) / self.radius
+        return self.center + self.radius * (np.cos(th)[:, None] * self.e1 + np.sin(th)[:, None] * self.e2)
+
+
+@dataclass(frozen=True)
+class Curve:
+    """Primitives joined end to end; ``sample(ds)`` gives points and arc lengths."""
+
+    primitives: tuple
+
+    @property
+    def length(self) -> float:
+        return float(sum(p.length for p in self.primitives))
+
+    def sample(self, ds: float) -> tuple[np.ndarray, np.ndarray]:
+        """Points (N, 3) in [m] and their arc lengths s (N,), every primitive's ends included."""
+        pts, ss, s0 = [], [], 0.0
+        for k, prim in enumerate(self.primitives):
+            L = prim.length
+            if L <= 0:
+                continue
+            m = max(2, int(np.ceil(L / ds)) + 1)
+            if isinstance(prim, Arc3):  # at least one sample per 3 degrees of turn
+                m = max(m, int(np.ceil(abs(prim.sweep) / np.radians(3))) + 1)
+            u = np.linspace(0.0, L, m)
+            if pts:
+                u = u[1:]
+            pts.append(prim.point(u))
+            ss.append(s0 + u)
+            s0 += L
+        if not pts:
+            p = self.primitives[0].p0 if self.primitives else np.zeros(3)
+            return p[None, :], np.zeros(1)
+        return np.vstack(pts), np.concatenate(ss)
+
+
+def joint_path(robot, curve: Curve, pitch0: float | None, pitch1: float | None, q_start: np.ndarray,
+               segment: int, ds: float = 0.002, roll: float = 0.0) -> SplinePath:
+    """Joint path following ``curve`` by IK with branch continuity.
+
+    Args:
+        robot: A serial robot.
+        curve: The Cartesian curve in [m].
+        pitch0, pitch1: Tool pitch at the curve's ends in [rad], interpolated linearly in s
+            (None: let IK choose at each sample, for robots without a pitch).
+        q_start: Configuration at the curve's start, the branch to continue. Shape (n,).
+        segment: 1-based segment index, for error messages.
+        ds: Sampling step in [m].
+        roll: Tool roll in [rad].
+
+    Raises:
+        PathError: a branch jump, a singularity crossing or an unreachable point along the curve.
+    """
+    pts, s = curve.sample(ds)
+    L = max(float(s[-1]), 1e-12)
+    Q = np.empty((len(pts), robot.n_joints))
+    q_prev = np.asarray(q_start, float)
+    ik = robot._ik
+    for k, p in enumerate(pts):
+        pitch = None if pitch0 is None else pitch0 + (pitch1 - pitch0) * s[k] / L
+        try:
+            sols = robot.ik(p, pitch, roll, near=q_prev)
+        except PlannerError as e:
+            raise PathError(f"segment {segment}: point {_fmt(p)} at s = {s[k]:.4f} m: {e}", segment, p) from e
+        q = min(sols, key=lambda c: float(np.sum(_wrapdiff(c, q_prev) ** 2)))
+        q = q_prev + _wrapdiff(q, q_prev)  # keep joint angles continuous across +-pi
+        if k > 0:
+            step = np.max(np.abs(q - q_prev))
+            expected = 25 * max(ds, 1e-3)  # rad per sample of a well-conditioned arm
+            if step > max(0.15, expected):
+                raise PathError(
+                    f"segment {segment}: IK branch jump of {step:.3f} rad at point {_fmt(p)} (s = {s[k]:.4f} m); "
+                    "the line crosses a singularity or leaves the branch's joint limits",
+                    segment, p,
+                )
+        Q[k] = q
+        q_prev = q
+    measure = getattr(ik, "singularity_measure", None)
+    if measure is not None:
+        sig = measure(Q)
+        k = int(np.argmin(sig))
+        if sig[k] < _SINGULAR:
+            raise PathError(
+                f"segment {segment}: the path crosses a singularity at point {_fmt(pts[k])} (s = {s[k]:.4f} m, "
+                f"smallest singular value {sig[k]:.2e})", segment, pts[k],
+            )
+    if len(s) < 2:
+        s = np.array([0.0, 1e-9])
+        Q = np.vstack([Q, Q])
+    return SplinePath(s, Q)
+
+
+def _wrapdiff(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return (a - b + np.pi) % (2 * np.pi) - np.pi
+
+
+def _fmt(p) -> str:
+    return "(" + ", ".join(f"{float(v):.4g}" for v in p) + ")"

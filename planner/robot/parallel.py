@@ -1,0 +1,449 @@
+"""The planar 3-RRR parallel robot of the seed report (§5): IK, FK, Jacobians, singularities.
+
+Geometry (seed §5.1, eq. 32-34, 36-46, with the platform vertices of SEED_NOTES.md): positions
+in [mm] in the frame of base vertex PB1 = (0, 0), PB2 = (r_b sqrt 3, 0), PB3 = (r_b sqrt 3 / 2,
+3 r_b / 2); the base centroid, the seed's frame {B} of eq. 39, is B = (r_b sqrt 3 / 2, r_b / 2).
+Leg i turns its proximal link to the absolute angle theta_i, so the elbow is
+M_i = PB_i + S (cos theta_i, sin theta_i); the platform vertex PP_i = C + R(a) u_i, with
+u_i = -r_p (cos(pi/6 + 2 pi (i-1)/3), sin(pi/6 + 2 pi (i-1)/3)), is joined to M_i by the distal
+link of length L.
+
+Inverse kinematics is the law of cosines of eq. 50-52, theta_i = gamma_i + sigma_i delta_i, one
+elbow sign sigma_i = +-1 per leg: 8 working modes. Forward kinematics follows the classic
+reduction of Gosselin & Sefrioui, "Polynomial solutions for the direct kinematic problem of
+planar three-degree-of-freedom parallel manipulators" (ICAR 1991): the two differences of the
+three circle constraints are linear in C, which leaves one trigonometric polynomial in the
+platform angle a whose real roots are the (at most 6) assembly modes; they are found as the
+unit-circle roots of a polynomial in z = exp(i a) and polished by Newton's method on the full
+system. Velocities obey A [xd, yd, ad] = B thetad (Gosselin & Angeles, "Singularity analysis of
+closed-loop kinematic chains", IEEE TRA 6(3), 1990): type I (B singular) when a leg is stretched
+or folded, type II (A singular) when the three distal-link lines meet in one point or are
+parallel.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.errors import UnreachableError
+from planner.robot.spec import Parallel3RRRSpec
+
+MODES: tuple[tuple[int, int, int], ...] = tuple(itertools.product((1, -1), repeat=3))
+"""The 8 working modes as elbow signs (sigma_1, sigma_2, sigma_3), in the order of ``ik``:
+(+,+,+), (+,+,-), (+,-,+), (+,-,-), (-,+,+), ... (the seed's Listing 5 ``combos`` order)."""
+
+
+def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """2-D cross product u_x v_y - u_y v_x over the last axis."""
+    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+
+def _wrap(angle):
+    """Angle(s) wrapped to [-pi, pi)."""
+    return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+@dataclass(frozen=True)
+class LegGeometry:
+    """Points of the three legs at one configuration, for plotting and checks.
+
+    Attributes:
+        base: Base vertices PB_i in [mm]. Shape (3, 2).
+        elbows: Elbows M_i in [mm]. Shape (3, 2).
+        platform: Platform vertices PP_i in [mm]. Shape (3, 2).
+        center: Platform centre C in [mm]. Shape (2,).
+    """
+
+    base: np.ndarray
+    elbows: np.ndarray
+    platform: np.ndarray
+    center: np.ndarray
+
+
+@dataclass(frozen=True)
+class Singularity:
+    """Distance of one configuration from the two kinds of singularity.
+
+    Attributes:
+        type1: min_i |sin(angle at elbow i)| = smallest singular value of B / (S L), in [0, 1];
+            0 when a leg is stretched or folded (type I, B loses rank).
+        type2: 1 / cond(A_n), in [0, 1], where A_n is A with unit distal directions and the
+            moment column divided by r_platform; 0 when the distal-link lines are concurrent
+            or parallel (type II, A loses rank).
+        legs_type1: 1-based legs whose elbow measure is below ``tol``.
+        tol: Threshold used for the flags.
+        A: Direct Jacobian, rows [e_x, e_y, w x e] in [mm], [mm], [mm^2]. Shape (3, 3).
+        B: IK Jacobian diag(s_i x e_i) in [mm^2]. Shape (3, 3).
+    """
+
+    type1: float
+    type2: float
+    legs_type1: tuple[int, ...]
+    tol: float
+    A: np.ndarray
+    B: np.ndarray
+
+    @property
+    def is_type1(self) -> bool:
+        """True when some leg is (within ``tol``) stretched or folded."""
+        return self.type1 < self.tol
+
+    @property
+    def is_type2(self) -> bool:
+        """True when the distal-link lines are (within ``tol``) concurrent or parallel."""
+        return self.type2 < self.tol
+
+    @property
+    def distance(self) -> float:
+        """min(type1, type2): 0 on any singularity, at most 1."""
+        return min(self.type1, self.type2)
+
+
+class Parallel3RRR:
+    """A planar 3-RRR parallel robot with three actuated base joints (seed §5).
+
+    Attributes:
+        name: Model name.
+        kind: "planar_3rrr".
+        n_joints: 3 actuated joints.
+        spec: The validated model file.
+        S, L: Proximal and distal link lengths in [mm].
+        r_base, r_platform: Circumradii of the base and platform triangles in [mm].
+        base_vertices: PB_i in [mm]. Shape (3, 2).
+        platform_offsets: u_i = C->PP_i at a = 0 in [mm]. Shape (3, 2).
+        centroid: Base centroid B (the seed's frame {B}, eq. 39) in [mm]. Shape (2,).
+        reach_min, reach_max: |S - L| and S + L in [mm]: PP_i must lie in this annulus about PB_i.
+    """
+
+    kind = "planar_3rrr"
+    n_joints = 3
+    modes = MODES
+
+    def __init__(self, spec: Parallel3RRRSpec, source: str = ""):
+        self.spec = spec
+        self.name = spec.name
+        self.source = source
+        self.S = float(spec.proximal)
+        self.L = float(spec.distal)
+        self.r_base = float(spec.r_base)
+        self.r_platform = float(spec.r_platform)
+        rb, rp = self.r_base, self.r_platform
+        self.base_vertices = np.array([[0.0, 0.0], [rb * math.sqrt(3.0), 0.0],
+                                       [rb * math.sqrt(3.0) / 2.0, 1.5 * rb]])
+        phi = np.pi / 6.0 + 2.0 * np.pi * np.arange(3) / 3.0
+        self.platform_offsets = -rp * np.stack([np.cos(phi), np.sin(phi)], axis=1)
+        self.centroid = self.base_vertices.mean(axis=0)
+        self.reach_min = abs(self.S - self.L)
+        self.reach_max = self.S + self.L
+
+    def __repr__(self) -> str:
+        return (f"Parallel3RRR({self.name!r}, S={self.S:g}, L={self.L:g}, r_base={self.r_base:g}, "
+                f"r_platform={self.r_platform:g})")
+
+    # ------------------------------------------------------------------ geometry
+    def platform_vertices(self, x, y, a) -> np.ndarray:
+        """Platform vertices PP_i = C + R(a) u_i, vectorised over poses.
+
+        Args:
+            x, y: Platform centre C in [mm]; scalars or arrays of one broadcast shape (...).
+            a: Platform orientation in [rad]; broadcasts with x, y.
+
+        Returns:
+            PP_i in [mm]. Shape (..., 3, 2).
+        """
+        x, y, a = np.broadcast_arrays(*(np.asarray(v, float) for v in (x, y, a)))
+        c, s = np.cos(a)[..., None], np.sin(a)[..., None]
+        ux, uy = self.platform_offsets[:, 0], self.platform_offsets[:, 1]
+        return np.stack([x[..., None] + c * ux - s * uy, y[..., None] + s * ux + c * uy], axis=-1)
+
+    def elbows(self, theta) -> np.ndarray:
+        """Elbows M_i = PB_i + S (cos theta_i, sin theta_i).
+
+        Args:
+            theta: Actuated joint angles in [rad]. Shape (..., 3).
+
+        Returns:
+            M_i in [mm]. Shape (..., 3, 2).
+        """
+        theta = np.asarray(theta, float)
+        return self.base_vertices + self.S * np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+
+    def legs(self, x: float, y: float, a: float, theta) -> LegGeometry:
+        """Base vertices, elbows and platform vertices of one configuration.
+
+        Args:
+            x, y: Platform centre C in [mm].
+            a: Platform orientation in [rad].
+            theta: Actuated joint angles in [rad]. Shape (3,).
+        """
+        return LegGeometry(base=self.base_vertices.copy(), elbows=self.elbows(theta),
+                           platform=self.platform_vertices(x, y, a), center=np.array([x, y], float))
+
+    def leg_distances(self, x, y, a) -> np.ndarray:
+        """|PB_i PP_i| for every leg, vectorised over poses.
+
+        Args:
+            x, y: Platform centre in [mm]; broadcast shape (...).
+            a: Platform orientation in [rad].
+
+        Returns:
+            Distances in [mm]. Shape (..., 3).
+        """
+        return np.linalg.norm(self.platform_vertices(x, y, a) - self.base_vertices, axis=-1)
+
+    def reachable(self, x, y, a) -> np.ndarray:
+        """True where every leg has a real IK solution: |S - L| <= |PB_i PP_i| <= S + L.
+
+        Args:
+            x, y: Platform centre in [mm]; broadcast shape (...).
+            a: Platform orientation in [rad].
+
+        Returns:
+            Boolean array of shape (...).
+        """
+        d = self.leg_distances(x, y, a)
+        return np.all((d >= self.reach_min) & (d <= self.reach_max), axis=-1)
+
+    # ------------------------------------------------------------------ inverse kinematics
+    def _leg_angles(self, x, y, a):
+        """gamma_i, delta_i of theta_i = gamma_i +- delta_i (eq. 50-51), vectorised; NaN delta if unreachable."""
+        d = self.platform_vertices(x, y, a) - self.base_vertices
+        rho = np.linalg.norm(d, axis=-1)
+        gamma = np.arctan2(d[..., 1], d[..., 0])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            cos_delta = (self.S ** 2 + rho ** 2 - self.L ** 2) / (2.0 * self.S * rho)
+        ok = (rho >= self.reach_min) & (rho <= self.reach_max)
+        delta = np.where(ok, np.arccos(np.clip(cos_delta, -1.0, 1.0)), np.nan)
+        return gamma, delta, rho
+
+    def ik_mode(self, x, y, a, signs) -> np.ndarray:
+        """Joint angles of one working mode, vectorised over poses (NaN where a leg cannot reach).
+
+        Args:
+            x, y: Platform centre in [mm]; broadcast shape (...).
+            a: Platform orientation in [rad].
+            signs: Elbow signs (sigma_1, sigma_2, sigma_3), each +1 or -1; +1 puts elbow i to the
+                left of (counter-clockwise from) the line PB_i -> PP_i.
+
+        Returns:
+            theta in [rad], wrapped to [-pi, pi). Shape (..., 3).
+        """
+        gamma, delta, _ = self._leg_angles(x, y, a)
+        return _wrap(gamma + np.asarray(signs, float) * delta)
+
+    def ik_modes(self, x: float, y: float, a: float, tol: float = 1e-12) -> list[tuple[tuple[int, int, int], np.ndarray]]:
+        """Every real working mode of a pose, with its elbow signs.
+
+        Args:
+            x, y: Platform centre C in [mm].
+            a: Platform orientation in [rad].
+            tol: A leg whose elbow half-angle delta_i is below ``tol`` [rad] (stretched or folded)
+                has one solution, reported with sign +1.
+
+        Returns:
+            (signs, theta) pairs in the order of :data:`MODES`, theta in [rad] of shape (3,);
+            8 pairs unless some leg is exactly stretched or folded.
+
+        Raises:
+            UnreachableError: some leg cannot reach its platform vertex; ``joint`` is the first
+                such leg (1-based), ``distance`` its |PB_i PP_i| in [mm], ``reach`` the violated
+                bound (S + L or |S - L|) in [mm]; the message names every such leg and by how much.
+        """
+        gamma, delta, rho = self._leg_angles(float(x), float(y), float(a))
+        bad = [i for i in range(3) if not np.isfinite(delta[i])]
+        if bad:
+            parts = []
+            for i in bad:
+                if rho[i] > self.reach_max:
+                    parts.append(f"leg {i + 1}: PP{i + 1} is {rho[i]:.3f} mm from PB{i + 1}, "
+                                 f"{rho[i] - self.reach_max:.3f} mm beyond S + L = {self.reach_max:g} mm")
+                else:
+                    parts.append(f"leg {i + 1}: PP{i + 1} is {rho[i]:.3f} mm from PB{i + 1}, "
+                                 f"{self.reach_min - rho[i]:.3f} mm inside |S - L| = {self.reach_min:g} mm")
+            i = bad[0]
+            raise UnreachableError(
+                f"pose (x={x:.3f} mm, y={y:.3f} mm, a={a:.6f} rad) is unreachable: " + "; ".join(parts)
+                + f". Each PP_i must lie {self.reach_min:g}..{self.reach_max:g} mm from PB_i.",
+                point=np.array([x, y, a], float), distance=float(rho[i]),
+                reach=self.reach_max if rho[i] > self.reach_max else self.reach_min, joint=i + 1)
+        out = []
+        for signs in MODES:
+            if any(sg < 0 and delta[i] < tol for i, sg in enumerate(signs)):
+                continue
+            out.append((signs, _wrap(gamma + np.asarray(signs, float) * delta)))
+        return out
+
+    def ik(self, x: float, y: float, a: float) -> list[np.ndarray]:
+        """Every real working mode (up to 8) of a pose; see :meth:`ik_modes` for order and errors.
+
+        Args:
+            x, y: Platform centre C in [mm].
+            a: Platform orientation in [rad].
+
+        Returns:
+            Joint angles theta in [rad], each of shape (3,), in the order of :data:`MODES`.
+        """
+        return [theta for _, theta in self.ik_modes(x, y, a)]
+
+    # ------------------------------------------------------------------ forward kinematics
+    def constraint_residuals(self, x: float, y: float, a: float, theta) -> np.ndarray:
+        """|M_i PP_i| - L for every leg in [mm]; zero on a valid configuration. Shape (3,)."""
+        e = self.platform_vertices(x, y, a) - self.elbows(theta)
+        return np.linalg.norm(e, axis=-1) - self.L
+
+    def _reduced(self, a: np.ndarray, m: np.ndarray, u: np.ndarray, l: float):
+        """C(a) = N / D and g(a) = |N - D P_1|^2 - l^2 D^2 of the one-angle reduction, vectorised in a."""
+        c, s = np.cos(a)[:, None], np.sin(a)[:, None]
+        P = np.stack([m[:, 0] - (c * u[:, 0] - s * u[:, 1]), m[:, 1] - (s * u[:, 0] + c * u[:, 1])], axis=-1)
+        K = 2.0 * (P[:, 1:] - P[:, :1])                        # (n, 2, 2): rows 2 (P_j - P_1)
+        q = np.sum(P ** 2, axis=-1)
+        h = q[:, 1:] - q[:, :1]                                # (n, 2)
+        D = K[:, 0, 0] * K[:, 1, 1] - K[:, 0, 1] * K[:, 1, 0]
+        N = np.stack([K[:, 1, 1] * h[:, 0] - K[:, 0, 1] * h[:, 1], K[:, 0, 0] * h[:, 1] - K[:, 1, 0] * h[:, 0]], axis=-1)
+        r = N - D[:, None] * P[:, 0]
+        g = np.sum(r ** 2, axis=-1) - (l * D) ** 2
+        return g, N, D, P
+
+    def _newton(self, pose: np.ndarray, M: np.ndarray, iters: int = 30) -> np.ndarray:
+        """Polish (x, y, a) on |C + R(a) u_i - M_i|^2 = L^2 (least-squares steps, safe at type II)."""
+        for _ in range(iters):
+            w = self.platform_vertices(pose[0], pose[1], pose[2]) - pose[:2]
+            e = pose[:2] + w - M
+            F = np.sum(e ** 2, axis=-1) - self.L ** 2
+            J = 2.0 * np.column_stack([e, _cross(w, e)])
+            step = np.linalg.lstsq(J, -F, rcond=None)[0]
+            pose = pose + step
+            if np.max(np.abs(step)) < 1e-13 * self.reach_max:
+                break
+        return pose
+
+    def fk(self, theta, tol: float = 1e-8) -> list[tuple[float, float, float]]:
+        """Every assembly mode (up to 6) of the actuated angles.
+
+        Args:
+            theta: Actuated joint angles in [rad]. Shape (3,).
+            tol: Largest accepted |M_i PP_i| - L in [mm] after polishing.
+
+        Returns:
+            Poses (x [mm], y [mm], a [rad]) with a in [-pi, pi), sorted by a, distinct to 1e-6;
+            empty when the elbows admit no assembly.
+        """
+        M = self.elbows(np.asarray(theta, float).reshape(3))
+        scale = self.reach_max
+        m, u, l = M / scale, self.platform_offsets / scale, self.L / scale
+        n_samp = 32
+        g = self._reduced(2.0 * np.pi * np.arange(n_samp) / n_samp, m, u, l)[0]
+        coef = np.fft.fft(g) / n_samp                           # coef[k] of exp(i k a); k < 0 at n_samp + k
+        big = np.max(np.abs(coef))
+        if big == 0.0:
+            return []
+        ks = [k for k in range(1, n_samp // 2) if abs(coef[k]) > 1e-11 * big]
+        n = max(ks, default=0)
+        if n == 0:
+            return []
+        poly = [coef[k % n_samp] for k in range(n, -n - 1, -1)]   # highest power of z first
+        roots = np.roots(poly)
+        cand = np.angle(roots[np.abs(np.abs(roots) - 1.0) < 1e-3])
+        found: list[np.ndarray] = []
+        for a0 in cand:
+            for start in self._centres(np.array([a0]), m, u, l):
+                pose = self._newton(np.array([start[0] * scale, start[1] * scale, a0]), M)
+                if not np.all(np.isfinite(pose)):
+                    continue
+                if np.max(np.abs(self.constraint_residuals(*pose, theta=np.asarray(theta, float)))) > tol:
+                    continue
+                pose[2] = float(_wrap(pose[2]))
+                if not any(np.max(np.abs(pose[:2] - f[:2])) < 1e-6 and abs(_wrap(pose[2] - f[2])) < 1e-8
+                           for f in found):
+                    found.append(pose)
+        found.sort(key=lambda p: p[2])
+        return [(float(p[0]), float(p[1]), float(p[2])) for p in found]
+
+    def _centres(self, a: np.ndarray, m: np.ndarray, u: np.ndarray, l: float) -> list[np.ndarray]:
+        """Candidate centres (scaled) at a root a: C = N / D, or the circle 1-2 intersections if D ~ 0."""
+        g, N, D, P = self._reduced(a, m, u, l)
+        if abs(D[0]) > 1e-9 * max(1.0, float(np.max(np.abs(N)))):
+            return [N[0] / D[0]]
+        p1, p2 = P[0, 0], P[0, 1]
+        mid, half = (p1 + p2) / 2.0, np.linalg.norm(p2 - p1) / 2.0
+        if half == 0.0 or half > l:
+            return [mid]
+        nrm = np.array([-(p2 - p1)[1], (p2 - p1)[0]]) / (2.0 * half)
+        off = math.sqrt(max(l * l - half * half, 0.0))
+        return [mid + off * nrm, mid - off * nrm]
+
+    # ------------------------------------------------------------------ Jacobians and singularities
+    def jacobians(self, x: float, y: float, a: float, theta) -> tuple[np.ndarray, np.ndarray]:
+        """Direct and inverse Jacobians of the loop closure, A [xd, yd, ad] = B thetad.
+
+        Args:
+            x, y: Platform centre in [mm].
+            a: Platform orientation in [rad].
+            theta: Actuated joint angles in [rad]. Shape (3,).
+
+        Returns:
+            A with rows [e_i, w_i x e_i] ([mm], [mm], [mm^2]) and B = diag(s_i x e_i) [mm^2], where
+            e_i = PP_i - M_i, s_i = M_i - PB_i, w_i = PP_i - C. Both shape (3, 3).
+        """
+        PP = self.platform_vertices(x, y, a)
+        M = self.elbows(theta)
+        e, s, w = PP - M, M - self.base_vertices, PP - np.array([x, y], float)
+        A = np.column_stack([e, _cross(w, e)])
+        B = np.diag(_cross(s, e))
+        return A, B
+
+    def _measures(self, PP: np.ndarray, M: np.ndarray, C: np.ndarray):
+        """(type1, type2) measures vectorised over leading axes of PP, M (..., 3, 2) and C (..., 2)."""
+        e, s, w = PP - M, M - self.base_vertices, PP - C[..., None, :]
+        t1 = np.min(np.abs(_cross(s, e)), axis=-1) / (self.S * self.L)
+        eh = e / np.maximum(np.linalg.norm(e, axis=-1, keepdims=True), 1e-300)
+        An = np.concatenate([eh, (_cross(w, eh) / self.r_platform)[..., None]], axis=-1)
+        sv = np.linalg.svd(An, compute_uv=False)
+        t2 = sv[..., -1] / sv[..., 0]
+        return t1, t2
+
+    def singularity(self, x: float, y: float, a: float, theta, tol: float = 1e-6) -> Singularity:
+        """Type I and type II measures of one configuration (see :class:`Singularity`).
+
+        Args:
+            x, y: Platform centre in [mm].
+            a: Platform orientation in [rad].
+            theta: Actuated joint angles in [rad]. Shape (3,).
+            tol: Threshold below which a measure counts as singular.
+        """
+        A, B = self.jacobians(x, y, a, theta)
+        PP, M = self.platform_vertices(x, y, a), self.elbows(theta)
+        t1, t2 = self._measures(PP, M, np.array([x, y], float))
+        per_leg = np.abs(np.diag(B)) / (self.S * self.L)
+        legs = tuple(int(i) + 1 for i in np.flatnonzero(per_leg < tol))
+        return Singularity(type1=float(t1), type2=float(t2), legs_type1=legs, tol=tol, A=A, B=B)
+
+    def singularity_distance(self, x, y, a, signs=None) -> np.ndarray:
+        """min(type I, type II) measure of :class:`Singularity`, vectorised over poses.
+
+        Args:
+            x, y: Platform centre in [mm]; broadcast shape (...).
+            a: Platform orientation in [rad].
+            signs: One working mode's elbow signs, or None for the best of the 8 modes (the
+                largest distance any mode reaches at that pose).
+
+        Returns:
+            Distance in [0, 1], NaN where the pose is unreachable. Shape (...).
+        """
+        x, y, a = np.broadcast_arrays(*(np.asarray(v, float) for v in (x, y, a)))
+        PP = self.platform_vertices(x, y, a)
+        C = np.stack([x, y], axis=-1)
+        ok = self.reachable(x, y, a)
+        best = np.full(x.shape, np.nan)
+        for sg in (MODES if signs is None else [tuple(signs)]):
+            theta = self.ik_mode(x, y, a, sg)
+            M = self.elbows(np.where(np.isfinite(theta), theta, 0.0))
+            with np.errstate(invalid="ignore", divide="ignore"):
+                t1, t2 = self._measures(PP, M, C)
+            dist = np.where(ok, np.minimum(t1, t2), np.nan)
+            best = np.fmax(best, dist)
+        return best

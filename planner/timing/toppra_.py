@@ -1,0 +1,223 @@
+"""``toppra``: time-optimal path parameterisation under velocity, acceleration and torque bounds.
+
+Pham & Pham, "A New Approach to Time-Optimal Path Parameterization Based on Reachability
+Analysis", IEEE T-RO 2018. Torque enters as the second-order constraint
+tau(s) = a(s) s_ddot + b(s) s_dot^2 + c(s) with a = M q', b = M q'' + C(q, q') q', c = g(q), read off
+the CasADi Newton-Euler model evaluated on the whole grid in one mapped call:
+a = ID(q, 0, q') - g, b = ID(q, q', q'') - g, c = g.
+
+Known traps avoided (issue 3): every constraint uses Interpolation discretisation (toppra's
+``JointTorqueConstraint`` defaults to Collocation and overshoots ~2x at N = 100), and s(t) is
+rebuilt with constant path acceleration between grid points (toppra's ``ParametrizeConstAccel``;
+the default ``ParametrizeSpline`` overshoots acceleration ~10% at switch points).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import toppra
+import toppra.algorithm as algo
+import toppra.constraint as constraint
+from scipy.interpolate import PPoly
+from toppra.constraint.linear_constraint import LinearConstraint, canlinear_colloc_to_interpolate
+
+from planner.errors import InfeasibleError, SolverError
+from planner.limits import Limits
+from planner.timing.base import PlanContext, Planner
+from planner.trajectory import PathSegment, Trajectory
+
+toppra.setup_logging("CRITICAL")
+
+MARGIN = 1e-4  # relative margin on every limit, absorbing what the grid does not see
+
+
+class ToppraPath(toppra.interpolator.AbstractGeometricPath):
+    """Adapter: a :class:`~planner.paths.base.GeometricPath` as a toppra geometric path."""
+
+    def __init__(self, path):
+        self.path = path
+
+    def __call__(self, path_positions, order=0):
+        s = np.asarray(path_positions, float)
+        out = self.path.eval(np.atleast_1d(s), order)
+        return out[0] if s.ndim == 0 else out
+
+    @property
+    def dof(self):
+        return self.path.dof
+
+    @property
+    def path_interval(self):
+        return np.array([0.0, self.path.length])
+
+    @property
+    def waypoints(self):
+        return None
+
+
+class CasadiTorqueConstraint(LinearConstraint):
+    """|tau_i(s)| <= tau_max_i with tau = a s_ddot + b s_dot^2 + c from vectorised CasADi RNEA."""
+
+    def __init__(self, robot, tau_max: np.ndarray, payload: float):
+        super().__init__()
+        self.robot = robot
+        self.tau_max = np.asarray(tau_max, float)
+        self.payload = payload
+        self.dof = robot.n_joints
+        self.set_discretization_type(constraint.DiscretizationType.Interpolation)
+
+    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+        a, b, c = torque_coefficients(self.robot, path.path, gridpoints, self.payload)
+        n = self.dof
+        F = np.vstack([np.eye(n), -np.eye(n)])
+        g = np.concatenate([self.tau_max, self.tau_max])
+        F_vec = np.repeat(F[None], len(gridpoints), axis=0)
+        g_vec = np.repeat(g[None], len(gridpoints), axis=0)
+        return canlinear_colloc_to_interpolate(a, b, c, F_vec, g_vec, None, None, gridpoints)
+
+
+def torque_coefficients(robot, path, s: np.ndarray, payload: float):
+    """a(s), b(s), c(s) of tau = a s_ddot + b s_dot^2 + c on the grid ``s``; each shape (N, n)."""
+    q, dq, ddq = (path.eval(s, k) for k in range(3))
+    zeros = np.zeros_like(q)
+    g = robot.gravity_torque(q, payload)
+    a = robot.inverse_dynamics(q, zeros, dq, payload) - g
+    b = robot.inverse_dynamics(q, dq, ddq, payload) - g
+    return a, b, g
+
+
+def grid_for(path, n_min: int = 100) -> np.ndarray:
+    """Grid points on [0, L]: ``n_min`` uniform intervals, merged with the knots of a spline path.
+
+    A spline path's knots are its IK samples, dense where the Cartesian curve turns (blends,
+    arcs), so the grid resolves tight corners that a uniform grid would step over.
+    """
+    L = path.length
+    grid = np.linspace(0.0, L, n_min + 1)
+    knots = getattr(path, "s_knots", None)
+    if knots is not None:
+        grid = np.union1d(grid, knots)
+        grid = grid[np.concatenate([[True], np.diff(grid) > 1e-9 * max(L, 1.0)])]
+        grid[-1] = L
+    return grid
+
+
+def static_torque_check(robot, path, tau_max, payload, segment: int) -> None:
+    """Raise InfeasibleError where gravity alone exceeds a torque bound along the path."""
+    s = np.linspace(0.0, path.length, 501)
+    g = robot.gravity_torque(path.eval(s), payload)
+    ratio = np.abs(g) / tau_max
+    k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    if ratio[k, j] > 1.0:
+        p = robot.tool_positions(path.eval(s[[k]]))[0]
+        raise InfeasibleError(
+            f"segment {segment}: holding the arm against gravity needs |tau{j + 1}| = {abs(g[k, j]):.3f} N m at "
+            f"s = {s[k]:.4f} (tool at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m), above its bound {tau_max[j]:.3f} N m: "
+            "no trajectory can follow this path", joint=j + 1, s=float(s[k]))
+
+
+def parameterize(path, limits: Limits, robot=None, payload: float = 0.0, gridpoints=None, segment: int = 1,
+                 margin: float = MARGIN) -> tuple[PPoly, dict]:
+    """Time-optimal s(t) along ``path`` at rest at both ends.
+
+    Returns:
+        s(t) as a piecewise quadratic ``PPoly`` and extras (grid size, sd profile).
+
+    Raises:
+        InfeasibleError: no parameterisation exists (with the joint and path position when known).
+        SolverError: toppra failed numerically.
+    """
+    if gridpoints is None:
+        gridpoints = grid_for(path)
+    k = 1.0 - margin
+    v = limits.v_max * k
+    a = limits.a_max * k
+    cons = [
+        constraint.JointVelocityConstraint(np.column_stack([-v, v])),
+        constraint.JointAccelerationConstraint(
+            np.column_stack([-a, a]), discretization_scheme=constraint.DiscretizationType.Interpolation),
+    ]
+    if limits.tau_max is not None and robot is not None:
+        static_torque_check(robot, path, limits.tau_max, payload, segment)
+        cons.append(CasadiTorqueConstraint(robot, limits.tau_max * k, payload))
+    tpath = ToppraPath(path)
+    try:
+        inst = algo.TOPPRA(cons, tpath, gridpoints=gridpoints, solver_wrapper="seidel")
+        sdd, sd, _, K = inst.compute_parameterization(0.0, 0.0, return_data=True)
+    except Exception as e:  # toppra raises bare exceptions on numerical trouble
+        raise SolverError(f"segment {segment}: toppra failed: {e}") from e
+    code = inst.problem_data.return_code
+    if sd is None or code != algo.ParameterizationReturnCode.Ok or np.any(~np.isfinite(sd)):
+        raise InfeasibleError(f"segment {segment}: toppra found no parameterisation ({code.name}): the path cannot be "
+                              "followed within the limits")
+    return s_of_t_const_accel(gridpoints, np.maximum(sd, 0.0)), {"grid": len(gridpoints)}
+
+
+def s_of_t_const_accel(s: np.ndarray, sd: np.ndarray) -> PPoly:
+    """s(t) with constant s_ddot between grid points (what ``ParametrizeConstAccel`` does)."""
+    ds = np.diff(s)
+    dt = 2 * ds / (sd[:-1] + sd[1:])
+    u = (sd[1:] ** 2 - sd[:-1] ** 2) / (2 * ds)
+    t = np.concatenate([[0.0], np.cumsum(dt)])
+    c = np.vstack([np.zeros_like(u), u / 2, sd[:-1], s[:-1]])
+    return PPoly(c, t)
+
+
+def solve_segment(path, limits: Limits, robot, payload: float, grid: np.ndarray, segment: int,
+                  rounds: int = 4) -> tuple[PathSegment, dict]:
+    """``parameterize`` with a margin that grows until a dense self-check (4 kHz) sees no overshoot.
+
+    Between grid points the constraints are not imposed; on tight curves the limits can be
+    exceeded by ~1e-4 there. Each round widens the margin by the overshoot seen.
+    """
+    margin = MARGIN
+    for _ in range(rounds):
+        s_t, ex = parameterize(path, limits, robot, payload, grid, segment, margin)
+        seg = PathSegment(path, s_t)
+        worst = _worst_ratio(seg, limits, robot, payload)
+        if worst <= 1.0:
+            break
+        margin += (worst - 1.0) * 1.5 + MARGIN
+    ex["margin"] = margin
+    return seg, ex
+
+
+def _worst_ratio(seg: PathSegment, limits: Limits, robot, payload: float) -> float:
+    t = np.linspace(0.0, seg.duration, max(2, int(seg.duration * 4000) + 1))
+    q, qd, qdd, _ = seg.evaluate(t)
+    worst = max(float(np.max(np.abs(qd) / limits.v_max)), float(np.max(np.abs(qdd) / limits.a_max)))
+    if limits.tau_max is not None:
+        worst = max(worst, float(np.max(np.abs(robot.inverse_dynamics(q, qd, qdd, payload)) / limits.tau_max)))
+    return worst
+
+
+class Toppra(Planner):
+    """Time-optimal along the path, rest-to-rest per segment, under v, a and torque bounds."""
+
+    name = "toppra"
+    follows_path = True
+
+    def __init__(self, n_grid: int = 400):
+        self.n_grid = n_grid
+
+    def _plan(self, ctx: PlanContext):
+        opts = ctx.options.get(self.name, {})
+        n_grid = int(opts.get("grid", self.n_grid))
+        segs, grids = [], []
+        for i, path in enumerate(ctx.motion.segments):
+            if path.length <= 1e-12:
+                continue
+            n = 100 if _is_line(path) else n_grid
+            seg, ex = solve_segment(path, ctx.limits, ctx.robot, ctx.payload, grid_for(path, n), i + 1)
+            segs.append(seg)
+            grids.append(ex["grid"])
+        if not segs:
+            raise InfeasibleError("the motion has no segment of non-zero length")
+        torque = "velocity, acceleration and torque" if ctx.limits.tau_max is not None else "velocity and acceleration"
+        return Trajectory(tuple(segs), jerk_defined=False), f"time-optimal under {torque} limits", {"grid": grids}
+
+
+def _is_line(path) -> bool:
+    from planner.paths.base import JointLine
+
+    return isinstance(path, JointLine)
