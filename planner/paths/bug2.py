@@ -88,7 +88,8 @@ class Line:
         L = self.length
         e = (self.p1 - self.p0) / L if L > 0 else np.zeros(2)
         if order == 0:
-            return self.p0 + u[:, None] * e
+            f = (u / L if L > 0 else np.zeros_like(u))[:, None]
+            return (1.0 - f) * self.p0 + f * self.p1  # exact at both ends
         return np.broadcast_to(e if order == 1 else np.zeros(2), (len(u), 2)).copy()
 
 
@@ -282,7 +283,9 @@ class Bug2Path:
                         0, len(self.primitives) - 1)
             for j in np.unique(k):
                 m = k == j
-                out[m] = self.primitives[j].eval(s_arr[m] - self.breaks[j], order)
+                prim = self.primitives[j]
+                u = np.where(s_arr[m] >= self.breaks[j + 1], prim.length, np.maximum(s_arr[m] - self.breaks[j], 0.0))
+                out[m] = prim.eval(u, order)
         return out[0] if np.ndim(s) == 0 else out
 
     def point_at(self, s: ArrayLike) -> np.ndarray:
