@@ -99,6 +99,17 @@ def test_wrong_number_of_limits(tmp_path):
     assert str(path) in str(err) and "position_lower" in str(err) and "expected 3" in str(err)
 
 
+def test_wrong_seed_range_length(tmp_path):
+    """seed_ranges lists must have one entry per joint."""
+    text = (MODELS_DIR / "lynxmotion.yaml").read_text()
+    marker = "  lower: [-3.141592653589793, "
+    assert marker in text
+    path = tmp_path / "bad.yaml"
+    path.write_text(text.replace(marker, "  lower: [", 1))
+    err = load_error(path)
+    assert str(path) in str(err) and "seed_ranges.lower" in str(err) and "expected 5" in str(err)
+
+
 def test_unknown_field(tmp_path):
     """A misspelt key is rejected and the allowed keys are listed."""
     path = write_variant(tmp_path, "payload: 0.9", "payload: 0.9\npaylod: 1.0")

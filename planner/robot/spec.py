@@ -92,8 +92,9 @@ class SerialSpec(_Frozen):
             raise ValueError("limits: position_lower must be below position_upper on every joint")
         if self.seed_ranges is not None:
             for name in ("lower", "upper"):
-                if len(getattr(self.seed_ranges, name)) != n:
-                    raise ValueError(f"seed_ranges.{name}: expected {n} entries, got {len(getattr(self.seed_ranges, name))}")
+                got = len(getattr(self.seed_ranges, name))
+                if got != n:
+                    raise ValueError(f"seed_ranges.{name}: expected {n} entries, got {got}")
             if any(lo > hi for lo, hi in zip(self.seed_ranges.lower, self.seed_ranges.upper)):
                 raise ValueError("seed_ranges: lower must not exceed upper on any joint")
         return self
