@@ -169,6 +169,18 @@ class SerialRobot:
             cache[key] = fun.map(n)
         return cache[key]
 
+    def _call_mapped(self, fun: ca.Function, *columns: np.ndarray) -> np.ndarray:
+        """Evaluate ``fun`` on N samples (arguments as (k, N) arrays), in mapped calls of bucketed size.
+
+        Sizes are rounded up to a power of two (at least 64) so that a handful of mapped
+        Functions serve every grid, instead of one new map per sample count.
+        """
+        N = columns[0].shape[1]
+        size = max(64, 1 << (N - 1).bit_length())
+        f = self._mapped(fun, size)
+        padded = [np.pad(c, ((0, 0), (0, size - N)), mode="edge") for c in columns]
+        return np.asarray(f(*padded))[:, :N]
+
     # ------------------------------------------------------------------ numeric API
     def fk(self, q) -> np.ndarray:
         """Tool frame in the base frame.
@@ -184,12 +196,12 @@ class SerialRobot:
     def tool_positions(self, Q) -> np.ndarray:
         """Tool points for many configurations. Q: shape (N, n) in [rad]; returns (N, 3) in [m]."""
         Q = np.atleast_2d(np.asarray(Q, float))
-        return np.asarray(self._mapped(self.tool_fun, len(Q))(Q.T)).T
+        return self._call_mapped(self.tool_fun, Q.T).T
 
     def chain_points(self, Q) -> np.ndarray:
         """Base origin, frame origins and tool point. Q: (N, n); returns (N, n + 2, 3) in [m]."""
         Q = np.atleast_2d(np.asarray(Q, float))
-        out = np.asarray(self._mapped(self.points_fun, len(Q))(Q.T)).T
+        out = self._call_mapped(self.points_fun, Q.T).T
         return out.reshape(len(Q), self.n_joints + 2, 3)
 
     def jacobian(self, q) -> np.ndarray:
@@ -213,9 +225,8 @@ class SerialRobot:
         if q.ndim == 1:
             return np.asarray(self.id_fun(q, np.asarray(qd, float), np.asarray(qdd, float), m)).ravel()
         N = len(q)
-        f = self._mapped(self.id_fun, N)
-        out = f(q.T, np.asarray(qd, float).T, np.asarray(qdd, float).T, np.full((1, N), m))
-        return np.asarray(out).T
+        return self._call_mapped(self.id_fun, q.T, np.asarray(qd, float).T, np.asarray(qdd, float).T,
+                                 np.full((1, N), m)).T
 
     def gravity_torque(self, q, payload: float | None = None) -> np.ndarray:
         """Static torques holding q against gravity in [N m]. q: (n,) or (N, n)."""
@@ -223,7 +234,7 @@ class SerialRobot:
         q = np.asarray(q, float)
         if q.ndim == 1:
             return np.asarray(self.gravity_fun(q, m)).ravel()
-        return np.asarray(self._mapped(self.gravity_fun, len(q))(q.T, np.full((1, len(q)), m))).T
+        return self._call_mapped(self.gravity_fun, q.T, np.full((1, len(q)), m)).T
 
     def mass_matrix(self, q, payload: float | None = None) -> np.ndarray:
         """Joint-space inertia matrix M(q). Shape (n, n)."""

@@ -1,0 +1,192 @@
+"""``ruckig``: jerk-limited time-optimal motion with Ruckig (Berscheid & Kroeger, RSS 2021).
+
+- Joint lines (free motion): rest-to-rest in joint space with phase synchronisation, so every
+  joint moves on the straight joint line, the same path as ``lspb``.
+- Other paths (Cartesian lines, blends, Bug2): Ruckig on the path parameter s with uniform
+  limits (s_dot_max, s_ddot_max, s_dddot_max) under which the joint limits hold along the whole
+  path: q_dot = q' s_dot, q_ddot = q'' s_dot^2 + q' s_ddot, q_dddot = q''' s_dot^3 + 3 q'' s_dot s_ddot + q' s_dddot.
+  For a share beta of the velocity bound, the largest acceleration and then jerk bounds follow
+  in closed form; beta is searched for the shortest duration.
+- Torque bounds (Ruckig knows none): the kinematic limits are time-scaled by kappa (v kappa, a kappa^2,
+  j kappa^3), kappa found by bisection until the torque check passes; the result says so.
+
+Community Ruckig sends intermediate waypoints to a remote service: ``intermediate_positions`` is
+never set here. Ruckig does not enforce position limits: the verifier checks them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import ruckig
+from scipy.interpolate import PPoly
+
+from planner.errors import InfeasibleError, SolverError
+from planner.limits import Limits
+from planner.paths.base import JointLine
+from planner.timing.base import PlanContext, Planner, merge_ppolys
+from planner.trajectory import JointPolySegment, PathSegment, Trajectory
+
+UNLIMITED_JERK = 1e7  # [rad/s^3] stands in for "no jerk limit"
+
+
+def profile_ppoly(profile) -> PPoly:
+    """A Ruckig 1-DoF profile (brake phases, then seven phases of constant jerk) as a cubic PPoly."""
+    durations, jerks, p, v, a = [], [], [], [], []
+    brake = getattr(profile, "brake", None)
+    if brake is not None and sum(brake.t) > 0:
+        for k in range(len(brake.t)):
+            if brake.t[k] > 0:
+                durations.append(brake.t[k]); jerks.append(brake.j[k])  # noqa: E702
+                p.append(brake.p[k]); v.append(brake.v[k]); a.append(brake.a[k])  # noqa: E702
+    for k in range(7):
+        durations.append(profile.t[k]); jerks.append(profile.j[k])  # noqa: E702
+        p.append(profile.p[k]); v.append(profile.v[k]); a.append(profile.a[k])  # noqa: E702
+    durations = np.array(durations)
+    keep = durations > 0
+    if not keep.any():
+        return PPoly(np.array([[0.0], [0.0], [0.0], [profile.p[-1]]]), [0.0, 1e-12])
+    d = durations[keep]
+    c = np.vstack([np.array(jerks)[keep] / 6, np.array(a)[keep] / 2, np.array(v)[keep], np.array(p)[keep]])
+    return PPoly(c, np.concatenate([[0.0], np.cumsum(d)]))
+
+
+def rest_to_rest(q0, q1, v_max, a_max, j_max, synchronization=ruckig.Synchronization.Phase) -> PPoly:
+    """Time-optimal jerk-limited rest-to-rest motion from ``q0`` to ``q1`` (shape (n,)); an (n,)-valued PPoly."""
+    q0, q1 = np.atleast_1d(np.asarray(q0, float)), np.atleast_1d(np.asarray(q1, float))
+    n = len(q0)
+    otg = ruckig.Ruckig(n)
+    inp = ruckig.InputParameter(n)
+    inp.current_position, inp.target_position = q0.tolist(), q1.tolist()
+    inp.current_velocity = inp.current_acceleration = [0.0] * n
+    inp.target_velocity = inp.target_acceleration = [0.0] * n
+    inp.max_velocity = np.broadcast_to(v_max, (n,)).tolist()
+    inp.max_acceleration = np.broadcast_to(a_max, (n,)).tolist()
+    inp.max_jerk = np.broadcast_to(j_max, (n,)).tolist()
+    inp.synchronization = synchronization
+    traj = ruckig.Trajectory(n)
+    try:
+        result = otg.calculate(inp, traj)
+    except ruckig.RuckigError as e:
+        raise SolverError(f"ruckig failed: {e}") from e
+    if result not in (ruckig.Result.Working, ruckig.Result.Finished):
+        raise SolverError(f"ruckig failed: {result}")
+    polys = [profile_ppoly(traj.profiles[0][k]) for k in range(n)]
+    T = traj.duration
+    out = []
+    for p in polys:  # pad every joint to the common duration (holding its final state)
+        if p.x[-1] < T - 1e-12:
+            end = [p(p.x[-1], k) for k in range(3)]
+            p = PPoly(np.hstack([p.c, np.array([[0.0], [0.0], [end[1]], [end[0]]])]), np.append(p.x, T))
+        out.append(p)
+    return merge_ppolys(out)
+
+
+def path_bounds(path, limits: Limits, beta: float, n: int = 2001) -> tuple[float, float, float]:
+    """Uniform (s_dot, s_ddot, s_dddot) bounds holding the joint limits along ``path`` for share beta.
+
+    s_dot_max = beta * min v/|q'|; s_ddot_max = min (a - |q''| s_dot^2)/|q'|;
+    s_dddot_max = min (j - |q'''| s_dot^3 - 3 |q''| s_dot s_ddot)/|q'| (triangle inequality: sufficient).
+    """
+    s = np.linspace(0.0, path.length, n)
+    d1, d2, d3 = (np.abs(path.eval(s, k)) for k in (1, 2, 3))
+    tiny = 1e-12
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sd = beta * float(np.min(np.where(d1 > tiny, limits.v_max / d1, np.inf)))
+        rem_a = limits.a_max - d2 * sd**2
+        if np.any(rem_a <= 0):
+            return sd, 0.0, 0.0
+        sdd = float(np.min(np.where(d1 > tiny, rem_a / d1, np.inf)))
+        j = limits.j_max if limits.j_max is not None else np.full_like(limits.v_max, UNLIMITED_JERK)
+        rem_j = j - d3 * sd**3 - 3 * d2 * sd * sdd
+        if np.any(rem_j <= 0):
+            return sd, sdd, 0.0
+        sddd = float(np.min(np.where(d1 > tiny, rem_j / d1, np.inf)))
+    return sd, sdd, sddd
+
+
+def best_path_bounds(path, limits: Limits) -> tuple[tuple[float, float, float], PPoly]:
+    """Search beta in (0, 1] for the shortest 1-DoF Ruckig motion along the path; returns bounds and s(t)."""
+    best = None
+    for beta in np.geomspace(1e-3, 1.0, 31):
+        b = path_bounds(path, limits, beta)
+        if min(b) <= 0 or not np.all(np.isfinite(b)):
+            continue
+        s_t = rest_to_rest([0.0], [path.length], b[0], b[1], b[2])
+        if best is None or s_t.x[-1] < best[1].x[-1]:
+            best = (b, s_t)
+    if best is None:
+        raise InfeasibleError("ruckig: no uniform path-parameter limits satisfy the joint limits along the path")
+    # Refine beta locally around the best coarse value.
+    b0 = best[0][0] / path_bounds(path, limits, 1.0)[0]
+    for beta in np.linspace(b0 / 1.25, min(1.0, b0 * 1.25), 11):
+        b = path_bounds(path, limits, beta)
+        if min(b) <= 0:
+            continue
+        s_t = rest_to_rest([0.0], [path.length], b[0], b[1], b[2])
+        if s_t.x[-1] < best[1].x[-1]:
+            best = (b, s_t)
+    return best[0], PPoly(best[1].c[:, :, 0], best[1].x)
+
+
+def _segment(path, limits: Limits):
+    if isinstance(path, JointLine):
+        j = limits.j_max if limits.j_max is not None else UNLIMITED_JERK
+        return JointPolySegment(rest_to_rest(path.q0, path.q1, limits.v_max, limits.a_max, j)), None
+    bounds, s_t = best_path_bounds(path, limits)
+    return PathSegment(path, s_t), bounds
+
+
+def torque_ratio(segment, robot, limits: Limits, payload: float, rate: float = 2000.0) -> float:
+    """Peak |tau| / tau_max of a segment sampled at ``rate`` [Hz]."""
+    t = np.linspace(0.0, segment.duration, max(2, int(segment.duration * rate) + 1))
+    q, qd, qdd, _ = segment.evaluate(t)
+    return float(np.max(np.abs(robot.inverse_dynamics(q, qd, qdd, payload)) / limits.tau_max))
+
+
+class Ruckig(Planner):
+    """Jerk-limited, time-optimal per segment; exact path following; torque by limit scaling."""
+
+    name = "ruckig"
+    follows_path = True
+    claims_jerk = True
+
+    def _plan(self, ctx: PlanContext):
+        lim = ctx.limits
+        notes = [] if lim.j_max is not None else ["no jerk limit given: jerk unbounded (1e7 rad/s^3)"]
+        segs, extras = [], {"bounds": [], "torque_scale": []}
+        for i, path in enumerate(ctx.motion.segments):
+            if path.length <= 1e-12:
+                continue
+            seg, bounds = _segment(path, lim)
+            kappa = 1.0
+            if lim.tau_max is not None and torque_ratio(seg, ctx.robot, lim, ctx.payload) > 1.0:
+                seg, kappa = self._scale_for_torque(path, ctx, i + 1)
+                notes.append(f"segment {i + 1}: kinematic limits scaled by {kappa:.4f} (v), "
+                             f"{kappa**2:.4f} (a), {kappa**3:.4f} (j) to meet the torque bounds")
+            segs.append(seg)
+            extras["bounds"].append(bounds)
+            extras["torque_scale"].append(kappa)
+        if not segs:
+            raise InfeasibleError("the motion has no segment of non-zero length")
+        kind = "phase-synchronised joint motion" if all(isinstance(s, JointPolySegment) for s in segs) else \
+            "path-parameter motion with uniform limits"
+        return Trajectory(tuple(segs), jerk_defined=True), "; ".join([kind] + notes), extras
+
+    def _scale_for_torque(self, path, ctx: PlanContext, segment: int):
+        lim = ctx.limits
+        from planner.timing.toppra_ import static_torque_check
+
+        static_torque_check(ctx.robot, path, lim.tau_max, ctx.payload, segment)
+        lo, hi, best = 0.0, 1.0, None
+        for _ in range(30):
+            mid = 0.5 * (lo + hi) if best is not None or lo > 0 else 0.5 * (lo + hi)
+            seg, _ = _segment(path, lim.scaled(mid))
+            if torque_ratio(seg, ctx.robot, lim, ctx.payload) <= 1.0 - 1e-5:
+                lo, best = mid, (seg, mid)
+            else:
+                hi = mid
+            if hi - lo < 1e-3 * hi:
+                break
+        if best is None:
+            raise InfeasibleError(f"segment {segment}: ruckig found no time scaling that meets the torque bounds")
+        return best
