@@ -16,7 +16,8 @@ and fails for vertical m-lines (SEED_NOTES, "Bug2").
 The result is exact geometry, lines and arcs parameterised by arc length s in [m]. Only the tool
 point is kept clear; the arm's links are not checked here.
 
-Turn convention: "left" means the tool turns left at each hit point, so the pillar is on its
+A leave point may lie beyond the goal on the m-line; the path then returns along it. Turn
+convention: "left" means the tool turns left at each hit point, so the pillar is on its
 right and every arc is walked clockwise (negative sweep); "right" walks counter-clockwise.
 Coincidences (tangency, touching pillars, a start on a boundary) are decided with :data:`TOL`.
 """
@@ -188,6 +189,10 @@ class Corner:
 class Bug2Path:
     """A Bug2 path: lines and arcs laid end to end, parameterised by arc length s in [m].
 
+    C-infinity inside each primitive, C0 at :attr:`corners` (hit, leave and pillar-switch points,
+    where the tangent jumps: a follower must stop there or blend them), C1 elsewhere. Has the
+    ``length``, ``dof`` and ``eval(s, order)`` of :class:`planner.paths.base.GeometricPath`, in the plane.
+
     Attributes:
         start, goal: In [m], shape (2,).
         primitives: The pieces in order; each ends where the next begins.
@@ -210,7 +215,8 @@ class Bug2Path:
         object.__setattr__(self, "goal", _frozen(self.goal))
         object.__setattr__(self, "primitives", tuple(self.primitives))
         object.__setattr__(self, "detours", tuple(self.detours))
-        object.__setattr__(self, "breaks", _frozen(np.concatenate([[0.0], np.cumsum([p.length for p in self.primitives])])))
+        lengths = [p.length for p in self.primitives]
+        object.__setattr__(self, "breaks", _frozen(np.concatenate([[0.0], np.cumsum(lengths)])))
 
     @property
     def length(self) -> float:
@@ -259,7 +265,7 @@ class Bug2Path:
             t_in, t_out = a.eval(np.array([a.length]), 1)[0], b.eval(np.array([0.0]), 1)[0]
             angle = math.atan2(t_in[0] * t_out[1] - t_in[1] * t_out[0], float(t_in @ t_out))
             if abs(angle) > _ANGLE_TOL:
-                kind = "switch" if isinstance(a, Arc) and isinstance(b, Arc) else "hit" if isinstance(b, Arc) else "leave"
+                kind = ("switch" if isinstance(a, Arc) else "hit") if isinstance(b, Arc) else "leave"
                 out.append(Corner(float(self.breaks[k]), b.start, angle, kind))
         return tuple(out)
 
@@ -315,10 +321,14 @@ class Bug2Path:
             pts.append(p)
             ss.append(self.breaks[j] + u)
             ss[-1][-1] = self.breaks[j + 1]
-        return np.concatenate(pts), np.concatenate(ss)
+        points = np.concatenate(pts)
+        if np.hypot(*(points[-1] - self.goal)) <= TOL:
+            points[-1] = self.goal  # a walk that leaves at the goal itself ends on an arc
+        return points, np.concatenate(ss)
 
 
-def line_circle_intersection(m1: ArrayLike, m2: ArrayLike, center: ArrayLike, radius: float) -> tuple[float, float] | None:
+def line_circle_intersection(m1: ArrayLike, m2: ArrayLike, center: ArrayLike,
+                             radius: float) -> tuple[float, float] | None:
     """Where the line p(t) = m1 + t (m2 - m1) meets a circle.
 
     Args:
@@ -527,7 +537,7 @@ def plan_bug2(start: ArrayLike, goal: ArrayLike, circles: Sequence[Circle], clea
     scene = _Scene(m1, m2, centres[keep], inflated[keep], -1.0 if turn == "left" else 1.0)
 
     prims: list[Primitive] = []
-    detours: list[tuple[tuple[int, ...], list[Arc], np.ndarray, np.ndarray]] = []
+    detours: list[tuple[tuple[int, ...], int, int, np.ndarray, np.ndarray]] = []  # pillars, first/end arc, hit, leave
     p, t = m1, 0.0
     for _ in range(2 * len(keep) + 2):
         hit = scene.next_hit(t) if abs(1.0 - t) * scene.D > TOL else None
@@ -544,27 +554,26 @@ def plan_bug2(start: ArrayLike, goal: ArrayLike, circles: Sequence[Circle], clea
             other = "right" if turn == "left" else "left"
             raise UnreachableGoalError(
                 f"goal {_fmt(m2)} is unreachable from start {_fmt(m1)}: walking {turn} around pillars {pillars} "
-                f"(clearance {clearance:.6g} m) from hit point {_fmt(scene.at(t_hit))} comes back to it without a "
+                f"(clearance {clearance:.6g} m) from hit point {_fmt(h)} comes back to it without a "
                 f"leave point on the m-line, so these pillars separate start from goal (turning {other} cannot help)",
-                pillars, scene.at(t_hit), m2, turn) from None
-        arcs = [Arc(scene.C[j], scene.R[j], th, sw) for j, th, sw in walked if scene.R[j] * abs(sw) > TOL]
-        if not arcs:
-            raise PlannerError(f"Bug2 detour at {_fmt(scene.at(t_hit))} has no arc longer than {TOL} m")
+                pillars, h, m2, turn) from None
+        walked = [(j, th, sw) for j, th, sw in walked if scene.R[j] * abs(sw) > TOL]  # drop switches in place
+        if not walked:
+            raise PlannerError(f"Bug2 detour at {_fmt(h)} has no arc longer than {TOL} m")
         if np.hypot(*(h - p)) > TOL:
             prims.append(Line(p, h))
-        prims += arcs
+        prims += [Arc(scene.C[j], scene.R[j], th, sw) for j, th, sw in walked]
         p = scene.at(t)
-        detours.append((tuple(dict.fromkeys(keep[j] for j, _, sw in walked if scene.R[j] * abs(sw) > TOL)), arcs, h, p))
+        pillars = tuple(dict.fromkeys(keep[j] for j, _, _ in walked))
+        detours.append((pillars, len(prims) - len(walked), len(prims), h, p))
     else:
         raise PlannerError(f"Bug2 from {_fmt(m1)} to {_fmt(m2)} did not reach the goal")
 
     path = Bug2Path(m1, m2, tuple(prims), (), turn, clearance)
     found = []
-    for pillars, arcs, h, q in detours:
-        j = next(k for k, prim in enumerate(prims) if prim is arcs[0])
-        s_hit = float(path.breaks[j])
-        bypass, s_by = _bypass(arcs, m1, scene.u)
-        found.append(Detour(pillars, h, bypass, q, s_hit, s_hit + s_by, float(path.breaks[j + len(arcs)])))
+    for pillars, j0, j1, h, q in detours:
+        bypass, s_by = _bypass(prims[j0:j1], m1, scene.u)
+        found.append(Detour(pillars, h, bypass, q, path.breaks[j0], path.breaks[j0] + s_by, path.breaks[j1]))
     return Bug2Path(m1, m2, tuple(prims), tuple(found), turn, clearance)
 
 
