@@ -138,7 +138,7 @@ def _segment(path, limits: Limits):
 
 def torque_ratio(segment, robot, limits: Limits, payload: float, rate: float = 2000.0) -> float:
     """Peak |tau| / tau_max of a segment sampled at ``rate`` [Hz]."""
-    t = np.linspace(0.0, segment.duration, max(2, int(segment.duration * rate) + 1))
+    t = np.linspace(0.0, segment.duration, min(20001, max(2, int(segment.duration * rate) + 1)))
     q, qd, qdd, _ = segment.evaluate(t)
     return float(np.max(np.abs(robot.inverse_dynamics(q, qd, qdd, payload)) / limits.tau_max))
 
