@@ -181,19 +181,40 @@ def _waypoints(trajectory, robot, tool, t, motion):
     return float(max(errs)), viol
 
 
-def _distance_to_polyline(points: np.ndarray, poly: np.ndarray, chunk: int = 2000) -> np.ndarray:
-    """Distance from each point (N, 3) to the polyline (M, 3), in [m]."""
-    a, b = poly[:-1], poly[1:]
-    ab = b - a
-    L2 = np.maximum(np.einsum("ij,ij->i", ab, ab), 1e-300)
-    out = np.empty(len(points))
-    for s in range(0, len(points), chunk):
-        p = points[s:s + chunk]
-        ap = p[:, None, :] - a[None]
-        u = np.clip(np.einsum("nmj,mj->nm", ap, ab) / L2, 0.0, 1.0)
-        d = ap - u[..., None] * ab[None]
-        out[s:s + chunk] = np.sqrt(np.min(np.einsum("nmj,nmj->nm", d, d), axis=1))
-    return out
+def _distance_to_polyline(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Distance from each point (N, 3) to the polyline (M, 3), in [m].
+
+    The polyline is first densified so that no edge is longer than 1 mm; the nearest vertex is
+    found with a KD-tree and the exact distance taken to the edges within reach of it.
+    """
+    from scipy.spatial import cKDTree
+
+    poly = _densify(np.asarray(poly, float), 1e-3)
+    tree = cKDTree(poly)
+    k = min(8, len(poly))
+    _, idx = tree.query(points, k=k)
+    idx = np.atleast_2d(idx.T).T if k > 1 else idx[:, None]
+    best = np.full(len(points), np.inf)
+    for shift in (-1, 0):  # the edges before and after each candidate vertex
+        i0 = np.clip(idx + shift, 0, len(poly) - 2)
+        a, b = poly[i0], poly[i0 + 1]
+        ab = b - a
+        L2 = np.maximum(np.einsum("nkj,nkj->nk", ab, ab), 1e-300)
+        ap = points[:, None, :] - a
+        u = np.clip(np.einsum("nkj,nkj->nk", ap, ab) / L2, 0.0, 1.0)
+        d = np.linalg.norm(ap - u[..., None] * ab, axis=-1).min(axis=1)
+        best = np.minimum(best, d)
+    return best
+
+
+def _densify(poly: np.ndarray, step: float) -> np.ndarray:
+    if len(poly) < 2:
+        return np.vstack([poly, poly])
+    out = [poly[:1]]
+    for a, b in zip(poly[:-1], poly[1:]):
+        m = max(1, int(np.ceil(np.linalg.norm(b - a) / step)))
+        out.append(a + (b - a) * (np.arange(1, m + 1) / m)[:, None])
+    return np.vstack(out)
 
 
 def segment_circle_clearance(A: np.ndarray, B: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:

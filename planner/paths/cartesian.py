@@ -51,6 +51,11 @@ class Arc3:
     def length(self) -> float:
         return abs(self.sweep) * self.radius
 
+    @property
+    def min_samples(self) -> int:
+        """At least one sample per 3 degrees of turn."""
+        return int(np.ceil(abs(self.sweep) / np.radians(3))) + 1
+
     def point(self, u: np.ndarray) -> np.ndarray:
         th = self.theta0 + np.sign(self.sweep) * np.asarray(u) / self.radius
         return self.center + self.radius * (np.cos(th)[:, None] * self.e1 + np.sin(th)[:, None] * self.e2)
@@ -74,8 +79,7 @@ class Curve:
             if L <= 0:
                 continue
             m = max(2, int(np.ceil(L / ds)) + 1)
-            if isinstance(prim, Arc3):  # at least one sample per 3 degrees of turn
-                m = max(m, int(np.ceil(abs(prim.sweep) / np.radians(3))) + 1)
+            m = max(m, getattr(prim, "min_samples", 0))
             u = np.linspace(0.0, L, m)
             if pts:
                 u = u[1:]

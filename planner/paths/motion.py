@@ -58,6 +58,7 @@ def ik_waypoints(robot, points: np.ndarray, pitch: float | None, q_start: np.nda
     Raises:
         UnreachableError: naming the 1-based point, its distance and the reach.
     """
+    reach_check(robot, points)
     Q, pitches, notes = [], [], []
     q_prev = q_start
     has_pitch = getattr(robot.spec, "ik", "") == "lynxmotion"
@@ -82,6 +83,20 @@ def ik_waypoints(robot, points: np.ndarray, pitch: float | None, q_start: np.nda
         pitches.append(psi if has_pitch else None)
         q_prev = q
     return np.array(Q), pitches, notes
+
+
+def reach_check(robot, points: np.ndarray) -> None:
+    """Raise for the first point beyond the arm's reach, before any IK (pitch-independent)."""
+    reach = getattr(robot._ik, "reach", None)
+    if reach is None:
+        return
+    shoulder = np.array([0.0, 0.0, robot._ik.d1])
+    for i, p in enumerate(np.asarray(points, float)):
+        dist = float(np.linalg.norm(p - shoulder))
+        if dist > reach + 1e-12:
+            raise UnreachableError(
+                f"point {i + 1} {_fmt(p)} is {dist:.4f} m from the shoulder {_fmt(shoulder)}; the reach is "
+                f"{reach:.2f} m (L1 + L2 + L3)", point=p, index=i + 1, distance=dist, reach=reach)
 
 
 def free_motion(robot, joint_waypoints: np.ndarray, cart_waypoints: np.ndarray | None = None,

@@ -1,0 +1,247 @@
+"""Problem files: the YAML schema (pydantic v2, ``extra="forbid"``) and the loader.
+
+Every error names the file, the line and the field, e.g.
+``problems/m_line.yaml:12: limits.velocity: must be positive, got -2``.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, model_validator
+
+from planner.errors import PlannerError, ProblemFileError, UnknownNameError
+from planner.yamlio import load_yaml, validate
+
+
+def _finite(x: float) -> float:
+    if not math.isfinite(x):
+        raise ValueError(f"must be finite, got {x}")
+    return x
+
+
+def _positive(x: float) -> float:
+    if not x > 0:
+        raise ValueError(f"must be positive, got {x:g}")
+    return x
+
+
+def _nonneg(x: float) -> float:
+    if x < 0:
+        raise ValueError(f"must be >= 0, got {x:g}")
+    return x
+
+
+Finite = Annotated[float, AfterValidator(_finite)]
+Positive = Annotated[Finite, AfterValidator(_positive)]
+NonNeg = Annotated[Finite, AfterValidator(_nonneg)]
+Vec2 = Annotated[list[Finite], Field(min_length=2, max_length=2)]
+Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+PerJoint = Positive | Annotated[list[Positive], Field(min_length=1)]
+
+TASK_KINDS = ("free", "line", "bug2", "workspace", "parallel_workspace", "dynamics")
+
+
+class _Frozen(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Task(_Frozen):
+    """What the robot must do. Fields beyond ``kind`` apply to the kinds named in their comments."""
+
+    kind: Literal["free", "line", "bug2", "workspace", "parallel_workspace", "dynamics"]
+    waypoints: list[Vec3] | None = None            # [m] base frame: free, line, bug2
+    joint_waypoints: list[list[Finite]] | None = None  # [rad]: free
+    tool_pitch: Finite | None = None               # [rad] psi = q2 + q3 + q4; None: IK chooses
+    tool_roll: Finite = 0.0                        # [rad] q5
+    stop_at_waypoints: bool = True                 # false: blend the corners
+    blend_tolerance: Positive | None = None        # [m] largest deviation at a blended corner
+    clearance: NonNeg = 0.02                       # [m] bug2: margin kept from a pillar's surface
+    turn: Literal["auto", "left", "right"] = "auto"  # bug2: boundary-following direction
+    sensing_range: Positive | None = None          # [m] bug2 online mode
+    seed_ranges: bool = False                      # workspace: the seed's +-90 deg plot ranges
+    samples_per_joint: Annotated[int, Field(ge=2, le=60)] = 15  # workspace
+    orientation: Finite = 0.0                      # [rad] parallel_workspace: platform angle a
+    grid: Annotated[int, Field(ge=2, le=2000)] = 25  # parallel_workspace: points per side
+    center: Vec2 | None = None                     # [mm] parallel_workspace: configuration pose
+    refine: list[Annotated[int, Field(ge=2, le=2000)]] = [25, 50, 100, 200, 400]  # parallel_workspace
+    q: Finite | list[Finite] | None = None         # [rad] dynamics: joint positions
+    qd: Finite | list[Finite] | None = None        # [rad/s] dynamics
+    qdd: Finite | list[Finite] | None = None       # [rad/s^2] dynamics
+    claimed_torque: list[Finite] | None = None     # [N m] dynamics: the values the seed claims
+
+    @model_validator(mode="after")
+    def _needs(self) -> Task:
+        k = self.kind
+        if k == "free" and not (self.waypoints or self.joint_waypoints):
+            raise ValueError("free needs waypoints (m) or joint_waypoints (rad)")
+        if k == "free" and self.waypoints and self.joint_waypoints:
+            raise ValueError("give waypoints or joint_waypoints, not both")
+        if k in ("free", "line", "bug2") and self.joint_waypoints is None:
+            if not self.waypoints or len(self.waypoints) < 2:
+                raise ValueError(f"{k} needs at least two waypoints")
+        if k == "free" and self.joint_waypoints is not None and len(self.joint_waypoints) < 2:
+            raise ValueError("free needs at least two joint_waypoints")
+        if k == "bug2":
+            if len(self.waypoints) != 2:
+                raise ValueError(f"bug2 needs exactly two waypoints [m1, m2], got {len(self.waypoints)}")
+            if abs(self.waypoints[0][2] - self.waypoints[1][2]) > 1e-9:
+                raise ValueError("bug2 plans in a horizontal plane: m1 and m2 must have the same height z")
+        return self
+
+
+class LimitsSpec(_Frozen):
+    """Scalar or one value per joint; omitted: the model's."""
+
+    velocity: PerJoint | None = None      # [rad/s]
+    acceleration: PerJoint | None = None  # [rad/s^2]
+    jerk: PerJoint | None = None          # [rad/s^3]
+    torque: PerJoint | None = None        # [N m]; omitted: no torque bound
+
+
+class Cylinder(_Frozen):
+    center: Vec2      # [m] in the base xy plane
+    radius: Positive  # [m]
+
+
+class Obstacle(_Frozen):
+    cylinder: Cylinder
+
+
+class Baseline(_Frozen):
+    segment_time: Positive = 2.0                       # [s] per segment for lspb, cubic, spline
+    accel_factor: Annotated[Finite, Field(ge=1.0)] = 4.0 / 3.0  # lspb blend acceleration / minimum
+
+
+class Expected(_Frozen):
+    status: Literal["feasible", "unreachable", "infeasible", "invalid"]
+    max_duration: Positive | None = None  # [s] best feasible duration must not exceed this
+    message: str | None = None            # a substring the message must contain
+
+
+class Problem(_Frozen):
+    """A validated problem file."""
+
+    name: str = ""
+    robot: str = "lynxmotion"
+    task: Task
+    limits: LimitsSpec = LimitsSpec()
+    payload: NonNeg | None = None  # [kg] at the tool point; default: the model's
+    obstacles: list[Obstacle] = []
+    planners: list[str] | None = None
+    baseline: Baseline = Baseline()
+    expected: Expected | None = None
+    options: dict[str, dict[str, Any]] = {}  # per-planner back-end options, e.g. {toppra: {grid: 800}}
+    _source: str = PrivateAttr(default="")
+
+    @model_validator(mode="after")
+    def _planners_known(self) -> Problem:
+        if self.planners is not None:
+            from planner.timing import PLANNERS
+
+            for i, p in enumerate(self.planners):
+                if p not in PLANNERS:
+                    raise ValueError(f"planners[{i}]: unknown planner {p!r}; available: {', '.join(PLANNERS)}")
+        return self
+
+    @property
+    def source(self) -> str:
+        """The file this problem was read from, or ""."""
+        return self._source
+
+    def robot_model(self):
+        """The robot (models/NAME.yaml or a path relative to the problem file)."""
+        from planner.robot import load_robot
+
+        rel = Path(self.source).parent if self.source else None
+        return load_robot(self.robot, relative_to=rel)
+
+    def resolved(self) -> dict:
+        """The fully resolved problem: robot, limits as per-joint arrays, payload, waypoints, obstacles."""
+        robot = self.robot_model()
+        out = self.model_dump(mode="json")
+        out["robot_file"] = getattr(robot, "source", "")
+        if getattr(robot, "kind", "") == "serial":
+            from planner.limits import Limits
+
+            out["limits"] = limits_for(self, robot).to_dict()
+            out["payload"] = robot.payload if self.payload is None else self.payload
+        return out
+
+
+def limits_for(problem: Problem, robot):
+    """The problem's limits over the model's, per joint."""
+    from planner.limits import Limits
+
+    lim = problem.limits
+    return Limits.from_robot(robot, velocity=lim.velocity, acceleration=lim.acceleration, jerk=lim.jerk,
+                             torque=lim.torque)
+
+
+def load_problem(path: str | Path) -> Problem:
+    """Read and validate a problem file.
+
+    Raises:
+        ProblemFileError: ``file:line: field: message`` for any malformed or invalid content,
+            an unknown robot or limits of the wrong length included.
+    """
+    path = Path(path)
+    data, lines = load_yaml(path, ProblemFileError)
+    problem = validate(Problem, data, path, lines, ProblemFileError)
+    if not problem.name:
+        problem = problem.model_copy(update={"name": path.stem})
+    problem._source = str(path)
+    try:
+        robot = problem.robot_model()
+    except UnknownNameError as e:
+        raise ProblemFileError(str(path), "robot", str(e), lines.get(("robot",))) from None
+    except PlannerError as e:
+        raise ProblemFileError(str(path), "robot", f"bad model file: {e}", lines.get(("robot",))) from None
+    _check_against_robot(problem, robot, path, lines)
+    return problem
+
+
+def _check_against_robot(problem: Problem, robot, path: Path, lines: dict) -> None:
+    kind = problem.task.kind
+    is_parallel = getattr(robot, "kind", "") == "planar_3rrr"
+    if kind == "parallel_workspace" and not is_parallel:
+        raise ProblemFileError(str(path), "robot", f"parallel_workspace needs a planar_3rrr robot, got {robot.name!r}",
+                               lines.get(("robot",)))
+    if kind != "parallel_workspace" and is_parallel:
+        raise ProblemFileError(str(path), "task.kind", f"robot {robot.name!r} is a parallel robot: only "
+                               "parallel_workspace applies", lines.get(("task", "kind")))
+    if is_parallel:
+        return
+    n = robot.n_joints
+    for name in ("velocity", "acceleration", "jerk", "torque"):
+        v = getattr(problem.limits, name)
+        if isinstance(v, list) and len(v) != n:
+            raise ProblemFileError(str(path), f"limits.{name}", f"expected 1 or {n} values (one per joint), got {len(v)}",
+                                   lines.get(("limits", name)))
+    if problem.task.joint_waypoints is not None:
+        for i, q in enumerate(problem.task.joint_waypoints):
+            if len(q) != n:
+                raise ProblemFileError(str(path), f"task.joint_waypoints[{i}]", f"expected {n} joint values, got {len(q)}",
+                                       lines.get(("task", "joint_waypoints", i)))
+    for name in ("q", "qd", "qdd"):
+        v = getattr(problem.task, name)
+        if isinstance(v, list) and len(v) != n:
+            raise ProblemFileError(str(path), f"task.{name}", f"expected 1 or {n} values, got {len(v)}",
+                                   lines.get(("task", name)))
+
+
+def problem_paths(paths) -> list[Path]:
+    """Problem files among ``paths`` (files, or folders searched for ``*.yaml``/``*.yml``), sorted."""
+    out: list[Path] = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            out.extend(sorted([*p.glob("*.yaml"), *p.glob("*.yml")]))
+        else:
+            out.append(p)
+    return out
+
+
+__all__ = ["Problem", "Task", "load_problem", "limits_for", "problem_paths", "TASK_KINDS", "np"]

@@ -1,0 +1,193 @@
+"""One problem, end to end: problem -> robot -> geometric path -> every planner -> verifier."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from planner.errors import InfeasibleError, ObstacleError, PathError, PlannerError, UnreachableError
+from planner.problem import Problem, limits_for
+from planner.timing import PLANNERS, PlanContext, Status, get_planner
+from planner.verify import Report, verify
+
+try:  # the Bug2 goal error exists once Bug2 landed
+    from planner.errors import UnreachableGoalError
+except ImportError:  # pragma: no cover
+    UnreachableGoalError = UnreachableError
+
+TRAJECTORY_TASKS = ("free", "line", "bug2")
+
+
+@dataclass(frozen=True)
+class PlannerOutcome:
+    """One planner on one problem: its own answer and the verifier's.
+
+    Attributes:
+        feasible: The planner returned a trajectory *and* the verifier passed it.
+    """
+
+    planner: str
+    status: Status
+    message: str
+    trajectory: object | None
+    report: Report | None
+    solve_ms: float
+    baseline: bool
+    extras: dict = field(default_factory=dict)
+
+    @property
+    def feasible(self) -> bool:
+        return self.status == Status.OK and self.report is not None and self.report.feasible
+
+    @property
+    def duration_s(self) -> float | None:
+        return None if self.trajectory is None else self.trajectory.duration
+
+
+@dataclass(frozen=True)
+class SolveResult:
+    """A problem's outcome.
+
+    Attributes:
+        status: ``feasible`` (some planner's trajectory passed the verifier, or the analysis task
+            ran), ``unreachable``, ``infeasible`` or ``invalid``.
+        outcomes: Per planner, in the order run (baselines first).
+        baseline_s: Duration of the 2 s-per-segment baselines in [s], or None.
+        extras: Task detail: notes, key configurations, analysis tables.
+    """
+
+    problem: str
+    kind: str
+    status: str
+    message: str
+    outcomes: dict
+    baseline_s: float | None = None
+    extras: dict = field(default_factory=dict)
+    motion: object | None = None
+    solve_ms: float = 0.0
+
+    def met_expected(self, expected) -> tuple[bool, str]:
+        """Whether the result matches a problem's ``expected`` block, and why not."""
+        if expected is None:
+            return True, ""
+        if self.status != expected.status:
+            return False, f"expected {expected.status}, got {self.status}: {self.message}"
+        if expected.message and expected.message not in self.message:
+            return False, f"expected the message to contain {expected.message!r}, got {self.message!r}"
+        if expected.max_duration is not None:
+            best = self.best_duration()
+            if best is None or best > expected.max_duration:
+                return False, f"expected a feasible duration <= {expected.max_duration} s, best {best}"
+        return True, ""
+
+    def best_duration(self) -> float | None:
+        d = [o.duration_s for o in self.outcomes.values() if o.feasible]
+        return min(d) if d else None
+
+
+def default_planners(problem: Problem, robot) -> list[str]:
+    """Every planner that applies to the task, baselines first."""
+    names = list(PLANNERS)
+    if problem.task.kind != "bug2" or problem.task.sensing_range is None:
+        names = [n for n in names if n != "ruckig_online"]
+    return names
+
+
+def build_motion(problem: Problem, robot):
+    """The task's geometry (:class:`~planner.paths.motion.Motion`)."""
+    from planner.paths.motion import free_motion, ik_waypoints, line_motion
+
+    task = problem.task
+    if task.kind == "free":
+        if task.joint_waypoints is not None:
+            return free_motion(robot, np.array(task.joint_waypoints, float))
+        P = np.array(task.waypoints, float)
+        Q, _, notes = ik_waypoints(robot, P, task.tool_pitch)
+        return free_motion(robot, Q, P, tuple(notes))
+    if task.kind == "line":
+        return line_motion(robot, np.array(task.waypoints, float), task.tool_pitch, task.stop_at_waypoints,
+                           task.blend_tolerance)
+    if task.kind == "bug2":
+        from planner.paths.bug2_motion import bug2_motion
+
+        circles = [(tuple(o.cylinder.center), o.cylinder.radius) for o in problem.obstacles]
+        P = np.array(task.waypoints, float)
+        return bug2_motion(robot, P[0], P[1], circles, clearance=task.clearance, turn=task.turn,
+                           pitch=task.tool_pitch, roll=task.tool_roll)
+    raise ValueError(task.kind)
+
+
+def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
+          out_dir=None) -> SolveResult:
+    """Solve one problem with every planner and verify each trajectory.
+
+    Args:
+        problem: A loaded problem (:func:`planner.load_problem`).
+        planners: Planner names; default the problem's list, else every planner that applies.
+        dt: Verifier sampling step in [s].
+        out_dir: Where analysis tasks (workspaces) write their figures; None writes nothing.
+
+    Returns:
+        A :class:`SolveResult`; failures are statuses, never exceptions (except programming errors).
+    """
+    t0 = time.perf_counter()
+    kind = problem.task.kind
+    try:
+        robot = problem.robot_model()
+        if kind not in TRAJECTORY_TASKS:
+            from planner.analysis import run_analysis
+
+            status, message, extras = run_analysis(problem, robot, out_dir)
+            return SolveResult(problem.name, kind, status, message, {}, extras=extras,
+                               solve_ms=(time.perf_counter() - t0) * 1e3)
+        motion = build_motion(problem, robot)
+    except (UnreachableError, UnreachableGoalError) as e:
+        return SolveResult(problem.name, kind, "unreachable", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3)
+    except ObstacleError as e:
+        return SolveResult(problem.name, kind, "invalid", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3)
+    except (PathError, InfeasibleError) as e:
+        return SolveResult(problem.name, kind, "infeasible", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3)
+
+    limits = limits_for(problem, robot)
+    payload = robot.payload if problem.payload is None else problem.payload
+    names = planners or problem.planners or default_planners(problem, robot)
+    options = {name: dict(opts) for name, opts in problem.options.items()}
+    options.setdefault("lspb", {}).setdefault("accel_factor", problem.baseline.accel_factor)
+    if problem.task.sensing_range is not None:
+        options.setdefault("ruckig_online", {})["sensing_range"] = problem.task.sensing_range
+    ctx = PlanContext(robot, motion, limits, payload, problem.baseline.segment_time, options)
+    outcomes = {}
+    for name in names:
+        planner = get_planner(name)
+        if not planner.applies(ctx):
+            outcomes[name] = PlannerOutcome(name, Status.NOT_APPLICABLE, "does not apply to this task", None, None,
+                                            0.0, planner.baseline)
+            continue
+        res = planner.plan(ctx)
+        report = None
+        if res.trajectory is not None:
+            report = verify(res.trajectory, robot, limits, payload, motion, judge_jerk=res.claims_jerk,
+                            judge_path=res.follows_path, dt=dt)
+        outcomes[name] = PlannerOutcome(name, res.status, res.message, res.trajectory, report, res.solve_ms,
+                                        planner.baseline, res.extras)
+    n_seg = len(motion.joint_waypoints) - 1
+    baseline_s = problem.baseline.segment_time * n_seg
+    if any(o.feasible for o in outcomes.values()):
+        status, message = "feasible", "; ".join(motion.notes)
+    else:
+        status = "infeasible"
+        message = "; ".join(f"{o.planner}: {_why(o)}" for o in outcomes.values() if o.status != Status.NOT_APPLICABLE)
+    extras = {"notes": list(motion.notes), "key_configurations": motion.key_configurations}
+    return SolveResult(problem.name, kind, status, message, outcomes, baseline_s, extras, motion,
+                       (time.perf_counter() - t0) * 1e3)
+
+
+def _why(o: PlannerOutcome) -> str:
+    if o.report is not None and o.report.violations:
+        return ", ".join(o.report.violations[:2])
+    return o.message or o.status.value
+
+
+__all__ = ["solve", "SolveResult", "PlannerOutcome", "build_motion", "PlannerError"]
