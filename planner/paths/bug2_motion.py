@@ -1,0 +1,349 @@
+"""Bug2 for the arm: the tool's Bug2 path as rest-to-rest joint paths, chosen for whole-arm clearance.
+
+The tool's planar Bug2 path (:mod:`planner.paths.bug2`) is lifted to the task height z as
+:class:`~planner.paths.cartesian.Line3` / :class:`~planner.paths.cartesian.Arc3` primitives and
+split at its corners (hit, leave and pillar-switch points, where the tangent jumps): the arm rests
+at each corner, since a sharp corner cannot be passed at speed. Each piece becomes a joint path by
+dense IK with branch continuity (:func:`~planner.paths.cartesian.joint_path`).
+
+Bug2 keeps only the tool clear. A floor-to-ceiling pillar can also hit the links (SEED_NOTES,
+"Bug2"): with the arm reaching out from its base, walking round the far side of a pillar puts the
+pillar between the base and the tool. With ``turn="auto"`` both directions are built and their
+whole-arm clearance computed at every IK sample, with the capsules of the verifier (one per pair
+of consecutive chain points, radii from the model file, :func:`planner.verify.segment_circle_clearance`);
+the direction whose arm stays clear is taken, the shorter if both are.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.errors import InfeasibleError, PathError, PlannerError
+from planner.paths.base import SplinePath
+from planner.paths.bug2 import TURNS, Arc, Bug2Path, Circle, plan_both, plan_bug2
+from planner.paths.cartesian import Arc3, Curve, Line3, joint_path
+from planner.paths.motion import Motion, ik_waypoints
+from planner.verify import link_names, segment_circle_clearance
+
+REST_TOL = 1e-6      # [m] m1 and m2 must be reached this closely
+_ARM_TOL = 1e-9      # [m] a link this close to a pillar still counts as clear
+_TOOL_TOL = 1e-6     # [m] the tool may come this much inside its margin (IK and spline error)
+_REF_DS = 5e-4       # [m] spacing of the reference polyline
+
+_LYNXMOTION_LINKS = {"base": "base column", "link 1": "turret", "link 2": "upper arm", "link 3": "forearm",
+                     "link 4": "wrist link", "link 5": "tool"}
+
+
+@dataclass(frozen=True)
+class ArmClearance:
+    """Whole-arm clearance of one candidate path, at the IK samples of its joint paths.
+
+    Attributes:
+        arm_m: Smallest distance of any link capsule from any pillar surface in [m] (< 0: inside).
+        link: Name of that capsule ("base", "link 1", ...), as :func:`planner.verify.link_names`.
+        pillar: 0-based pillar index.
+        tool_at: Tool position at that moment in [m]. Shape (3,).
+        s: Arc length along the Bug2 path at that moment in [m].
+        tool_m: Smallest distance of the tool point from any pillar surface in [m].
+        margin: The tool's required margin (the clearance) in [m].
+    """
+
+    arm_m: float
+    link: str
+    pillar: int
+    tool_at: np.ndarray
+    s: float
+    tool_m: float
+    margin: float
+
+    @property
+    def holds(self) -> bool:
+        return self.arm_m >= -_ARM_TOL and self.tool_m >= self.margin - _TOOL_TOL
+
+    def to_dict(self) -> dict:
+        return {"arm_m": self.arm_m, "link": self.link, "pillar": self.pillar, "tool_at": self.tool_at.tolist(),
+                "s": self.s, "tool_m": self.tool_m, "holds": self.holds}
+
+
+@dataclass(frozen=True)
+class _Candidate:
+    path: Bug2Path
+    segments: tuple[SplinePath, ...]
+    piece_s: np.ndarray          # arc length at the start of every piece and at the end, (P + 1,)
+    pitches: list                # tool pitch at every rest point, [rad] or None
+    q_start: np.ndarray
+    clearance: ArmClearance
+
+
+def bug2_motion(robot, start, goal, circles: Sequence[Circle], clearance: float = 0.02, turn: str = "auto",
+                pitch: float | None = None, roll: float = 0.0, ds: float = 0.002) -> Motion:
+    """The arm's Bug2 task: rest-to-rest joint paths along the tool's Bug2 path, the arm kept clear.
+
+    Args:
+        robot: A serial robot.
+        start, goal: m1 and m2, tool positions in [m] at the same height z. Shape (3,).
+        circles: Pillars as ((cx, cy), r) in [m], floor to ceiling.
+        clearance: Margin of the tool point from every pillar surface in [m]. The links are kept
+            clear of the pillars by their own capsule radii (models/*.yaml ``radius``).
+        turn: "left", "right" (forced; its arm clearance is reported, the verifier judges) or
+            "auto" (the direction whose whole arm stays clear, the shorter if both).
+        pitch: Tool pitch in [rad] (Lynxmotion psi = q2 + q3 + q4), held along the path; None lets IK
+            choose it at every rest point, interpolated linearly in between.
+        roll: Tool roll in [rad].
+        ds: IK sampling step along the path in [m].
+
+    Returns:
+        The :class:`~planner.paths.motion.Motion`. ``extras``: ``turn``, ``clearances`` (per turn
+        built, :meth:`ArmClearance.to_dict`), ``bug2_length`` [m], ``bug2_path`` (the
+        :class:`~planner.paths.bug2.Bug2Path` taken), ``z`` [m], ``pitch`` (per rest point),
+        ``waypoint_names`` and ``waypoint_s`` [m] (aligned with ``joint_waypoints``).
+
+    Raises:
+        PathError: m1 and m2 at different heights; for a forced turn, IK fails along the path.
+        UnreachableError: m1 or m2 out of the arm's reach.
+        ObstacleError: m1 or m2 inside an inflated pillar (from :func:`~planner.paths.bug2.plan_bug2`).
+        UnreachableGoalError: the pillars enclose the goal (Bug2's walk returns to its hit point).
+        InfeasibleError: with ``turn="auto"``, neither direction keeps the whole arm clear; the
+            message names the link, the pillar and where.
+    """
+    start, goal = (np.asarray(p, float).reshape(3) for p in (start, goal))
+    if abs(start[2] - goal[2]) > 1e-9:
+        raise PathError(f"Bug2 plans in a horizontal plane: m1 z = {start[2]:.6g} m and m2 z = {goal[2]:.6g} m differ")
+    z = float(start[2])
+    pillars = [(np.asarray(c, float).reshape(2), float(r)) for c, r in circles]
+    ik_waypoints(robot, np.array([start, goal]), pitch)  # m1 and m2 within reach, named as the task's points 1, 2
+
+    if turn == "auto":
+        plans = plan_both(start[:2], goal[:2], pillars, clearance)
+        errors = [p for p in plans.values() if isinstance(p, PlannerError)]
+        if errors:  # obstacle and trap errors hold for both directions alike
+            raise errors[0]
+    else:
+        plans = {turn: plan_bug2(start[:2], goal[:2], pillars, clearance, turn)}
+
+    built: dict[str, _Candidate] = {}
+    failed: dict[str, PlannerError] = {}
+    for name, path in plans.items():
+        try:
+            built[name] = _build(robot, path, z, pillars, clearance, pitch, roll, ds)
+        except PlannerError as e:
+            if turn != "auto":
+                raise
+            failed[name] = e
+        if not path.detours and name in built:
+            break  # a free m-line: both directions give the same path
+
+    notes: list[str] = []
+    if turn == "auto":
+        chosen, notes = _choose(robot, built, failed, clearance)
+    else:
+        chosen = built[turn]
+        c = chosen.clearance
+        verdict = "clear" if c.holds else "NOT clear (the verifier will judge)"
+        notes.append(f"turn {turn} (forced): whole arm {verdict}: {_describe(robot, c)}")
+    return _motion(robot, chosen, z, pillars, clearance, pitch, roll, built, notes)
+
+
+def _lift(prim, z: float):
+    """A planar Bug2 primitive as a Cartesian one at height ``z``."""
+    if isinstance(prim, Arc):
+        return Arc3(np.array([*prim.center, z]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]),
+                    prim.radius, prim.theta0, prim.sweep)
+    return Line3(np.array([*prim.p0, z]), np.array([*prim.p1, z]))
+
+
+def _pieces(path: Bug2Path) -> list[list[int]]:
+    """Primitive indices of every rest-to-rest piece: the path split at its corners."""
+    cuts = {int(np.argmin(np.abs(path.breaks - c.s))) for c in path.corners}
+    pieces, cur = [], []
+    for k in range(len(path.primitives)):
+        if k in cuts and cur:
+            pieces.append(cur)
+            cur = []
+        cur.append(k)
+    if cur:
+        pieces.append(cur)
+    return pieces
+
+
+def _build(robot, path: Bug2Path, z: float, pillars, clearance: float, pitch, roll: float, ds: float) -> _Candidate:
+    """Joint paths of one Bug2 path, piece by piece with branch continuity, and their arm clearance."""
+    pieces = _pieces(path)
+    piece_s = np.array([path.breaks[p[0]] for p in pieces] + [path.length]) if pieces else np.zeros(1)
+    rest = np.array([[*path.point_at(s), z] for s in piece_s])
+    Q0, pitches, _ = ik_waypoints(robot, rest, pitch)
+    segs, q = [], Q0[0]
+    for i, idx in enumerate(pieces):
+        curve = Curve(tuple(_lift(path.primitives[k], z) for k in idx))
+        seg = joint_path(robot, curve, pitches[i], pitches[i + 1], q, segment=i + 1, ds=ds, roll=roll)
+        segs.append(seg)
+        q = seg.end
+    clear = arm_clearance(robot, segs, piece_s, pillars, clearance)
+    return _Candidate(path, tuple(segs), piece_s, pitches, Q0[0], clear)
+
+
+def arm_clearance(robot, segments: Sequence[SplinePath], piece_s: np.ndarray, pillars, margin: float) -> ArmClearance:
+    """Whole-arm and tool clearance at every IK sample of ``segments`` (spline knots).
+
+    Args:
+        robot: A serial robot with ``chain_points`` and capsule ``radii``.
+        segments: Joint paths, one per piece.
+        piece_s: Path arc length at each piece's start in [m]. Shape (P + 1,).
+        pillars: ((cx, cy), r) in [m].
+        margin: The tool's required margin in [m].
+    """
+    Q = np.vstack([seg.q_knots for seg in segments]) if segments else np.zeros((1, robot.n_joints))
+    s = np.concatenate([piece_s[i] + seg.s_knots for i, seg in enumerate(segments)]) if segments else np.zeros(1)
+    pts = robot.chain_points(Q)
+    radii = np.concatenate([[robot.radii[0]], robot.radii])  # the base column takes link 1's radius (verify._clearance)
+    names = link_names(robot)
+    best = (np.inf, "", -1, 0)
+    tool_min = np.inf
+    for o, (c, r) in enumerate(pillars):
+        d = segment_circle_clearance(pts[:, :-1], pts[:, 1:], c, r) - radii
+        k, link = np.unravel_index(int(np.argmin(d)), d.shape)
+        if d[k, link] < best[0]:
+            best = (float(d[k, link]), names[link], o, int(k))
+        tool_min = min(tool_min, float(np.min(np.linalg.norm(pts[:, -1, :2] - c, axis=1) - r)))
+    arm, link, o, k = best
+    return ArmClearance(arm, link, o, pts[k, -1].copy(), float(s[k]), tool_min, margin)
+
+
+def _link_label(robot, link: str) -> str:
+    desc = _LYNXMOTION_LINKS.get(link) if robot.name == "lynxmotion" else None
+    return f"{desc} ({link})" if desc else link
+
+
+def _describe(robot, c: ArmClearance) -> str:
+    if not np.isfinite(c.arm_m):
+        return "no pillars"
+    p = ", ".join(f"{v:.3f}" for v in c.tool_at)
+    where = f"pillar {c.pillar}, tool at ({p}) m, s = {c.s:.3f} m"
+    if c.arm_m < -_ARM_TOL:
+        text = f"{_link_label(robot, c.link)} would pass {-c.arm_m * 1e3:.1f} mm inside {where}"
+    else:
+        text = f"closest link {_link_label(robot, c.link)} {c.arm_m * 1e3:.1f} mm from {where}"
+    if c.tool_m < c.margin - _TOOL_TOL:
+        text += f"; tool only {c.tool_m * 1e3:.1f} mm from a pillar (margin {c.margin * 1e3:.1f} mm)"
+    return text
+
+
+def _hint(robot, c: ArmClearance, margin: float) -> str:
+    """Why a link at the tool end fails: its capsule is thicker than the tool's margin."""
+    names = link_names(robot)
+    radii = np.concatenate([[robot.radii[0]], robot.radii])
+    r_tool = float(radii[-1])
+    if c.link in names[-2:] and r_tool > margin:
+        return (f" (the capsules at the tool are {r_tool * 1e3:.0f} mm in radius, more than the clearance "
+                f"{margin * 1e3:.0f} mm: use clearance >= {r_tool:.3g} m)")
+    return ""
+
+
+def _choose(robot, built: dict[str, _Candidate], failed: dict[str, PlannerError], margin: float):
+    """The direction whose whole arm stays clear (the shorter if both), and notes saying why."""
+    ok = {t: c for t, c in built.items() if c.clearance.holds}
+    reasons = {t: f"{_describe(robot, c.clearance)}{_hint(robot, c.clearance, margin)}"
+               for t, c in built.items() if not c.clearance.holds}
+    reasons.update({t: f"no joint path ({e})" for t, e in failed.items()})
+    free_line = any(not c.path.detours for c in built.values())
+    if not ok:
+        if free_line:
+            raise InfeasibleError(f"the m-line is free of pillars for the tool, but the arm is not: "
+                                  f"{next(iter(reasons.values()))}", s=_first_s(built))
+        text = "; ".join(f"turn {t}: {reasons[t]}" for t in TURNS if t in reasons)
+        raise InfeasibleError(f"Bug2 cannot keep the whole arm clear either way: {text}", s=_first_s(built))
+    if free_line:
+        (c,) = ok.values()
+        return c, [f"m-line free: no detour; whole arm clear ({_describe(robot, c.clearance)})"]
+    if len(ok) == 2:
+        t = min(ok, key=lambda k: ok[k].path.length)
+        other = "right" if t == "left" else "left"
+        return ok[t], [f"both turns keep the whole arm clear (left: {ok['left'].clearance.arm_m * 1e3:.1f} mm, "
+                       f"right: {ok['right'].clearance.arm_m * 1e3:.1f} mm); took the shorter, {t} "
+                       f"({ok[t].path.length:.4f} m vs {ok[other].path.length:.4f} m)"]
+    (t,) = ok
+    other = "right" if t == "left" else "left"
+    return ok[t], [f"turn {other}: {reasons[other]}; took {t} "
+                   f"(whole arm clear: {_describe(robot, ok[t].clearance)})"]
+
+
+def _first_s(built: dict[str, _Candidate]) -> float | None:
+    return next((c.clearance.s for c in built.values()), None)
+
+
+def _motion(robot, c: _Candidate, z: float, pillars, clearance: float, pitch, roll: float,
+            built: dict[str, _Candidate], notes: list[str]) -> Motion:
+    """Fill the Motion: rest points and bypass points in path order, their configurations, the reference."""
+    path = c.path
+    corner_kind = {round(float(k.s), 9): k.kind for k in path.corners}
+    # Rest points (piece ends) and bypass points, by arc length.
+    entries = []  # (s, name, q)
+    count = {"hit": 0, "leave": 0, "switch": 0}
+    det_of_hit = 0
+    for i, s in enumerate(c.piece_s):
+        q = c.q_start if i == 0 else c.segments[i - 1].end
+        if i == 0:
+            name = "m1"
+        elif i == len(c.piece_s) - 1:
+            name = "m2"
+        else:
+            kind = corner_kind.get(round(float(s), 9), "switch")
+            if kind == "hit":
+                count["hit"] += 1
+                det_of_hit = count["hit"]
+                count["switch"] = 0
+                name = f"hit {det_of_hit}"
+            elif kind == "leave":
+                name = f"leave {det_of_hit}"
+            else:
+                count["switch"] += 1
+                name = f"switch {det_of_hit}.{count['switch']}"
+        entries.append((float(s), name, np.asarray(q, float)))
+    for k, d in enumerate(path.detours):
+        if min(abs(d.s_bypass - e[0]) for e in entries) <= 1e-9:
+            continue  # the bypass point is a corner: already a rest point
+        i = int(np.clip(np.searchsorted(c.piece_s, d.s_bypass, "right") - 1, 0, len(c.segments) - 1))
+        q_path = c.segments[i].eval(np.array([d.s_bypass - c.piece_s[i]]))[0]
+        p = np.array([*d.bypass, z])
+        q_ik = _ik_at(robot, p, c, i, d.s_bypass, pitch, roll, q_path)
+        entries.append((float(d.s_bypass), f"bypass {k + 1}", q_ik))
+    entries.sort(key=lambda e: e[0])
+    Q = np.array([e[2] for e in entries])
+    names = [e[1] for e in entries]
+    stops = tuple(i for i, n in enumerate(names) if not n.startswith("bypass"))
+    key = {n: [float(v) for v in q] for n, q in zip(names, Q)}
+    pts, _ = path.sample(_REF_DS)
+    reference = np.column_stack([pts, np.full(len(pts), z)])
+    clearances = {t: b.clearance.to_dict() for t, b in built.items()}
+    extras = {
+        "turn": path.turn, "clearances": clearances, "bug2_length": path.length, "bug2_path": path, "z": z,
+        "pitch": list(c.pitches), "waypoint_names": names, "waypoint_s": [e[0] for e in entries],
+        "roll": roll,
+    }
+    notes = list(notes) + [f"Bug2 path {path.length:.4f} m turning {path.turn}, {len(path.detours)} detour(s), "
+                           f"{len(c.segments)} rest-to-rest piece(s)"]
+    start, goal = np.array([*path.start, z]), np.array([*path.goal, z])
+    return Motion(
+        segments=c.segments, joint_waypoints=Q, cart_waypoints=np.array([start, goal]),
+        waypoint_tol=np.full(2, REST_TOL), reference=reference, stops=stops, notes=tuple(notes),
+        key_configurations=key, obstacles=tuple((tuple(map(float, ctr)), r) for ctr, r in pillars),
+        clearance=clearance, extras=extras,
+    )
+
+
+def _ik_at(robot, p: np.ndarray, c: _Candidate, piece: int, s: float, pitch, roll: float, q_near: np.ndarray):
+    """IK at a point of piece ``piece`` on the branch of its joint path (the exact configuration there)."""
+    if c.pitches[piece] is None:
+        psi = None
+    else:
+        s0, s1 = c.piece_s[piece], c.piece_s[piece + 1]
+        psi = c.pitches[piece] + (c.pitches[piece + 1] - c.pitches[piece]) * (s - s0) / max(s1 - s0, 1e-12)
+    sols = robot.ik(p, psi, roll, near=q_near)
+    q = min(sols, key=lambda x: float(np.sum((((x - q_near) + np.pi) % (2 * np.pi) - np.pi) ** 2)))
+    return q_near + (((q - q_near) + np.pi) % (2 * np.pi) - np.pi)
+
+
+__all__ = ["bug2_motion", "arm_clearance", "ArmClearance"]
