@@ -1,0 +1,257 @@
+"""Many problems on one ``concurrent.futures.Executor``: a local process pool or a dask cluster.
+
+A problem that fails, times out or kills its worker becomes a row with its status and message;
+the others go on. A dead worker breaks a ``ProcessPoolExecutor``: the pool is rebuilt and the
+problems that were lost with it are resubmitted once (a problem that kills two workers is
+reported as such).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import threading
+import time
+import traceback
+from collections.abc import Callable, Iterable
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, wait, FIRST_COMPLETED
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from planner.errors import PlannerError, ProblemFileError
+from planner.problem import load_problem, problem_paths
+
+
+@dataclass
+class BatchResult:
+    """Rows of every problem, the invalid files, and per-problem verdicts."""
+
+    rows: list = field(default_factory=list)
+    invalid: list = field(default_factory=list)   # (path, message)
+    met: dict = field(default_factory=dict)       # problem name -> met its expected status
+    messages: dict = field(default_factory=dict)  # problem name -> why not
+    elapsed_s: float = 0.0
+
+    @property
+    def exit_code(self) -> int:
+        if self.invalid:
+            return 3
+        return 0 if all(self.met.values()) else 1
+
+
+class _Timeout(Exception):
+    pass
+
+
+def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: float | None = None,
+               plots: bool = True) -> dict:
+    """Load, solve and (if ``out``) write one problem file; runs inside a worker.
+
+    Returns:
+        ``{"name", "rows", "met", "why", "status"}`` — plain data, cheap to send back.
+    """
+    from planner.outputs import write_problem_outputs
+    from planner.report import rows_for
+    from planner.solve import solve
+
+    problem = load_problem(path)
+    use_alarm = timeout and threading.current_thread() is threading.main_thread() and hasattr(signal, "SIGALRM")
+    if use_alarm:
+        def _raise(signum, frame):
+            raise _Timeout()
+
+        old = signal.signal(signal.SIGALRM, _raise)
+        signal.setitimer(signal.ITIMER_REAL, timeout)
+    try:
+        out_dir = None if out is None else Path(out) / problem.name
+        result = solve(problem, planners, out_dir=out_dir)
+        rows = rows_for(result, problem.expected)
+        if out is not None:
+            write_problem_outputs(problem, result, rows, Path(out), plots=plots)
+    except _Timeout:
+        return _failure_row(problem.name, "timeout", f"timed out after {timeout:g} s", problem)
+    finally:
+        if use_alarm:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+            signal.signal(signal.SIGALRM, old)
+    met, why = result.met_expected(problem.expected)
+    return {"name": problem.name, "rows": rows, "met": met, "why": why, "status": result.status}
+
+
+def _failure_row(name: str, status: str, message: str, problem=None) -> dict:
+    exp = problem.expected.status if problem is not None and problem.expected is not None else ""
+    row = {"problem": name, "planner": "", "status": status, "feasible": False, "expected": exp,
+           "met_expected": False, "message": message}
+    return {"name": name, "rows": [row], "met": False, "why": message, "status": status}
+
+
+def make_executor(workers: int, scheduler: str | None = None) -> tuple[Executor | None, Callable[[], None]]:
+    """The executor seam: None (in-process) for 0 workers, a process pool, or a dask cluster.
+
+    ``scheduler`` is a dask scheduler address, or ``local`` for a LocalCluster with ``workers``
+    single-threaded worker processes. Returns the executor and a function that shuts it down.
+    """
+    if scheduler:
+        try:
+            from dask.distributed import Client, LocalCluster
+        except ImportError as e:
+            raise PlannerError("--scheduler needs dask: pip install 'planner[dask]'") from e
+        if scheduler == "local":
+            cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
+                                   dashboard_address=None)
+            client = Client(cluster)
+        else:
+            cluster, client = None, Client(scheduler)
+        executor = client.get_executor(pure=False)
+
+        def close():
+            client.close()
+            if cluster is not None:
+                cluster.close()
+
+        return executor, close
+    if workers <= 0:
+        return None, lambda: None
+    pool = ProcessPoolExecutor(max_workers=workers)
+    return pool, lambda: pool.shutdown(wait=True, cancel_futures=True)
+
+
+def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", planners: list[str] | None = None,
+              workers: int = 1, scheduler: str | None = None, timeout: float | None = None, resume: bool = False,
+              plots: bool = True, progress: Callable[[str, dict], None] | None = None,
+              executor: Executor | None = None) -> BatchResult:
+    """Solve every problem file under ``paths``.
+
+    Args:
+        paths: Problem files or folders.
+        out: Output folder, or None to write nothing.
+        planners: Planner names overriding the problems' lists.
+        workers: Local worker processes (0: in this process).
+        scheduler: dask scheduler address (or ``local``) instead of the local pool.
+        timeout: Per-problem time limit in [s].
+        resume: Skip problems whose outputs under ``out`` are complete and current.
+        plots: Write the figures.
+        progress: Called as ``progress(path, outcome)`` after each problem.
+        executor: An executor to use as is (not shut down here).
+    """
+    from planner.outputs import completed_rows
+
+    t0 = time.perf_counter()
+    batch = BatchResult()
+    files = problem_paths(paths)
+    todo: list[str] = []
+    for f in files:
+        try:
+            problem = load_problem(f)
+        except ProblemFileError as e:
+            batch.invalid.append((str(f), str(e)))
+            if progress:
+                progress(str(f), {"status": "invalid file", "message": str(e)})
+            continue
+        if resume and out is not None:
+            rows = completed_rows(Path(out) / problem.name, f)
+            if rows is not None:
+                _collect(batch, {"name": problem.name, "rows": rows, "met": all(r.get("met_expected") for r in rows),
+                                 "why": "", "status": "resumed"})
+                if progress:
+                    progress(str(f), {"status": "skipped (complete)"})
+                continue
+        todo.append(str(f))
+
+    args = (None if out is None else str(out), planners, timeout, plots)
+    own = executor is None
+    close = lambda: None  # noqa: E731
+    if own:
+        executor, close = make_executor(workers, scheduler)
+    try:
+        if executor is None:
+            for f in todo:
+                _finish(batch, f, _guarded(f, *args), progress)
+        else:
+            _run_on(executor, todo, args, batch, progress, workers, rebuild=own and not scheduler)
+    finally:
+        if own:
+            close()
+    order = {p.stem: i for i, p in enumerate(files)}
+    batch.rows.sort(key=lambda r: order.get(r["problem"], len(order)))
+    batch.elapsed_s = time.perf_counter() - t0
+    return batch
+
+
+def _guarded(path: str, *args) -> dict:
+    try:
+        return solve_file(path, *args)
+    except PlannerError as e:
+        return _failure_row(Path(path).stem, "failed", str(e))
+    except Exception as e:  # a bug in one problem must not stop the batch
+        return _failure_row(Path(path).stem, "error", f"{type(e).__name__}: {e} ({_where(e)})")
+
+
+def _where(e: Exception) -> str:
+    tb = traceback.extract_tb(e.__traceback__)
+    return f"{tb[-1].filename}:{tb[-1].lineno}" if tb else ""
+
+
+def _run_on(executor: Executor, todo: list[str], args: tuple, batch: BatchResult, progress, workers: int,
+            rebuild: bool) -> None:
+    pending: dict[Future, str] = {executor.submit(_guarded, f, *args): f for f in todo}
+    retried: set[str] = set()
+    while pending:
+        done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+        broken = []
+        for fut in done:
+            f = pending.pop(fut)
+            try:
+                _finish(batch, f, fut.result(), progress)
+            except BrokenProcessPool:
+                broken.append(f)
+            except Exception as e:  # the executor itself failed on this task (e.g. a dask worker died)
+                _finish(batch, f, _failure_row(Path(f).stem, "error", f"worker failed: {type(e).__name__}: {e}"),
+                        progress)
+        if broken and rebuild:
+            # Every task still in the broken pool is lost with it: collect them, rebuild, resubmit once.
+            for fut in list(pending):
+                broken.append(pending.pop(fut))
+            executor.shutdown(wait=False, cancel_futures=True)
+            executor = ProcessPoolExecutor(max_workers=max(1, workers))
+            for f in broken:
+                if f in retried:
+                    _finish(batch, f, _failure_row(Path(f).stem, "error", "the worker process died (twice)"), progress)
+                else:
+                    retried.add(f)
+                    pending[executor.submit(_guarded, f, *args)] = f
+    if rebuild:
+        executor.shutdown(wait=True)
+
+
+def _finish(batch: BatchResult, path: str, outcome: dict, progress) -> None:
+    _collect(batch, outcome)
+    if progress:
+        progress(path, outcome)
+
+
+def _collect(batch: BatchResult, outcome: dict) -> None:
+    batch.rows.extend(outcome["rows"])
+    batch.met[outcome["name"]] = bool(outcome["met"])
+    if outcome.get("why"):
+        batch.messages[outcome["name"]] = outcome["why"]
+
+
+def write_summary(batch: BatchResult, out: str | Path) -> None:
+    """summary.csv and summary.md under ``out`` (atomic), plus the overview figure."""
+    from planner.outputs import atomic_write
+    from planner.report import to_csv, to_markdown
+
+    out = Path(out)
+    atomic_write(out / "summary.csv", to_csv(batch.rows))
+    atomic_write(out / "summary.md", to_markdown(batch.rows))
+    try:
+        from planner.plot.trajectory import plot_overview
+
+        plot_overview([r for r in batch.rows if r.get("duration_s") is not None], out / "overview.png")
+    except ImportError:  # pragma: no cover - plots are optional
+        pass
+
+
+__all__ = ["run_batch", "solve_file", "make_executor", "write_summary", "BatchResult", "os"]

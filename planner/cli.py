@@ -1,0 +1,182 @@
+"""The ``planner`` command: a thin layer over the Python API.
+
+Exit codes: 0 every problem met its expected status; 1 some did not; 2 usage error; 3 some
+problem files are invalid (the valid ones are still solved).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+
+from planner.errors import PlannerError
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="planner", description="Time-optimal, verified trajectories for robot arms.")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    s = sub.add_parser("solve", help="solve problem files and write tables, trajectories and plots")
+    s.add_argument("paths", nargs="+", metavar="PATH", help="problem files or folders")
+    s.add_argument("--out", default="results", help="output folder (default: results/)")
+    s.add_argument("--planners", help="comma-separated planner names, overriding the problems' lists")
+    s.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),
+                   help="local worker processes (0: in this process; default: up to 2)")
+    s.add_argument("--scheduler", help="dask scheduler address, or 'local' for a LocalCluster")
+    s.add_argument("--timeout", type=float, help="per-problem time limit in seconds")
+    s.add_argument("--resume", action="store_true", help="skip problems whose outputs are complete")
+    s.add_argument("--no-plots", action="store_true", help="skip the figures")
+
+    v = sub.add_parser("validate", help="check problem files without solving them")
+    v.add_argument("paths", nargs="+", metavar="PATH")
+
+    r = sub.add_parser("report", help="print the summary table of an output folder")
+    r.add_argument("dir", metavar="DIR")
+
+    w = sub.add_parser("workspace", help="sample and plot a serial arm's reachable workspace")
+    w.add_argument("robot", help="model name or path")
+    w.add_argument("--seed-ranges", action="store_true", help="the seed's +-90 deg plot ranges (its Figure 2)")
+    w.add_argument("--samples", type=int, default=15, help="samples per joint")
+    w.add_argument("--out", default="results/workspace", help="output folder")
+
+    b = sub.add_parser("bench", help="benchmarks: write results/benchmarks.md and .csv")
+    b.add_argument("--quick", action="store_true", help="a reduced run (under two minutes)")
+    b.add_argument("--out", default="results", help="output folder")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        return _COMMANDS[args.command](args)
+    except PlannerError as e:
+        print(f"planner: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("planner: interrupted", file=sys.stderr)
+        return 130
+
+
+def _solve(args) -> int:
+    from planner.batch import run_batch, write_summary
+    from planner.problem import problem_paths
+    from planner.timing import PLANNERS
+
+    files = problem_paths(args.paths)
+    missing = [str(f) for f in files if not f.exists()]
+    if missing or not files:
+        print(f"planner: error: no such problem file or folder: {', '.join(missing) or ' '.join(args.paths)}",
+              file=sys.stderr)
+        return 2
+    planners = None
+    if args.planners:
+        planners = [p.strip() for p in args.planners.split(",") if p.strip()]
+        unknown = [p for p in planners if p not in PLANNERS]
+        if unknown:
+            print(f"planner: error: unknown planner(s) {', '.join(unknown)}; available: {', '.join(PLANNERS)}",
+                  file=sys.stderr)
+            return 2
+    with _Progress(len(files)) as progress:
+        batch = run_batch(files, args.out, planners, args.workers, args.scheduler, args.timeout, args.resume,
+                          plots=not args.no_plots, progress=progress)
+    write_summary(batch, args.out)
+    for path, msg in batch.invalid:
+        print(msg, file=sys.stderr)
+    for name, why in batch.messages.items():
+        if not batch.met.get(name, True):
+            print(f"{name}: {why}", file=sys.stderr)
+    n_ok = sum(batch.met.values())
+    print(f"{n_ok}/{len(batch.met)} problems met their expected status; {len(batch.invalid)} invalid file(s); "
+          f"{batch.elapsed_s:.1f} s; summary in {Path(args.out) / 'summary.md'}")
+    return batch.exit_code
+
+
+def _validate(args) -> int:
+    from planner.errors import ProblemFileError
+    from planner.problem import load_problem, problem_paths
+
+    files = problem_paths(args.paths)
+    if not files:
+        print("planner: error: no problem files", file=sys.stderr)
+        return 2
+    bad = 0
+    for f in files:
+        try:
+            p = load_problem(f)
+            print(f"{f}: ok ({p.task.kind}, robot {p.robot})")
+        except ProblemFileError as e:
+            bad += 1
+            print(str(e), file=sys.stderr)
+    return 3 if bad else 0
+
+
+def _report(args) -> int:
+    d = Path(args.dir)
+    md = d / "summary.md"
+    if not md.exists():
+        print(f"planner: error: {md} does not exist (run planner solve ... --out {d})", file=sys.stderr)
+        return 2
+    print(md.read_text())
+    return 0
+
+
+def _workspace(args) -> int:
+    from planner.robot.workspace import run_workspace
+
+    summary = run_workspace(args.robot, args.seed_ranges, Path(args.out), args.samples)
+    print(json.dumps({k: summary[k] for k in ("robot", "ranges", "n_points", "extent", "files")}, indent=2))
+    return 0
+
+
+def _bench(args) -> int:
+    from planner.bench import run_bench
+
+    path = run_bench(Path(args.out), quick=args.quick)
+    print(f"wrote {path}")
+    return 0
+
+
+_COMMANDS = {"solve": _solve, "validate": _validate, "report": _report, "workspace": _workspace, "bench": _bench}
+
+
+class _Progress:
+    """A rich progress bar on a terminal; plain lines otherwise."""
+
+    def __init__(self, total: int):
+        self.total = total
+        self.count = 0
+        self.tty = sys.stdout.isatty()
+        self._bar = None
+
+    def __enter__(self):
+        if self.tty:
+            from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+            self._bar = Progress(TextColumn("[bold]solving"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                                 TextColumn("{task.description}"))
+            self._bar.__enter__()
+            self._task = self._bar.add_task("", total=self.total)
+        return self
+
+    def __call__(self, path: str, outcome: dict) -> None:
+        self.count += 1
+        name = outcome.get("name", Path(path).stem)
+        status = outcome.get("status", "")
+        met = outcome.get("met")
+        mark = "" if met is None else (" ok" if met else " NOT as expected")
+        if self._bar is not None:
+            self._bar.update(self._task, advance=1, description=f"{name}: {status}{mark}")
+        else:
+            print(f"[{self.count}/{self.total}] {name}: {status}{mark}", flush=True)
+
+    def __exit__(self, *exc):
+        if self._bar is not None:
+            self._bar.__exit__(*exc)
+        return False
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,132 @@
+"""Per-problem outputs under ``DIR/<problem>/``, written atomically.
+
+``problem.json`` (the resolved problem), ``<planner>.csv`` (1 ms samples:
+``t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun``), plots, and last ``result.json`` — its presence
+(with the problem file's hash) marks the outputs complete for ``--resume``.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+RESULT_FILE = "result.json"
+
+
+def atomic_write(path: Path, data: str | bytes) -> None:
+    """Write to a temporary file beside ``path`` and rename it into place."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data.encode() if isinstance(data, str) else data)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def file_hash(path: str | Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
+
+
+def completed_rows(problem_dir: Path, source: str | Path) -> list[dict] | None:
+    """The rows of a finished earlier run of this very problem file, or None."""
+    f = Path(problem_dir) / RESULT_FILE
+    if not f.exists():
+        return None
+    try:
+        data = json.loads(f.read_text())
+    except (OSError, ValueError):
+        return None
+    if data.get("source_hash") != file_hash(source):
+        return None
+    return data.get("rows")
+
+
+def trajectory_csv(trajectory, robot, payload: float, dt: float = 1e-3) -> str:
+    """The trajectory sampled every ``dt`` with inverse-dynamics torques, as CSV text."""
+    t, q, qd, qdd, _ = trajectory.sample(dt)
+    tau = robot.inverse_dynamics(q, qd, qdd, payload)
+    n = q.shape[1]
+    header = ["t"] + [f"{p}{j + 1}" for p in ("q", "qd", "qdd", "tau") for j in range(n)]
+    data = np.column_stack([t, q, qd, qdd, tau])
+    lines = [",".join(header)] + [",".join(f"{x:.9g}" for x in row) for row in data]
+    return "\n".join(lines) + "\n"
+
+
+def _jsonable(x):
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, (np.floating, np.integer)):
+        return x.item()
+    if isinstance(x, (str, int, float, bool)) or x is None:
+        return x
+    return str(x)
+
+
+def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plots: bool = True) -> Path:
+    """Write everything for one solved problem; returns its folder."""
+    d = Path(out_dir) / problem.name
+    d.mkdir(parents=True, exist_ok=True)
+    try:
+        resolved = problem.resolved()
+    except Exception as e:  # a problem whose robot cannot load still gets its result written
+        resolved = {"name": problem.name, "error": str(e)}
+    atomic_write(d / "problem.json", json.dumps(_jsonable(resolved), indent=2) + "\n")
+    robot = None
+    if result.outcomes:
+        robot = problem.robot_model()
+        from planner.problem import limits_for
+
+        limits = limits_for(problem, robot)
+        payload = robot.payload if problem.payload is None else problem.payload
+        for name, o in result.outcomes.items():
+            if o.trajectory is not None:
+                atomic_write(d / f"{name}.csv", trajectory_csv(o.trajectory, robot, payload))
+        if plots:
+            _plots(problem, result, rows, robot, limits, payload, d)
+    data = {
+        "problem": problem.name, "source": problem.source,
+        "source_hash": file_hash(problem.source) if problem.source else None,
+        "status": result.status, "message": result.message, "baseline_s": result.baseline_s,
+        "extras": _jsonable(result.extras),
+        "planners": {name: {"status": o.status.value, "message": o.message, "solve_ms": o.solve_ms,
+                            "duration_s": o.duration_s, "extras": _jsonable(o.extras),
+                            "report": None if o.report is None else _jsonable(o.report.to_dict())}
+                     for name, o in result.outcomes.items()},
+        "rows": _jsonable(rows),
+    }
+    atomic_write(d / RESULT_FILE, json.dumps(data, indent=2) + "\n")
+    return d
+
+
+def _plots(problem, result, rows, robot, limits, payload, d: Path) -> None:
+    from planner.plot.trajectory import plot_comparison, plot_joints, plot_tool_path
+
+    paths = {}
+    for name, o in result.outcomes.items():
+        if o.trajectory is None:
+            continue
+        t, q, qd, qdd, qddd = o.trajectory.sample(1e-3)
+        tau = robot.inverse_dynamics(q, qd, qdd, payload)
+        verdict = "feasible" if o.feasible else "NOT feasible"
+        plot_joints(t, q, qd, qdd, qddd, tau, limits, d / f"{name}.png",
+                    title=f"{problem.name} — {name} ({o.trajectory.duration:.3f} s, {verdict})")
+        paths[name] = robot.tool_positions(q[::10])
+    m = result.motion
+    obstacles = tuple(m.obstacles) if m is not None else ()
+    plot_tool_path(paths, d / "tool_path.png", waypoints=None if m is None else m.cart_waypoints,
+                   obstacles=obstacles, reference=None if m is None else m.reference, title=problem.name)
+    plot_comparison(rows, d / "comparison.png", title=problem.name)

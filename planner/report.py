@@ -1,0 +1,118 @@
+"""Tables: one row per problem x planner (``summary.csv``) and the readable ``summary.md``."""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+
+from planner.timing.base import Status
+
+COLUMNS = [
+    "problem", "planner", "status", "feasible", "duration_s", "baseline_s", "speedup", "max_vel_ratio",
+    "max_acc_ratio", "max_jerk_ratio", "max_torque_ratio", "path_error_m", "min_clearance_m", "solve_ms",
+]
+"""The contract's leading columns of summary.csv, in order."""
+
+EXTRA_COLUMNS = ["min_clearance_arm_m", "clearance_link", "waypoint_error_m", "joint_margin_rad", "peak_torque_Nm",
+                 "expected", "met_expected", "message"]
+
+
+def rows_for(result, expected=None) -> list[dict]:
+    """Summary rows of one :class:`~planner.solve.SolveResult`."""
+    met, why = result.met_expected(expected)
+    exp = "" if expected is None else expected.status
+    if not result.outcomes:
+        return [{
+            "problem": result.problem, "planner": result.kind, "status": result.status,
+            "feasible": result.status == "feasible", "solve_ms": result.solve_ms, "expected": exp,
+            "met_expected": met, "message": why or result.message,
+        }]
+    rows = []
+    for o in result.outcomes.values():
+        r = o.report
+        d = o.duration_s
+        row = {
+            "problem": result.problem, "planner": o.planner,
+            "status": "feasible" if o.feasible else (o.status.value if o.status != Status.OK else "violates"),
+            "feasible": o.feasible, "duration_s": d, "baseline_s": result.baseline_s,
+            "speedup": (result.baseline_s / d) if (d and result.baseline_s) else None,
+            "solve_ms": o.solve_ms, "expected": exp, "met_expected": met,
+            "message": "; ".join(r.violations[:3]) if (r is not None and r.violations) else o.message,
+        }
+        if r is not None:
+            row.update(
+                max_vel_ratio=r.max_vel_ratio, max_acc_ratio=r.max_acc_ratio, max_jerk_ratio=r.max_jerk_ratio,
+                max_torque_ratio=r.max_torque_ratio, path_error_m=r.path_error_m, min_clearance_m=r.min_clearance_tool_m,
+                min_clearance_arm_m=r.min_clearance_arm_m, clearance_link=r.clearance_link,
+                waypoint_error_m=r.waypoint_error_m, joint_margin_rad=r.joint_margin_rad,
+                peak_torque_Nm=max(r.sizing.peak_torque),
+            )
+        rows.append(row)
+    return rows
+
+
+def _cell(v) -> str:
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return ""
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
+
+
+def to_csv(rows: list[dict]) -> str:
+    """CSV text with the contract columns first, then the extras."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(COLUMNS + EXTRA_COLUMNS)
+    for r in rows:
+        w.writerow([_cell(r.get(c)) for c in COLUMNS + EXTRA_COLUMNS])
+    return buf.getvalue()
+
+
+def _fmt(v, spec: str) -> str:
+    return "" if v is None else format(v, spec)
+
+
+def to_markdown(rows: list[dict]) -> str:
+    """The summary as a readable table, grouped by problem, baselines first, with the verdict."""
+    out = ["# Summary", "",
+           "Every trajectory is checked by the independent verifier at 1 kHz. Ratios are peak / limit "
+           "(≤ 1 is within the limit); the jerk ratio counts only for planners that claim a jerk limit, "
+           "the path error only for planners that follow the path. `speedup` = 2 s-per-segment baseline "
+           "duration / duration.", ""]
+    problems: dict[str, list[dict]] = {}
+    for r in rows:
+        problems.setdefault(r["problem"], []).append(r)
+    for name, group in problems.items():
+        met = all(r.get("met_expected", True) for r in group)
+        exp = group[0].get("expected") or "-"
+        out.append(f"## {name}  (expected: {exp}; {'met' if met else '**NOT MET**'})")
+        out.append("")
+        if len(group) == 1 and group[0].get("duration_s") is None:
+            r = group[0]
+            out += [f"- {r['planner']}: **{r['status']}** — {r.get('message', '')}", ""]
+            continue
+        out.append("| planner | verdict | duration [s] | speed-up | v | a | j | τ | path err [mm] | clearance tool / arm [mm] | solve [ms] |")
+        out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+        for r in group:
+            clear = ""
+            if r.get("min_clearance_m") is not None:
+                clear = f"{r['min_clearance_m'] * 1e3:.1f} / {r['min_clearance_arm_m'] * 1e3:.1f}"
+            verdict = "✅ feasible" if r["feasible"] else f"❌ {r['status']}"
+            out.append(
+                f"| {r['planner']} | {verdict} | {_fmt(r.get('duration_s'), '.3f')} | {_fmt(r.get('speedup'), '.2f')} | "
+                f"{_fmt(r.get('max_vel_ratio'), '.3f')} | {_fmt(r.get('max_acc_ratio'), '.3f')} | "
+                f"{_fmt(r.get('max_jerk_ratio'), '.3g')} | {_fmt(r.get('max_torque_ratio'), '.3f')} | "
+                f"{_fmt(None if r.get('path_error_m') is None else r['path_error_m'] * 1e3, '.3g')} | {clear} | "
+                f"{_fmt(r.get('solve_ms'), '.0f')} |")
+        notes = [f"- {r['planner']}: {r['message']}" for r in group if r.get("message") and not r["feasible"]]
+        out += [""] + notes + ([""] if notes else [])
+    return "\n".join(out) + "\n"
+
+
+def read_csv(text: str) -> list[dict]:
+    """Rows of a summary.csv as dicts of strings."""
+    return list(csv.DictReader(io.StringIO(text)))
