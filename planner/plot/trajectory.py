@@ -1,0 +1,419 @@
+"""Figures of planned trajectories and of planner comparisons.
+
+* :func:`plot_joints`: q, q_dot, q_ddot, q_dddot and tau against time, with the limits.
+* :func:`plot_tool_path`: the end-effector paths in 3-D and in their widest 2-D view, with
+  waypoints, a reference path and the pillars.
+* :func:`plot_comparison`: one problem's durations per planner against the baseline.
+* :func:`plot_overview`: speed-up over the baseline per problem and planner.
+
+Every function draws on a :class:`~matplotlib.figure.Figure` with the Agg canvas (no pyplot, no
+global state), writes a PNG and returns its path. A planner keeps its colour in every figure.
+"""
+
+from __future__ import annotations
+
+import zlib
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Circle, Patch
+
+from planner.limits import Limits
+
+DPI = 110
+BASELINE_GREY = "#9a9a9a"
+_PLANNER_COLOURS = {
+    "toppra": "tab:blue", "ruckig": "tab:orange", "topp_jerk": "tab:green", "ruckig_online": "tab:red",
+    "lspb": "tab:purple", "cubic": "tab:brown", "spline": "tab:pink",
+}
+_SPARE_COLOURS = ("tab:olive", "tab:cyan", "tab:gray", "#1b9e77", "#d95f02", "#7570b3")
+
+
+def planner_colour(name: str) -> str:
+    """The colour a planner has in every figure (known planners fixed, others by a stable hash)."""
+    return _PLANNER_COLOURS.get(name, _SPARE_COLOURS[zlib.crc32(name.encode()) % len(_SPARE_COLOURS)])
+
+
+def _new_figure(figsize: tuple[float, float]) -> Figure:
+    fig = Figure(figsize=figsize, dpi=DPI)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def _save(fig: Figure, path: Path | str) -> Path:
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=DPI)
+    return path
+
+
+def _finite(*arrays) -> np.ndarray:
+    """All finite values of the arrays (None skipped), flattened."""
+    vals = [np.asarray(a, float).ravel() for a in arrays if a is not None]
+    v = np.concatenate(vals) if vals else np.zeros(0)
+    return v[np.isfinite(v)]
+
+
+# --------------------------------------------------------------------------------------------
+# Joint trajectories
+
+
+def _joint_limit_lines(ax, lower, upper, colours: list) -> None:
+    """Dashed lines at each joint's lower and upper limit (grey when all joints share them)."""
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    if np.allclose(lower, lower[0]) and np.allclose(upper, upper[0]):
+        for v in {float(lower[0]), float(upper[0])}:
+            ax.axhline(v, color="0.45", ls="--", lw=0.9)
+        return
+    for j, c in enumerate(colours):
+        for v in (lower[j], upper[j]):
+            ax.axhline(v, color=c, ls="--", lw=0.9, alpha=0.8)
+
+
+def _jerk_bound(qddd: np.ndarray, limits: Limits) -> float:
+    """A robust half-range for the jerk axis in [rad/s^3]: 3 j_max, else 1.5x the 99.5th
+    percentile of |q_dddot| (10 a_max when that is zero: jerk only at acceleration jumps)."""
+    if limits.j_max is not None:
+        return 3.0 * float(np.max(limits.j_max))
+    v = np.abs(_finite(qddd))
+    p = float(np.percentile(v, 99.5)) if len(v) else 0.0
+    return 1.5 * p if p > 0 else 10.0 * float(np.max(limits.a_max))
+
+
+def plot_joints(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, qddd: np.ndarray,
+                tau: np.ndarray | None, limits: Limits, path: Path | str, title: str = "") -> Path:
+    """Write the joint trajectories and their limits to a PNG: five stacked panels sharing t.
+
+    Position limits are drawn only where they keep the axis within 1.5x the data range. The jerk
+    axis is clipped to a robust range (3 j_max, or the 99.5th percentile without a jerk limit,
+    where acceleration jumps give spikes) and marked "clipped" when the data exceed it.
+
+    Args:
+        t: Sample times in [s]. Shape (N,).
+        q: Joint positions in [rad]. Shape (N, n).
+        qd: Joint velocities in [rad/s]. Shape (N, n).
+        qdd: Joint accelerations in [rad/s^2]. Shape (N, n).
+        qddd: Joint jerks in [rad/s^3]. Shape (N, n).
+        tau: Joint torques in [N m]. Shape (N, n); None leaves the panel empty.
+        limits: The limits the trajectory was planned for.
+        path: Output file (``.png``).
+        title: Figure title.
+
+    Returns:
+        The written path.
+    """
+    t = np.asarray(t, float)
+    n = np.asarray(q).shape[1]
+    colours = [f"C{j % 10}" for j in range(n)]
+    fig = _new_figure((10, 11))
+    axes = fig.subplots(5, 1, sharex=True)
+    panels = (
+        (q, r"$q$ [rad]", None),
+        (qd, r"$\dot{q}$ [rad/s]", limits.v_max),
+        (qdd, r"$\ddot{q}$ [rad/s$^2$]", limits.a_max),
+        (qddd, r"$\dddot{q}$ [rad/s$^3$]", limits.j_max),
+        (tau, r"$\tau$ [N m]", limits.tau_max),
+    )
+    for ax, (data, label, lim) in zip(axes, panels):
+        ax.set_ylabel(label)
+        ax.grid(True, lw=0.4, alpha=0.5)
+        if data is None:
+            ax.text(0.5, 0.5, "not computed", transform=ax.transAxes, ha="center", va="center", color="0.4")
+            continue
+        data = np.asarray(data, float)
+        for j in range(n):
+            ax.plot(t, data[:, j], color=colours[j], lw=1.2, label=f"q{j + 1}")
+        if lim is not None:
+            _joint_limit_lines(ax, -np.asarray(lim, float), lim, colours)
+    _position_limits(axes[0], q, limits, colours)
+    _clip_jerk(axes[3], qddd, limits)
+
+    handles = [Line2D([], [], color=c, lw=1.5) for c in colours]
+    handles.append(Line2D([], [], color="0.45", ls="--", lw=0.9))
+    axes[0].legend(handles, [f"q{j + 1}" for j in range(n)] + ["limit"], loc="upper left",
+                   bbox_to_anchor=(1.01, 1.0), fontsize=9, frameon=False)
+    axes[-1].set_xlabel("t [s]")
+    if len(t):
+        axes[-1].set_xlim(t[0], t[-1])
+    if title:
+        fig.suptitle(title)
+    return _save(fig, path)
+
+
+def _position_limits(ax, q, limits: Limits, colours: list) -> None:
+    """Position limits, each only if the axis stays within 1.5x the data range."""
+    v = _finite(q)
+    if not len(v):
+        return
+    lo, hi = float(v.min()), float(v.max())
+    span = max(hi - lo, 1e-3)
+    keep = lambda x: max(hi, x) - min(lo, x) <= 1.5 * span  # noqa: E731
+    drawn = []
+    same = np.allclose(limits.q_min, limits.q_min[0]) and np.allclose(limits.q_max, limits.q_max[0])
+    for j, c in enumerate(colours):
+        for x in (limits.q_min[j], limits.q_max[j]):
+            if keep(float(x)) and not (same and j > 0):
+                ax.axhline(x, color="0.45" if same else c, ls="--", lw=0.9, alpha=0.8)
+                drawn.append(float(x))
+    lo, hi = min([lo, *drawn]), max([hi, *drawn])
+    pad = 0.05 * max(hi - lo, 1e-3)
+    ax.set_ylim(lo - pad, hi + pad)
+
+
+def _clip_jerk(ax, qddd, limits: Limits) -> None:
+    v = np.abs(_finite(qddd))
+    bound = _jerk_bound(qddd, limits)
+    if len(v) and v.max() > bound * 1.05:
+        ax.set_ylim(-bound * 1.05, bound * 1.05)
+        ax.text(0.995, 0.96, f"clipped at ±{bound:.3g} (peak {v.max():.3g} rad/s³)", transform=ax.transAxes,
+                ha="right", va="top", fontsize=8, color="0.25",
+                bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.7", alpha=0.9))
+
+
+# --------------------------------------------------------------------------------------------
+# Tool paths
+
+_AXES = "xyz"
+
+
+def plot_tool_path(paths: Mapping[str, np.ndarray], path: Path | str, waypoints: np.ndarray | None = None,
+                   obstacles: Sequence = (), reference: np.ndarray | None = None, title: str = "") -> Path:
+    """Write the end-effector paths to a PNG: a 3-D view and the widest 2-D view.
+
+    The 2-D view is the top view (x-y) when there are pillars, else the plane of the two axes
+    with the largest spread (y-z for a path in the x = 0 plane).
+
+    Args:
+        paths: Tool positions per planner in [m]. Shape (N, 3) each.
+        path: Output file (``.png``).
+        waypoints: Task waypoints in [m], drawn numbered. Shape (k, 3).
+        obstacles: Vertical pillars as (centre, radius): centre (2,) in [m], radius in [m].
+        reference: The geometric path the planners should follow, in [m], dashed. Shape (M, 3).
+        title: Figure title.
+
+    Returns:
+        The written path.
+    """
+    pts = _finite_rows(list(paths.values()) + [waypoints, reference])
+    obstacles = [(np.asarray(c, float)[:2], float(r)) for c, r in obstacles]
+    lo, hi = (pts.min(0), pts.max(0)) if len(pts) else (np.zeros(3), np.ones(3))
+    span = hi - lo
+    margin = 0.05 * max(float(span.max()), 0.05)
+    z_range = (lo[2] - margin, hi[2] + margin)
+    for c, r in obstacles:
+        lo[:2], hi[:2] = np.minimum(lo[:2], c - r), np.maximum(hi[:2], c + r)
+    span = hi - lo
+    thin = int(np.argmin(span))
+    view = (0, 1) if obstacles else tuple(i for i in range(3) if i != thin)
+
+    fig = _new_figure((13, 5.8))
+    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    for name, p in paths.items():
+        p = np.asarray(p, float)
+        ax.plot(p[:, 0], p[:, 1], p[:, 2], color=planner_colour(name), lw=1.6, label=name)
+    if reference is not None:
+        r = np.asarray(reference, float)
+        ax.plot(r[:, 0], r[:, 1], r[:, 2], "k--", lw=1.0, label="reference")
+    for c, rad in obstacles:
+        _cylinder(ax, c, rad, z_range)
+    if waypoints is not None:
+        w = np.asarray(waypoints, float)
+        ax.scatter(w[:, 0], w[:, 1], w[:, 2], color="k", s=25, depthshade=False, label="waypoints")
+        for i, p in enumerate(w):
+            ax.text(p[0], p[1], p[2], f" {i + 1}", fontsize=9, fontweight="bold")
+    _equal_box(ax, lo, hi)
+    ax.view_init(elev=35 if thin == 2 else 20, azim={0: -25, 1: -70, 2: -60}[thin])
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("z [m]")
+    handles, labels = ax.get_legend_handles_labels()
+    if obstacles:
+        handles.append(Patch(color="tab:gray", alpha=0.35))
+        labels.append("pillars")
+    ax.legend(handles, labels, loc="upper left", fontsize=8)
+    ax.set_title("tool path")
+
+    side = fig.add_subplot(1, 2, 2)
+    i, k = view
+    for name, p in paths.items():
+        p = np.asarray(p, float)
+        side.plot(p[:, i], p[:, k], color=planner_colour(name), lw=1.6)
+    if reference is not None:
+        r = np.asarray(reference, float)
+        side.plot(r[:, i], r[:, k], "k--", lw=1.0)
+    for c, rad in obstacles:
+        side.add_patch(Circle(tuple(c), rad, fc="tab:gray", ec="0.3", alpha=0.35))
+    if waypoints is not None:
+        w = np.asarray(waypoints, float)
+        side.plot(w[:, i], w[:, k], "ko", ms=5)
+        for j, p in enumerate(w):
+            side.annotate(str(j + 1), (p[i], p[k]), xytext=(4, 4), textcoords="offset points", fontweight="bold")
+    side.set_xlim(lo[i] - margin, hi[i] + margin)
+    side.set_ylim(lo[k] - margin, hi[k] + margin)
+    side.set_aspect("equal", adjustable="datalim")
+    side.grid(True, lw=0.4, alpha=0.5)
+    side.set_xlabel(f"{_AXES[i]} [m]")
+    side.set_ylabel(f"{_AXES[k]} [m]")
+    side.set_title({(0, 1): "top view (x-y)", (1, 2): "side view (y-z)", (0, 2): "side view (x-z)"}[view])
+    if title:
+        fig.suptitle(title)
+    return _save(fig, path)
+
+
+def _finite_rows(arrays: list) -> np.ndarray:
+    rows = [np.asarray(a, float).reshape(-1, 3) for a in arrays if a is not None and len(a)]
+    p = np.concatenate(rows) if rows else np.zeros((0, 3))
+    return p[np.isfinite(p).all(1)]
+
+
+def _cylinder(ax, centre: np.ndarray, radius: float, z_range: tuple[float, float]) -> None:
+    th = np.linspace(0.0, 2 * np.pi, 48)
+    x, y = centre[0] + radius * np.cos(th), centre[1] + radius * np.sin(th)
+    z = np.array(z_range)
+    ax.plot_surface(np.tile(x, (2, 1)), np.tile(y, (2, 1)), np.repeat(z[:, None], len(th), 1),
+                    color="tab:gray", alpha=0.3, linewidth=0, shade=False)
+    for zz in z:
+        ax.plot(x, y, np.full_like(x, zz), color="0.35", lw=0.6)
+
+
+def _equal_box(ax, lo: np.ndarray, hi: np.ndarray) -> None:
+    """Axis limits and box aspect from the data ranges: one metre is one length on every axis,
+    with each side at least 15 % of the longest so flat paths keep a visible box."""
+    span = hi - lo
+    side = np.maximum(span, 0.15 * max(float(span.max()), 1e-3)) * 1.1
+    mid = (lo + hi) / 2
+    ax.set_xlim(mid[0] - side[0] / 2, mid[0] + side[0] / 2)
+    ax.set_ylim(mid[1] - side[1] / 2, mid[1] + side[1] / 2)
+    ax.set_zlim(mid[2] - side[2] / 2, mid[2] + side[2] / 2)
+    ax.set_box_aspect(tuple(side))
+
+
+# --------------------------------------------------------------------------------------------
+# Comparisons
+
+
+def _baseline_duration(rows: Sequence[Mapping]) -> float | None:
+    """The first baseline's duration (feasible ones preferred)."""
+    base = [r for r in rows if r.get("baseline") and r.get("duration_s") is not None]
+    base.sort(key=lambda r: not r.get("feasible"))
+    return float(base[0]["duration_s"]) if base else None
+
+
+def _short(text: str, n: int = 42) -> str:
+    text = str(text)
+    return text if len(text) <= n else text[: n - 1] + "…"
+
+
+def plot_comparison(rows: Sequence[Mapping], path: Path | str, title: str = "") -> Path:
+    """Write one problem's planner durations to a PNG as horizontal bars.
+
+    Baselines come first, in grey; infeasible trajectories are hatched with their status; planners
+    without a trajectory show their status only. A dashed line marks the baseline duration and
+    each feasible bar ends with its speed-up over it.
+
+    Args:
+        rows: Per planner: ``planner`` (str), ``duration_s`` (float in [s] or None),
+            ``feasible`` (bool), ``baseline`` (bool), ``status`` (str).
+        path: Output file (``.png``).
+        title: Figure title.
+
+    Returns:
+        The written path.
+    """
+    rows = sorted(rows, key=lambda r: not r.get("baseline"))  # stable: baselines first
+    base_s = _baseline_duration(rows)
+    durations = [r["duration_s"] for r in rows if r.get("duration_s") is not None]
+    x_max = max(durations) if durations else 1.0
+    fig = _new_figure((8.5, 1.2 + 0.45 * max(len(rows), 2)))
+    ax = fig.add_subplot()
+    for y, r in enumerate(rows):
+        d, feasible = r.get("duration_s"), bool(r.get("feasible"))
+        colour = BASELINE_GREY if r.get("baseline") else planner_colour(r["planner"])
+        if d is None:
+            ax.text(0.01 * x_max, y, _short(r.get("status", "")), va="center", fontsize=8, color="0.35",
+                    style="italic")
+            continue
+        if feasible:
+            ax.barh(y, d, color=colour, height=0.65)
+        else:
+            ax.barh(y, d, color="white", edgecolor=colour, hatch="///", height=0.65, lw=1.2)
+        label = f"{d:.3g} s"
+        if feasible and base_s is not None and not r.get("baseline") and d > 0:
+            label += f"   ×{base_s / d:.1f}"
+        if not feasible:
+            label += f"   {_short(r.get('status', 'infeasible'))}"
+        ax.text(d + 0.01 * x_max, y, label, va="center", fontsize=8)
+    if base_s is not None:
+        ax.axvline(base_s, color="0.3", ls="--", lw=1.0)
+    ax.set_yticks(range(len(rows)), [r["planner"] for r in rows])
+    ax.set_ylim(len(rows) - 0.4, -0.6)
+    ax.set_xlim(0, x_max * 1.45)
+    ax.set_xlabel("duration [s]")
+    ax.grid(True, axis="x", lw=0.4, alpha=0.5)
+    handles = [Patch(color=BASELINE_GREY), Patch(fc="white", ec="0.3", hatch="///"),
+               Line2D([], [], color="0.3", ls="--", lw=1.0)]
+    labels = ["baseline", "infeasible", "baseline duration" if base_s is None else f"baseline {base_s:.3g} s"]
+    ax.legend(handles, labels, loc="lower right", fontsize=8)
+    ax.set_title(title or "duration per planner")
+    return _save(fig, path)
+
+
+def plot_overview(table: Sequence[Mapping], path: Path | str) -> Path:
+    """Write the speed-up over the baseline per problem and planner to a PNG as grouped bars.
+
+    Args:
+        table: Rows with ``problem`` (str), ``planner`` (str), ``speedup`` (baseline duration over
+            the planner's duration, or None) and ``feasible`` (bool); infeasible bars are hatched,
+            missing ones marked "–".
+        path: Output file (``.png``).
+
+    Returns:
+        The written path.
+    """
+    problems = list(dict.fromkeys(r["problem"] for r in table))
+    planners = list(dict.fromkeys(r["planner"] for r in table))
+    cell = {(r["problem"], r["planner"]): r for r in table}
+    n_p, n_k = max(len(problems), 1), max(len(planners), 1)
+    width = 0.8 / n_k
+    fig = _new_figure((min(max(6.0, 1.2 + 0.3 * n_p * n_k + 0.4 * n_p), 18.0), 4.8))
+    ax = fig.add_subplot()
+    values = _finite([r.get("speedup") for r in table if r.get("speedup") is not None])
+    top = float(values.max()) if len(values) else 1.0
+    for k, name in enumerate(planners):
+        colour = planner_colour(name)
+        for i, prob in enumerate(problems):
+            r = cell.get((prob, name))
+            if r is None:
+                continue
+            x = i - 0.4 + width * (k + 0.5)
+            s = r.get("speedup")
+            if s is None or not np.isfinite(s):
+                ax.text(x, 0.02 * top, "–", ha="center", va="bottom", color="0.4")
+                continue
+            if r.get("feasible"):
+                ax.bar(x, s, width * 0.92, color=colour)
+            else:
+                ax.bar(x, s, width * 0.92, color="white", edgecolor=colour, hatch="///", lw=1.0)
+            if n_p * n_k <= 60:
+                ax.text(x, s + 0.01 * top, f"{s:.1f}", ha="center", va="bottom", fontsize=7)
+    ax.axhline(1.0, color="0.3", ls="--", lw=1.0)
+    ax.set_xticks(range(len(problems)), problems, rotation=25 if len(problems) > 4 else 0,
+                  ha="right" if len(problems) > 4 else "center")
+    ax.set_xlim(-0.6, len(problems) - 0.4)
+    ax.set_ylim(0, top * 1.12)
+    ax.set_ylabel("speed-up over the baseline [×]")
+    ax.grid(True, axis="y", lw=0.4, alpha=0.5)
+    handles = [Patch(color=planner_colour(p)) for p in planners]
+    handles += [Patch(fc="white", ec="0.3", hatch="///"), Line2D([], [], color="0.3", ls="--")]
+    ax.legend(handles, planners + ["infeasible", "baseline (×1)"], fontsize=8, ncol=min(len(planners) + 2, 4),
+              loc="upper left")
+    ax.set_title("speed-up over the baseline per problem")
+    return _save(fig, path)
+
+
+__all__ = ["plot_comparison", "plot_joints", "plot_overview", "plot_tool_path", "planner_colour"]
