@@ -1,0 +1,91 @@
+"""Analytic IK of the Lynxmotion arm against forward kinematics and the seed's numbers."""
+
+import numpy as np
+import pytest
+
+import planner
+from planner.errors import UnreachableError
+
+
+@pytest.fixture(scope="module")
+def arm():
+    return planner.load_robot("lynxmotion")
+
+
+def _targets(arm, n, seed):
+    """Reachable (position, pitch) targets made by FK of random configurations within the limits."""
+    rng = np.random.default_rng(seed)
+    Q = rng.uniform(arm.q_min, arm.q_max, size=(n, 5))
+    return [(arm.fk(q)[:3, 3], float(q[1] + q[2] + q[3]), float(q[4])) for q in Q]
+
+
+def test_ik_round_trip_every_branch(arm):
+    """1000 random reachable targets: every returned branch reproduces the target by FK to 1e-9 m,
+    keeps the pitch, and lies within the joint limits."""
+    worst = 0.0
+    for p, psi, roll in _targets(arm, 1000, 0):
+        sols = arm.ik(p, psi, roll)
+        assert sols, p
+        for q in sols:
+            T = arm.fk(q)
+            worst = max(worst, float(np.linalg.norm(T[:3, 3] - p)))
+            assert np.all(q >= arm.q_min - 1e-12) and np.all(q <= arm.q_max + 1e-12)
+            assert np.isclose(np.cos(q[1] + q[2] + q[3]), np.cos(psi)) and np.isclose(
+                np.sin(q[1] + q[2] + q[3]), np.sin(psi))
+    assert worst < 1e-9
+
+
+def test_branch_order_is_stable_and_labelled(arm):
+    """The branches come in the documented order, and 'elbow up' puts the elbow above the shoulder-wrist line."""
+    p = np.array([0.3, 0.2, 0.6])
+    names = arm._ik.branch_names(p, 0.0)
+    sols = arm.ik(p, 0.0)
+    order = ["front/elbow-up", "front/elbow-down", "back/elbow-up", "back/elbow-down"]
+    assert names == [n for n in order if n in names]
+    for name, q in zip(names, sols):
+        pts = arm.chain_points(q[None])[0]
+        shoulder, elbow, wrist = pts[2], pts[3], pts[4]
+        # height of the elbow over the shoulder-wrist chord at the elbow's horizontal position
+        r = lambda x: np.hypot(x[0], x[1]) * np.sign(np.dot(x[:2], p[:2]) + 1e-15)  # noqa: E731
+        frac = (r(elbow) - r(shoulder)) / (r(wrist) - r(shoulder))
+        chord_z = shoulder[2] + frac * (wrist[2] - shoulder[2])
+        assert (elbow[2] > chord_z) == name.endswith("elbow-up"), name
+
+
+def test_seed_point_4_is_out_of_reach(arm):
+    """The seed's M point 4, (0, 1, 1.0), is 1.2806 m from the shoulder against a 1.20 m reach."""
+    with pytest.raises(UnreachableError) as e:
+        arm.ik([0.0, 1.0, 1.0], 0.0)
+    assert e.value.distance == pytest.approx(np.sqrt(1 + 0.8**2), abs=1e-12)
+    assert e.value.reach == pytest.approx(1.2)
+    assert "1.2806 m from the shoulder" in str(e.value) and "1.20 m" in str(e.value)
+
+
+def test_joint_limit_blocks_are_named(arm):
+    """A target reachable only by bending past 150 degrees names the blocking joint."""
+    with pytest.raises(UnreachableError) as e:
+        arm.ik([0.0, 0.0, 0.5], 0.0)
+    assert e.value.joint is not None and f"q{e.value.joint}" in str(e.value)
+
+
+def test_nearest_branch_and_base_axis(arm):
+    """ik_nearest returns the branch closest to a reference; on the base axis theta1 comes from it."""
+    p, psi, _ = _targets(arm, 1, 3)[0]
+    sols = arm.ik(p, psi)
+    for q in sols:
+        assert np.allclose(arm.ik_nearest(p, q + 1e-3, psi), q)
+    q_axis = arm.ik([0.0, 0.0, 1.1], 0.3, near=np.array([0.7, 0, 0, 0, 0]))
+    assert all(np.isclose(q[0], 0.7) or np.isclose(abs(q[0] - 0.7), np.pi) for q in q_axis)
+    for q in q_axis:
+        assert np.linalg.norm(arm.fk(q)[:3, 3] - [0, 0, 1.1]) < 1e-9
+
+
+def test_chosen_pitch_is_valid_and_reported(arm):
+    """Without a pitch, IK picks one with a solution inside the limits, away from them."""
+    p = np.array([0.0, 0.55, 0.6])
+    psi = arm.choose_pitch(p)
+    sols = arm.ik(p)
+    assert sols
+    for q in arm.ik(p, psi):
+        assert np.linalg.norm(arm.fk(q)[:3, 3] - p) < 1e-9
+        assert np.min(np.minimum(q - arm.q_min, arm.q_max - q)[1:4]) > 0.2
