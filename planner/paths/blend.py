@@ -1,64 +1,119 @@
 """Corner blending of a Cartesian polyline with a bounded deviation.
 
-Each interior corner is replaced by the circular arc tangent to both lines whose distance from
-the corner is the tolerance delta (the idea of Kunz & Stilman's blend radius, "Time-optimal
-trajectory generation for path following with bounded acceleration and velocity", RSS 2012,
-§IV). For an interior angle theta at the corner: the arc radius is
-R = delta sin(theta/2) / (1 - sin(theta/2)) and it meets the lines at l = R / tan(theta/2) from the
-corner; l is capped at half of each adjacent line, shrinking R (and the deviation) to fit.
+Each interior corner is replaced by a symmetric curvature-continuous (G2) blend: a clothoid
+whose curvature ramps linearly from 0, a circular arc, and the mirrored clothoid (each a third
+of the blend's length) — the classic transition curve of road and rail design. Unlike the
+circular blend of Kunz & Stilman's TOTG (RSS 2012, §IV), whose curvature jumps where it meets
+the lines, the joint path's q'' stays continuous and q''' bounded, which jerk-limited planners
+need. The blend is built once at unit size by integrating its curvature, then scaled so that
+its distance from the corner is the tolerance delta; the scale is capped so that the blend takes
+at most half of each adjacent line (the deviation then shrinks to fit).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+from functools import cached_property
+
 import numpy as np
 
-from planner.paths.cartesian import Arc3, Curve, Line3
+from planner.paths.cartesian import Curve, Line3
+
+_N = 20001  # integration points of the unit blend
+
+
+def _unit_blend(turn: float) -> tuple[np.ndarray, float, float]:
+    """Planar G2 blend of unit length turning by ``turn`` [rad] (to +y), starting at 0 along +x.
+
+    Returns:
+        Points (N, 2), the distance l from the corner to either end, and the corner's distance
+        to the curve (its deviation).
+    """
+    u = np.linspace(0.0, 1.0, _N)
+    km = 1.5 * turn  # ramps of 1/3 each: total turn = km (1 - 1/3)
+    kappa = np.minimum(np.minimum(3 * u, 1.0), 3 * (1 - u)) * km
+    heading = np.concatenate([[0.0], np.cumsum(0.5 * (kappa[1:] + kappa[:-1]) * np.diff(u))])
+    c, s = np.cos(heading), np.sin(heading)
+    du = np.diff(u)
+    x = np.concatenate([[0.0], np.cumsum(0.5 * (c[1:] + c[:-1]) * du)])
+    y = np.concatenate([[0.0], np.cumsum(0.5 * (s[1:] + s[:-1]) * du)])
+    P = np.column_stack([x, y])
+    end, d2 = P[-1], np.array([np.cos(turn), np.sin(turn)])
+    # the corner: on the x axis, where the end tangent line crosses it
+    ell = end[0] - end[1] * d2[0] / d2[1]
+    corner = np.array([ell, 0.0])
+    dev = float(np.min(np.linalg.norm(P - corner, axis=1)))
+    return P, float(ell), dev
+
+
+@dataclass(frozen=True, eq=False)
+class G2Blend:
+    """A corner blend in 3-D: corner ``C``, in-direction ``d1``, turn normal ``n``, scale ``scale``."""
+
+    corner: np.ndarray
+    d1: np.ndarray
+    normal: np.ndarray
+    turn: float
+    scale: float
+
+    @cached_property
+    def _unit(self):
+        return _unit_blend(self.turn)
+
+    @property
+    def length(self) -> float:
+        return float(self.scale)
+
+    @property
+    def min_samples(self) -> int:
+        """Dense sampling: the curvature peaks along the blend's middle third."""
+        return 90
+
+    def point(self, u: np.ndarray) -> np.ndarray:
+        """Points at arc lengths ``u`` in [m] from the blend's start. Shape (N, 3)."""
+        P, ell, _ = self._unit
+        w = np.clip(np.asarray(u, float) / self.scale, 0.0, 1.0)
+        grid = np.linspace(0.0, 1.0, _N)
+        x = np.interp(w, grid, P[:, 0])
+        y = np.interp(w, grid, P[:, 1])
+        start = self.corner - self.d1 * ell * self.scale
+        return start + self.scale * (x[:, None] * self.d1 + y[:, None] * self.normal)
 
 
 def blend_polyline(points: np.ndarray, tolerance: float) -> tuple[Curve, list[float]]:
-    """Lines and arcs through ``points`` with every interior corner rounded.
+    """Lines and G2 blends through ``points`` with every interior corner rounded.
 
     Args:
         points: Waypoints in [m]. Shape (k, 3), consecutive points distinct.
-        tolerance: Largest distance from a corner to its arc in [m].
+        tolerance: Largest distance from a corner to its blend in [m].
 
     Returns:
         The curve and, per interior corner, its actual deviation in [m] (below ``tolerance``
-        where the adjacent lines are too short for the full arc; 0 for collinear corners).
+        where the adjacent lines are too short for the full blend; 0 for collinear corners).
     """
     P = np.asarray(points, float)
-    k = len(P)
-    starts = [P[0]]
     prims: list = []
     deviations: list[float] = []
     cursor = P[0]
-    for i in range(1, k - 1):
+    for i in range(1, len(P) - 1):
         a, b, c = P[i - 1], P[i], P[i + 1]
         d1 = (b - a) / np.linalg.norm(b - a)
         d2 = (c - b) / np.linalg.norm(c - b)
-        cos_turn = float(np.clip(d1 @ d2, -1.0, 1.0))
-        theta = np.pi - np.arccos(cos_turn)  # interior angle at the corner
-        if np.pi - theta < 1e-9 or theta < 1e-6:
+        turn = float(np.arccos(np.clip(d1 @ d2, -1.0, 1.0)))
+        if turn < 1e-6:
             deviations.append(0.0)
             continue
-        half = theta / 2
-        R = tolerance * np.sin(half) / (1 - np.sin(half))
-        ell = R / np.tan(half)
-        cap = 0.5 * min(np.linalg.norm(b - cursor), np.linalg.norm(c - b))
-        if ell > cap:
-            ell = cap
-            R = ell * np.tan(half)
-        t1 = b - d1 * ell
-        t2 = b + d2 * ell
-        bis = (d2 - d1) / np.linalg.norm(d2 - d1)  # towards the inside of the corner
-        center = b + bis * (R / np.sin(half))
-        e1 = (t1 - center) / R
-        e2 = d1  # the arc starts moving along the incoming direction
-        sweep = np.pi - theta
-        prims.append(Line3(cursor, t1))
-        prims.append(Arc3(center, e1, e2, float(R), 0.0, float(sweep)))
-        deviations.append(float(R / np.sin(half) - R))
-        cursor = t2
+        if turn > np.pi - 1e-6:
+            raise ValueError(f"waypoint {i + 1}: the path reverses; a reversal cannot be blended")
+        normal = d2 - (d2 @ d1) * d1
+        normal /= np.linalg.norm(normal)
+        _, ell, dev = _unit_blend(turn)
+        scale = tolerance / dev
+        scale = min(scale, 0.5 * np.linalg.norm(b - cursor) / ell, 0.5 * np.linalg.norm(c - b) / ell)
+        blend = G2Blend(b, d1, normal, turn, float(scale))
+        prims.append(Line3(cursor, b - d1 * ell * scale))
+        prims.append(blend)
+        deviations.append(float(dev * scale))
+        cursor = b + d2 * ell * scale
     prims.append(Line3(cursor, P[-1]))
-    del starts
     return Curve(tuple(p for p in prims if p.length > 0)), deviations
