@@ -235,7 +235,7 @@ class Parallel3RRR:
         gamma, delta, _ = self._leg_angles(x, y, a)
         return _wrap(gamma + np.asarray(signs, float) * delta)
 
-    def ik_modes(self, x: float, y: float, a: float, tol: float = 1e-12) -> list[tuple[tuple[int, int, int], np.ndarray]]:
+    def ik_modes(self, x: float, y: float, a: float, tol: float = 1e-7) -> list[tuple[tuple[int, int, int], np.ndarray]]:
         """Every real working mode of a pose, with its elbow signs.
 
         Args:
