@@ -100,6 +100,9 @@ def build_motion(problem: Problem, robot):
     from planner.paths.motion import free_motion, ik_waypoints, line_motion
 
     task = problem.task
+    if task.kind == "free" and not task.stop_at_waypoints:
+        raise PathError("free motion rests at every waypoint (joint-space corners are sharp); for a motion that "
+                        "does not stop, use kind: line with stop_at_waypoints: false and a blend_tolerance")
     if task.kind == "free":
         if task.joint_waypoints is not None:
             return free_motion(robot, np.array(task.joint_waypoints, float))
