@@ -147,7 +147,7 @@ def bug2_motion(robot, start, goal, circles: Sequence[Circle], clearance: float 
     return _motion(robot, chosen, z, pillars, clearance, pitch, roll, built, notes)
 
 
-def _lift(prim, z: float):
+def lift(prim, z: float):
     """A planar Bug2 primitive as a Cartesian one at height ``z``."""
     if isinstance(prim, Arc):
         return Arc3(np.array([*prim.center, z]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]),
@@ -177,7 +177,7 @@ def _build(robot, path: Bug2Path, z: float, pillars, clearance: float, pitch, ro
     Q0, pitches, _ = ik_waypoints(robot, rest, pitch)
     segs, q = [], Q0[0]
     for i, idx in enumerate(pieces):
-        curve = Curve(tuple(_lift(path.primitives[k], z) for k in idx))
+        curve = Curve(tuple(lift(path.primitives[k], z) for k in idx))
         seg = joint_path(robot, curve, pitches[i], pitches[i + 1], q, segment=i + 1, ds=ds, roll=roll)
         segs.append(seg)
         q = seg.end
@@ -346,4 +346,4 @@ def _ik_at(robot, p: np.ndarray, c: _Candidate, piece: int, s: float, pitch, rol
     return q_near + (((q - q_near) + np.pi) % (2 * np.pi) - np.pi)
 
 
-__all__ = ["bug2_motion", "arm_clearance", "ArmClearance"]
+__all__ = ["bug2_motion", "arm_clearance", "ArmClearance", "lift"]
