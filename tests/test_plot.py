@@ -114,3 +114,28 @@ def test_overview(tmp_path):
         {"problem": "bug2", "planner": "ruckig", "speedup": 2.0, "feasible": True},
     ]
     assert _is_png(plot_overview(table, tmp_path / "overview.png"))
+
+
+def test_nan_entries_are_skipped(tmp_path):
+    """A NaN tool sample, a NaN duration and a NaN speed-up are left out rather than drawn or warned about."""
+    s = np.linspace(0.0, 1.0, 50)
+    p = np.column_stack([s, s**2, np.ones_like(s)])
+    p[10] = np.nan
+    assert _is_png(plot_tool_path({"toppra": p}, tmp_path / "tool.png", waypoints=p[[0, -1]]))
+    rows = [{"planner": "lspb", "duration_s": 4.0, "feasible": True, "baseline": True, "status": "ok"},
+            {"planner": "toppra", "duration_s": float("nan"), "feasible": False, "baseline": False,
+             "status": "error"}]
+    assert _is_png(plot_comparison(rows, tmp_path / "cmp.png"))
+    table = [{"problem": "p", "planner": "toppra", "speedup": float("nan"), "feasible": False}]
+    assert _is_png(plot_overview(table, tmp_path / "overview.png"))
+
+
+def test_coincident_paths_share_one_line():
+    """Two samplings of one geometry merge into one labelled line; a path 5 cm off stays separate."""
+    from planner.plot.trajectory import _merge_coincident
+
+    s1, s2 = np.linspace(0.0, 1.0, 300), np.linspace(0.0, 1.0, 777) ** 2  # same curve, other timing
+    curve = lambda s: np.column_stack([s, np.sin(3 * s), 0.2 * s])  # noqa: E731
+    lines = _merge_coincident({"lspb": curve(s1), "cubic": curve(s2), "toppra": curve(s1) + [0, 0.05, 0]},
+                              tol=2e-3)
+    assert [label for label, _, _ in lines] == ["lspb = cubic", "toppra"]

@@ -21,6 +21,8 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch
+from matplotlib.ticker import MaxNLocator
+from scipy.spatial import cKDTree
 
 from planner.limits import Limits
 
@@ -44,8 +46,8 @@ def _new_figure(figsize: tuple[float, float]) -> Figure:
     return fig
 
 
-def _save(fig: Figure, path: Path | str) -> Path:
-    fig.tight_layout()
+def _save(fig: Figure, path: Path | str, rect: tuple | None = None) -> Path:
+    fig.tight_layout(rect=rect)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=DPI)
@@ -77,12 +79,13 @@ def _joint_limit_lines(ax, lower, upper, colours: list) -> None:
 
 def _jerk_bound(qddd: np.ndarray, limits: Limits) -> float:
     """A robust half-range for the jerk axis in [rad/s^3]: 3 j_max, else 1.5x the 99.5th
-    percentile of |q_dddot| (10 a_max when that is zero: jerk only at acceleration jumps)."""
+    percentile of |q_dddot| but at least 10 a_max (a_max reached in 0.1 s), so that jerk
+    only at acceleration jumps (zero, or round-off, elsewhere) still gives a readable scale."""
     if limits.j_max is not None:
         return 3.0 * float(np.max(limits.j_max))
     v = np.abs(_finite(qddd))
     p = float(np.percentile(v, 99.5)) if len(v) else 0.0
-    return 1.5 * p if p > 0 else 10.0 * float(np.max(limits.a_max))
+    return max(1.5 * p, 10.0 * float(np.max(limits.a_max)))
 
 
 def plot_joints(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, qddd: np.ndarray,
@@ -91,7 +94,9 @@ def plot_joints(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, q
 
     Position limits are drawn only where they keep the axis within 1.5x the data range. The jerk
     axis is clipped to a robust range (3 j_max, or the 99.5th percentile without a jerk limit,
-    where acceleration jumps give spikes) and marked "clipped" when the data exceed it.
+    where acceleration jumps give spikes) and marked "clipped" when the data exceed it; jumps of
+    the acceleration that the jerk samples do not show (piecewise-constant acceleration) are
+    marked with triangles on the jerk panel's top edge.
 
     Args:
         t: Sample times in [s]. Shape (N,).
@@ -124,6 +129,7 @@ def plot_joints(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, q
         ax.grid(True, lw=0.4, alpha=0.5)
         if data is None:
             ax.text(0.5, 0.5, "not computed", transform=ax.transAxes, ha="center", va="center", color="0.4")
+            ax.set_yticks([])
             continue
         data = np.asarray(data, float)
         for j in range(n):
@@ -131,7 +137,7 @@ def plot_joints(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, q
         if lim is not None:
             _joint_limit_lines(ax, -np.asarray(lim, float), lim, colours)
     _position_limits(axes[0], q, limits, colours)
-    _clip_jerk(axes[3], qddd, limits)
+    _jerk_axis(axes[3], t, qdd, qddd, limits, colours)
 
     handles = [Line2D([], [], color=c, lw=1.5) for c in colours]
     handles.append(Line2D([], [], color="0.45", ls="--", lw=0.9))
@@ -165,14 +171,33 @@ def _position_limits(ax, q, limits: Limits, colours: list) -> None:
     ax.set_ylim(lo - pad, hi + pad)
 
 
-def _clip_jerk(ax, qddd, limits: Limits) -> None:
+def _jerk_axis(ax, t, qdd, qddd, limits: Limits, colours: list) -> None:
+    """Clip the jerk axis to :func:`_jerk_bound` and mark acceleration jumps the jerk samples
+    do not show (piecewise-constant acceleration: the jerk there is unbounded)."""
     v = np.abs(_finite(qddd))
     bound = _jerk_bound(qddd, limits)
+    note = dict(transform=ax.transAxes, fontsize=8, color="0.25",
+                bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.7", alpha=0.9))
     if len(v) and v.max() > bound * 1.05:
         ax.set_ylim(-bound * 1.05, bound * 1.05)
-        ax.text(0.995, 0.96, f"clipped at ±{bound:.3g} (peak {v.max():.3g} rad/s³)", transform=ax.transAxes,
-                ha="right", va="top", fontsize=8, color="0.25",
-                bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.7", alpha=0.9))
+        ax.text(0.995, 0.95, f"clipped at ±{bound:.3g} (peak {v.max():.3g} rad/s³)", ha="right", va="top", **note)
+    elif limits.j_max is None and (not len(v) or v.max() < 1e-9 * bound):
+        ax.set_ylim(-bound, bound)
+    t, qdd, qddd = np.asarray(t, float), np.asarray(qdd, float), np.asarray(qddd, float)
+    if len(t) < 2:
+        return
+    with np.errstate(invalid="ignore"):
+        rate = np.abs(np.diff(qdd, axis=0)) / np.diff(t)[:, None]
+        shown = np.maximum(np.abs(qddd[:-1]), np.abs(qddd[1:]))
+        jumps = (rate > bound) & (rate > 2.0 * shown)
+    if not jumps.any():
+        return
+    edge = ax.get_xaxis_transform()
+    for j, c in enumerate(colours):
+        tj = t[1:][jumps[:, j]]
+        if len(tj):  # an empty unclipped line still claims a bounding box at the origin
+            ax.plot(tj, np.full(len(tj), 0.97), "v", color=c, ms=4, transform=edge, clip_on=False)
+    ax.text(0.005, 0.05, "▼ acceleration jump (jerk unbounded)", ha="left", va="bottom", **note)
 
 
 # --------------------------------------------------------------------------------------------
@@ -202,47 +227,41 @@ def plot_tool_path(paths: Mapping[str, np.ndarray], path: Path | str, waypoints:
     pts = _finite_rows(list(paths.values()) + [waypoints, reference])
     obstacles = [(np.asarray(c, float)[:2], float(r)) for c, r in obstacles]
     lo, hi = (pts.min(0), pts.max(0)) if len(pts) else (np.zeros(3), np.ones(3))
-    span = hi - lo
-    margin = 0.05 * max(float(span.max()), 0.05)
-    z_range = (lo[2] - margin, hi[2] + margin)
     for c, r in obstacles:
         lo[:2], hi[:2] = np.minimum(lo[:2], c - r), np.maximum(hi[:2], c + r)
-    span = hi - lo
-    thin = int(np.argmin(span))
+    thin = int(np.argmin(hi - lo))
     view = (0, 1) if obstacles else tuple(i for i in range(3) if i != thin)
+    lines = _merge_coincident(paths, tol=min(2e-3, 5e-3 * float(np.max(hi - lo))))
 
-    fig = _new_figure((13, 5.8))
+    fig = _new_figure((13, 6.2))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
-    for name, p in paths.items():
-        p = np.asarray(p, float)
-        ax.plot(p[:, 0], p[:, 1], p[:, 2], color=planner_colour(name), lw=1.6, label=name)
+    for label, colour, p in lines:
+        ax.plot(p[:, 0], p[:, 1], p[:, 2], color=colour, lw=1.8, label=label)
     if reference is not None:
         r = np.asarray(reference, float)
         ax.plot(r[:, 0], r[:, 1], r[:, 2], "k--", lw=1.0, label="reference")
+    box = _equal_box(ax, lo, hi)
     for c, rad in obstacles:
-        _cylinder(ax, c, rad, z_range)
+        _cylinder(ax, c, rad, box[2])
     if waypoints is not None:
         w = np.asarray(waypoints, float)
         ax.scatter(w[:, 0], w[:, 1], w[:, 2], color="k", s=25, depthshade=False, label="waypoints")
         for i, p in enumerate(w):
             ax.text(p[0], p[1], p[2], f" {i + 1}", fontsize=9, fontweight="bold")
-    _equal_box(ax, lo, hi)
-    ax.view_init(elev=35 if thin == 2 else 20, azim={0: -25, 1: -70, 2: -60}[thin])
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.set_zlabel("z [m]")
+    ax.view_init(elev=35 if thin == 2 else 15, azim={0: -20, 1: -70, 2: -60}[thin])
+    ax.set_xlabel("x [m]", labelpad=12)
+    ax.set_ylabel("y [m]", labelpad=12)
+    ax.set_zlabel("z [m]", labelpad=12)
     handles, labels = ax.get_legend_handles_labels()
     if obstacles:
         handles.append(Patch(color="tab:gray", alpha=0.35))
         labels.append("pillars")
-    ax.legend(handles, labels, loc="upper left", fontsize=8)
     ax.set_title("tool path")
 
     side = fig.add_subplot(1, 2, 2)
     i, k = view
-    for name, p in paths.items():
-        p = np.asarray(p, float)
-        side.plot(p[:, i], p[:, k], color=planner_colour(name), lw=1.6)
+    for _, colour, p in lines:
+        side.plot(p[:, i], p[:, k], color=colour, lw=1.8)
     if reference is not None:
         r = np.asarray(reference, float)
         side.plot(r[:, i], r[:, k], "k--", lw=1.0)
@@ -253,8 +272,7 @@ def plot_tool_path(paths: Mapping[str, np.ndarray], path: Path | str, waypoints:
         side.plot(w[:, i], w[:, k], "ko", ms=5)
         for j, p in enumerate(w):
             side.annotate(str(j + 1), (p[i], p[k]), xytext=(4, 4), textcoords="offset points", fontweight="bold")
-    side.set_xlim(lo[i] - margin, hi[i] + margin)
-    side.set_ylim(lo[k] - margin, hi[k] + margin)
+    side.margins(0.06)
     side.set_aspect("equal", adjustable="datalim")
     side.grid(True, lw=0.4, alpha=0.5)
     side.set_xlabel(f"{_AXES[i]} [m]")
@@ -262,7 +280,40 @@ def plot_tool_path(paths: Mapping[str, np.ndarray], path: Path | str, waypoints:
     side.set_title({(0, 1): "top view (x-y)", (1, 2): "side view (y-z)", (0, 2): "side view (x-z)"}[view])
     if title:
         fig.suptitle(title)
-    return _save(fig, path)
+    if labels:
+        fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 8), fontsize=9, frameon=False)
+    return _save(fig, path, rect=(0, 0.06, 1, 1))
+
+
+def _merge_coincident(paths: Mapping[str, np.ndarray], tol: float) -> list[tuple[str, str, np.ndarray]]:
+    """One line per distinct geometry: paths within ``tol`` [m] of each other both ways (the
+    joint-space baselines share one; planners following the reference share another) become one
+    line labelled with every name, in the first one's colour."""
+    groups: list[tuple[list[str], np.ndarray, np.ndarray, cKDTree]] = []
+    for name, p in paths.items():
+        p = np.asarray(p, float)
+        p = p[np.isfinite(p).all(1)]
+        if not len(p):
+            continue
+        dense = _resample(p, tol / 2)
+        tree = cKDTree(dense)
+        for names, _, q, qtree in groups:
+            if tree.query(q, distance_upper_bound=2 * tol)[0].max() <= tol and \
+                    qtree.query(dense, distance_upper_bound=2 * tol)[0].max() <= tol:
+                names.append(name)
+                break
+        else:
+            groups.append(([name], p, dense, tree))
+    return [(" = ".join(names), planner_colour(names[0]), p) for names, p, _, _ in groups]
+
+
+def _resample(p: np.ndarray, step: float, max_points: int = 20000) -> np.ndarray:
+    """Points every ``step`` [m] of arc length along the polyline p (at most ``max_points``)."""
+    s = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(p, axis=0), axis=1))])
+    if s[-1] <= 0:
+        return p[:1]
+    u = np.linspace(0.0, s[-1], int(min(max(s[-1] / step, 2), max_points)) + 1)
+    return np.column_stack([np.interp(u, s, p[:, k]) for k in range(p.shape[1])])
 
 
 def _finite_rows(arrays: list) -> np.ndarray:
@@ -281,16 +332,23 @@ def _cylinder(ax, centre: np.ndarray, radius: float, z_range: tuple[float, float
         ax.plot(x, y, np.full_like(x, zz), color="0.35", lw=0.6)
 
 
-def _equal_box(ax, lo: np.ndarray, hi: np.ndarray) -> None:
+def _equal_box(ax, lo: np.ndarray, hi: np.ndarray) -> list[tuple[float, float]]:
     """Axis limits and box aspect from the data ranges: one metre is one length on every axis,
-    with each side at least 15 % of the longest so flat paths keep a visible box."""
+    with each side at least 25 % of the longest so flat paths keep a visible box (a short side
+    gets two ticks). Returns the (low, high) limits per axis in [m]."""
     span = hi - lo
-    side = np.maximum(span, 0.15 * max(float(span.max()), 1e-3)) * 1.1
+    longest = max(float(span.max()), 1e-3)
+    side = np.maximum(span, 0.25 * longest) * 1.1
     mid = (lo + hi) / 2
-    ax.set_xlim(mid[0] - side[0] / 2, mid[0] + side[0] / 2)
-    ax.set_ylim(mid[1] - side[1] / 2, mid[1] + side[1] / 2)
-    ax.set_zlim(mid[2] - side[2] / 2, mid[2] + side[2] / 2)
-    ax.set_box_aspect(tuple(side))
+    box = [(float(m - s / 2), float(m + s / 2)) for m, s in zip(mid, side)]
+    for axis, s in zip((ax.xaxis, ax.yaxis, ax.zaxis), side):
+        if s < 0.45 * longest:
+            axis.set_major_locator(MaxNLocator(nbins=2))
+    ax.set_xlim(*box[0])
+    ax.set_ylim(*box[1])
+    ax.set_zlim(*box[2])
+    ax.set_box_aspect(tuple(side), zoom=0.88)
+    return box
 
 
 # --------------------------------------------------------------------------------------------
@@ -299,7 +357,8 @@ def _equal_box(ax, lo: np.ndarray, hi: np.ndarray) -> None:
 
 def _baseline_duration(rows: Sequence[Mapping]) -> float | None:
     """The first baseline's duration (feasible ones preferred)."""
-    base = [r for r in rows if r.get("baseline") and r.get("duration_s") is not None]
+    base = [r for r in rows if r.get("baseline") and r.get("duration_s") is not None
+            and np.isfinite(r["duration_s"]) and r["duration_s"] > 0]
     base.sort(key=lambda r: not r.get("feasible"))
     return float(base[0]["duration_s"]) if base else None
 
@@ -327,12 +386,13 @@ def plot_comparison(rows: Sequence[Mapping], path: Path | str, title: str = "") 
     """
     rows = sorted(rows, key=lambda r: not r.get("baseline"))  # stable: baselines first
     base_s = _baseline_duration(rows)
-    durations = [r["duration_s"] for r in rows if r.get("duration_s") is not None]
-    x_max = max(durations) if durations else 1.0
+    durations = _finite([r["duration_s"] for r in rows if r.get("duration_s") is not None])
+    x_max = float(durations.max()) if len(durations) and durations.max() > 0 else 1.0
     fig = _new_figure((8.5, 1.2 + 0.45 * max(len(rows), 2)))
     ax = fig.add_subplot()
     for y, r in enumerate(rows):
         d, feasible = r.get("duration_s"), bool(r.get("feasible"))
+        d = None if d is None or not np.isfinite(d) else float(d)
         colour = BASELINE_GREY if r.get("baseline") else planner_colour(r["planner"])
         if d is None:
             ax.text(0.01 * x_max, y, _short(r.get("status", "")), va="center", fontsize=8, color="0.35",
@@ -346,7 +406,8 @@ def plot_comparison(rows: Sequence[Mapping], path: Path | str, title: str = "") 
         if feasible and base_s is not None and not r.get("baseline") and d > 0:
             label += f"   ×{base_s / d:.1f}"
         if not feasible:
-            label += f"   {_short(r.get('status', 'infeasible'))}"
+            status = str(r.get("status") or "ok")
+            label += "   " + _short("failed verification" if status == "ok" else status)
         ax.text(d + 0.01 * x_max, y, label, va="center", fontsize=8)
     if base_s is not None:
         ax.axvline(base_s, color="0.3", ls="--", lw=1.0)
@@ -369,7 +430,7 @@ def plot_overview(table: Sequence[Mapping], path: Path | str) -> Path:
     Args:
         table: Rows with ``problem`` (str), ``planner`` (str), ``speedup`` (baseline duration over
             the planner's duration, or None) and ``feasible`` (bool); infeasible bars are hatched,
-            missing ones marked "–".
+            missing ones marked "n/a".
         path: Output file (``.png``).
 
     Returns:
@@ -383,7 +444,7 @@ def plot_overview(table: Sequence[Mapping], path: Path | str) -> Path:
     fig = _new_figure((min(max(6.0, 1.2 + 0.3 * n_p * n_k + 0.4 * n_p), 18.0), 4.8))
     ax = fig.add_subplot()
     values = _finite([r.get("speedup") for r in table if r.get("speedup") is not None])
-    top = float(values.max()) if len(values) else 1.0
+    top = max(float(values.max()) if len(values) else 1.0, 1.0)
     for k, name in enumerate(planners):
         colour = planner_colour(name)
         for i, prob in enumerate(problems):
@@ -393,7 +454,7 @@ def plot_overview(table: Sequence[Mapping], path: Path | str) -> Path:
             x = i - 0.4 + width * (k + 0.5)
             s = r.get("speedup")
             if s is None or not np.isfinite(s):
-                ax.text(x, 0.02 * top, "–", ha="center", va="bottom", color="0.4")
+                ax.text(x, 0.02 * top, "n/a", ha="center", va="bottom", fontsize=7, color="0.4", rotation=90)
                 continue
             if r.get("feasible"):
                 ax.bar(x, s, width * 0.92, color=colour)
@@ -410,8 +471,8 @@ def plot_overview(table: Sequence[Mapping], path: Path | str) -> Path:
     ax.grid(True, axis="y", lw=0.4, alpha=0.5)
     handles = [Patch(color=planner_colour(p)) for p in planners]
     handles += [Patch(fc="white", ec="0.3", hatch="///"), Line2D([], [], color="0.3", ls="--")]
-    ax.legend(handles, planners + ["infeasible", "baseline (×1)"], fontsize=8, ncol=min(len(planners) + 2, 4),
-              loc="upper left")
+    ax.legend(handles, planners + ["infeasible", "baseline (×1)"], fontsize=8, loc="upper left",
+              bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax.set_title("speed-up over the baseline per problem")
     return _save(fig, path)
 
