@@ -37,7 +37,7 @@ def rows_for(result, expected=None) -> list[dict]:
             "status": "feasible" if o.feasible else (o.status.value if o.status != Status.OK else "violates"),
             "feasible": o.feasible, "duration_s": d, "baseline_s": result.baseline_s,
             "speedup": (result.baseline_s / d) if (d and result.baseline_s) else None,
-            "solve_ms": o.solve_ms, "expected": exp, "met_expected": met,
+            "solve_ms": o.solve_ms, "expected": exp, "met_expected": met, "baseline": o.baseline,
             "message": "; ".join(r.violations[:3]) if (r is not None and r.violations) else o.message,
         }
         if r is not None:
