@@ -98,7 +98,7 @@ def test_ik_fk_round_trip(robot):
             assert 1 <= len(sols) <= 6
             assert any(same_pose(s, pose) for s in sols)
             for s in sols:
-                assert max(link_errors(*s, theta)) < 1e-7
+                assert max(link_errors(*s, theta)) < 1e-9
 
 
 def test_fk_finds_every_assembly_mode_least_squares_finds(robot):

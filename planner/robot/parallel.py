@@ -235,7 +235,8 @@ class Parallel3RRR:
         gamma, delta, _ = self._leg_angles(x, y, a)
         return _wrap(gamma + np.asarray(signs, float) * delta)
 
-    def ik_modes(self, x: float, y: float, a: float, tol: float = 1e-7) -> list[tuple[tuple[int, int, int], np.ndarray]]:
+    def ik_modes(self, x: float, y: float, a: float,
+                 tol: float = 1e-7) -> list[tuple[tuple[int, int, int], np.ndarray]]:
         """Every real working mode of a pose, with its elbow signs.
 
         Args:
@@ -303,7 +304,8 @@ class Parallel3RRR:
         q = np.sum(P ** 2, axis=-1)
         h = q[:, 1:] - q[:, :1]                                # (n, 2)
         D = K[:, 0, 0] * K[:, 1, 1] - K[:, 0, 1] * K[:, 1, 0]
-        N = np.stack([K[:, 1, 1] * h[:, 0] - K[:, 0, 1] * h[:, 1], K[:, 0, 0] * h[:, 1] - K[:, 1, 0] * h[:, 0]], axis=-1)
+        N = np.stack([K[:, 1, 1] * h[:, 0] - K[:, 0, 1] * h[:, 1],
+                      K[:, 0, 0] * h[:, 1] - K[:, 1, 0] * h[:, 0]], axis=-1)
         r = N - D[:, None] * P[:, 0]
         g = np.sum(r ** 2, axis=-1) - (l * D) ** 2
         return g, N, D, P
@@ -329,8 +331,10 @@ class Parallel3RRR:
             tol: Largest accepted |M_i PP_i| - L in [mm] after polishing.
 
         Returns:
-            Poses (x [mm], y [mm], a [rad]) with a in [-pi, pi), sorted by a, distinct to 1e-6;
-            empty when the elbows admit no assembly.
+            Poses (x [mm], y [mm], a [rad]) with a in [-pi, pi), sorted by a, distinct by more than
+            1e-6 mm or 1e-6 rad (the two modes merging at a type II singularity come out once);
+            empty when the elbows admit no assembly. A design whose assembly modes form a
+            continuum (identically vanishing polynomial) is outside this method and also gives [].
         """
         M = self.elbows(np.asarray(theta, float).reshape(3))
         scale = self.reach_max
@@ -339,8 +343,6 @@ class Parallel3RRR:
         g = self._reduced(2.0 * np.pi * np.arange(n_samp) / n_samp, m, u, l)[0]
         coef = np.fft.fft(g) / n_samp                           # coef[k] of exp(i k a); k < 0 at n_samp + k
         big = np.max(np.abs(coef))
-        if big == 0.0:
-            return []
         ks = [k for k in range(1, n_samp // 2) if abs(coef[k]) > 1e-11 * big]
         n = max(ks, default=0)
         if n == 0:
@@ -357,7 +359,7 @@ class Parallel3RRR:
                 if np.max(np.abs(self.constraint_residuals(*pose, theta=np.asarray(theta, float)))) > tol:
                     continue
                 pose[2] = float(_wrap(pose[2]))
-                if not any(np.max(np.abs(pose[:2] - f[:2])) < 1e-6 and abs(_wrap(pose[2] - f[2])) < 1e-8
+                if not any(np.max(np.abs(pose[:2] - f[:2])) < 1e-6 and abs(_wrap(pose[2] - f[2])) < 1e-6
                            for f in found):
                     found.append(pose)
         found.sort(key=lambda p: p[2])
