@@ -25,7 +25,7 @@ def run_analysis(problem, robot, out_dir: Path | None = None) -> tuple[str, str,
         from planner.tasks_parallel import run_parallel_workspace
 
         t = problem.task
-        summary = run_parallel_workspace(robot, t.orientation, t.grid, out_dir, center=t.center, refine=t.refine)
+        summary = run_parallel_workspace(robot, t.orientation, t.grid, out_dir, center=t.center)
         return "feasible", f"area {summary['area_mm2']:.0f} mm^2 at a = {t.orientation:.4f} rad", {"parallel": summary}
     if kind == "dynamics":
         return dynamics(problem, robot)

@@ -42,6 +42,17 @@ Vec2 = Annotated[list[Finite], Field(min_length=2, max_length=2)]
 Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
 PerJoint = Positive | Annotated[list[Positive], Field(min_length=1)]
 
+
+def _known_planner(name: str) -> str:
+    from planner.timing import PLANNERS
+
+    if name not in PLANNERS:
+        raise ValueError(f"unknown planner, got {name!r}; available: {', '.join(PLANNERS)}")
+    return name
+
+
+PlannerName = Annotated[str, AfterValidator(_known_planner)]
+
 TASK_KINDS = ("free", "line", "bug2", "workspace", "parallel_workspace", "dynamics")
 
 
@@ -67,7 +78,6 @@ class Task(_Frozen):
     orientation: Finite = 0.0                      # [rad] parallel_workspace: platform angle a
     grid: Annotated[int, Field(ge=2, le=2000)] = 25  # parallel_workspace: points per side
     center: Vec2 | None = None                     # [mm] parallel_workspace: configuration pose
-    refine: list[Annotated[int, Field(ge=2, le=2000)]] = [25, 50, 100, 200, 400]  # parallel_workspace
     q: Finite | list[Finite] | None = None         # [rad] dynamics: joint positions
     qd: Finite | list[Finite] | None = None        # [rad/s] dynamics
     qdd: Finite | list[Finite] | None = None       # [rad/s^2] dynamics
@@ -131,21 +141,11 @@ class Problem(_Frozen):
     limits: LimitsSpec = LimitsSpec()
     payload: NonNeg | None = None  # [kg] at the tool point; default: the model's
     obstacles: list[Obstacle] = []
-    planners: list[str] | None = None
+    planners: list[PlannerName] | None = None
     baseline: Baseline = Baseline()
     expected: Expected | None = None
     options: dict[str, dict[str, Any]] = {}  # per-planner back-end options, e.g. {toppra: {grid: 800}}
     _source: str = PrivateAttr(default="")
-
-    @model_validator(mode="after")
-    def _planners_known(self) -> Problem:
-        if self.planners is not None:
-            from planner.timing import PLANNERS
-
-            for i, p in enumerate(self.planners):
-                if p not in PLANNERS:
-                    raise ValueError(f"planners[{i}]: unknown planner {p!r}; available: {', '.join(PLANNERS)}")
-        return self
 
     @property
     def source(self) -> str:

@@ -1,0 +1,8 @@
+# Seed §5.1, Figure 10: the configuration at a = pi/18 with C = B (and its workspace).
+name: parallel_config_pi18
+robot: rrr3
+task:
+  kind: parallel_workspace
+  orientation: 0.17453292519943295  # pi/18
+  grid: 25
+expected: {status: feasible}

@@ -1,0 +1,9 @@
+# Seed §5.2, Figure 12: the 3-RRR workspace with the platform unrotated (a = 0) on the seed's
+# 25 x 25 grid over the base triangle, with the configuration of Figure 9 (C = B, the centroid).
+name: parallel_workspace_a0
+robot: rrr3
+task:
+  kind: parallel_workspace
+  orientation: 0.0
+  grid: 25
+expected: {status: feasible}
