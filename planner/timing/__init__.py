@@ -7,6 +7,7 @@ from planner.timing.base import PlanContext, Planner, PlanResult, Status
 from planner.timing.cubic import Cubic
 from planner.timing.lspb import Lspb
 from planner.timing.ruckig_ import Ruckig
+from planner.timing.ruckig_online import RuckigOnline
 from planner.timing.spline import Spline
 from planner.timing.toppra_ import Toppra
 
@@ -16,6 +17,7 @@ PLANNERS: dict[str, type[Planner]] = {
     "spline": Spline,
     "toppra": Toppra,
     "ruckig": Ruckig,
+    "ruckig_online": RuckigOnline,
 }
 """Every planner by name, baselines first."""
 
