@@ -137,8 +137,9 @@ class OnlineController:
             raise SolverError(f"ruckig (online) failed: {result} from state {self.state} to target "
                               f"{list(self._inp.target_position)}")
         self._finished = result == ruckig.Result.Finished
-        self._out.pass_to_input(self._inp)
-        return self.state
+        out = self._out
+        out.pass_to_input(self._inp)
+        return np.array(out.new_position), np.array(out.new_velocity), np.array(out.new_acceleration)
 
     def plan(self) -> ruckig.Trajectory:
         """The whole trajectory Ruckig would follow from the current state to the target (no stepping)."""
@@ -164,10 +165,20 @@ class OnlineController:
         """
         self.reset(q0, qd0, qdd0)
         self.set_target(target_q, target_qd, target_qdd)
-        rows = [self.state]
-        for _ in range(max_steps):
-            rows.append(self.step())
-            if self._finished:
+        inp, out, update = self._inp, self._out, self._otg.update
+        rows = [(inp.current_position, inp.current_velocity, inp.current_acceleration)]
+        working = ruckig.Result.Working
+        for _ in range(max_steps):  # step() unrolled: this loop runs for every control period
+            try:
+                result = update(inp, out)
+            except ruckig.RuckigError as e:
+                raise SolverError(f"ruckig (online) failed: {e}") from e
+            if result != working and result != ruckig.Result.Finished:
+                raise SolverError(f"ruckig (online) failed: {result}")
+            rows.append((out.new_position, out.new_velocity, out.new_acceleration))
+            out.pass_to_input(inp)
+            if result != working:
+                self._finished = True
                 break
         else:
             raise SolverError(f"ruckig (online) did not reach the target in {max_steps} steps")
