@@ -231,22 +231,20 @@ def _describe(robot, c: ArmClearance) -> str:
     return text
 
 
-def _hint(robot, c: ArmClearance, margin: float) -> str:
-    """Why a link at the tool end fails: its capsule is thicker than the tool's margin."""
-    names = link_names(robot)
-    radii = np.concatenate([[robot.radii[0]], robot.radii])
-    r_tool = float(radii[-1])
-    if c.link in names[-2:] and r_tool > margin:
+def _hint(robot, margin: float) -> str:
+    """Why no detour can do: the capsules at the tool are thicker than the tool's margin."""
+    r_tool = float(robot.radii[-1])
+    if r_tool > margin:
         return (f" (the capsules at the tool are {r_tool * 1e3:.0f} mm in radius, more than the clearance "
-                f"{margin * 1e3:.0f} mm: use clearance >= {r_tool:.3g} m)")
+                f"{margin * 1e3:.0f} mm, so they touch every pillar the tool walks round: use clearance >= "
+                f"{r_tool:.3g} m)")
     return ""
 
 
 def _choose(robot, built: dict[str, _Candidate], failed: dict[str, PlannerError], margin: float):
     """The direction whose whole arm stays clear (the shorter if both), and notes saying why."""
     ok = {t: c for t, c in built.items() if c.clearance.holds}
-    reasons = {t: f"{_describe(robot, c.clearance)}{_hint(robot, c.clearance, margin)}"
-               for t, c in built.items() if not c.clearance.holds}
+    reasons = {t: _describe(robot, c.clearance) for t, c in built.items() if not c.clearance.holds}
     reasons.update({t: f"no joint path ({e})" for t, e in failed.items()})
     free_line = any(not c.path.detours for c in built.values())
     if not ok:
@@ -254,7 +252,8 @@ def _choose(robot, built: dict[str, _Candidate], failed: dict[str, PlannerError]
             raise InfeasibleError(f"the m-line is free of pillars for the tool, but the arm is not: "
                                   f"{next(iter(reasons.values()))}", s=_first_s(built))
         text = "; ".join(f"turn {t}: {reasons[t]}" for t in TURNS if t in reasons)
-        raise InfeasibleError(f"Bug2 cannot keep the whole arm clear either way: {text}", s=_first_s(built))
+        raise InfeasibleError(f"Bug2 cannot keep the whole arm clear either way: {text}{_hint(robot, margin)}",
+                              s=_first_s(built))
     if free_line:
         (c,) = ok.values()
         return c, [f"m-line free: no detour; whole arm clear ({_describe(robot, c.clearance)})"]
