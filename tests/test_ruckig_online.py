@@ -191,3 +191,21 @@ def test_not_applicable_without_sensing_range(online_bug2):
     """Without a sensing range the online planner does not apply."""
     robot, motion, limits, _ = online_bug2
     assert not RuckigOnline().applies(PlanContext(robot, motion, limits, robot.payload))
+
+
+def test_online_bug2_two_detours():
+    """Two pillars: the controller replans twice onto a detour and twice back onto the m-line, every switch
+    from a moving state; the verifier passes (jerk judged) and the joint speed never falls to zero inside."""
+    problem = planner.load_problem(PROBLEMS / "bug2_two_pillars.yaml")
+    robot = problem.robot_model()
+    motion = build_motion(problem, robot)
+    limits = Limits.from_robot(robot)
+    ctx = PlanContext(robot, motion, limits, robot.payload,
+                      options={"ruckig_online": {"sensing_range": problem.task.sensing_range}})
+    res = RuckigOnline().plan(ctx)
+    assert res.status.value == "ok", res.message
+    assert len(res.extras["sensed_at"]) == 2
+    rep = verify(res.trajectory, robot, limits, robot.payload, motion, judge_jerk=True)
+    assert rep.feasible, rep.violations
+    _, _, qd, _, _ = res.trajectory.sample(DT)
+    assert np.all(np.linalg.norm(qd[1:-1], axis=1) > 0.0)

@@ -29,10 +29,18 @@ comes within its sensing range. Design (Ruckig on the path parameter, one 1-DoF 
 3. The 1 kHz samples (q, q_dot, q_ddot) become a quintic Hermite ``PPoly`` (C2, exact at every
    sample), so the verifier's 1 ms grid sees the controller's own states.
 
-Fillets make the path C1 with curvature jumps; a jerk-limited follower cannot pass those at speed,
-so the joint spline of a rounded detour interpolates every ``KNOT_STEP`` of its IK samples (a
-curvature change spread over that length); the tool's deviation from the rounded curve is
-checked against ``EXTRA``, the margin the rounded arcs keep beyond the clearance.
+Fillets make the path C1 with curvature jumps, which no jerk-limited follower passes at speed
+(the centripetal acceleration would jump): the rounded curve is convolved with a Gaussian of
+width sigma = min(``SMOOTH_SIGMA``, rho / 2) in s before IK, spreading each jump over about
+4 sigma; it is checked to stay outside every pillar's clearance (the arcs keep ``EXTRA`` for the
+smoothing's inward pull). Where a new path takes over (sensing, back on the m-line) it is
+spliced onto the old one's (q, q', q'') by a quintic correction fading over ``SPLICE``, so the
+joint motion stays C2 across every replan. With a torque limit the kinematic limits are
+time-scaled (v kappa, a kappa^2, j kappa^3) and the run repeated until the torques hold.
+
+The planner reports the online duration next to the offline ``ruckig`` plan's, which rests at
+every corner; it does not claim to follow the Bug2 path (the verifier judges limits, clearance,
+m1 and m2).
 """
 
 from __future__ import annotations
@@ -45,10 +53,9 @@ from scipy.interpolate import PPoly
 
 from planner.errors import InfeasibleError, PathError, PlannerError, SolverError
 from planner.limits import Limits
-from planner.paths.base import SplinePath
 from planner.paths.bug2 import Arc, Bug2Path, Line, min_distance_to_circles
 from planner.paths.bug2_motion import lift
-from planner.paths.cartesian import Curve, Line3, joint_path
+from planner.paths.cartesian import Curve, joint_path
 from planner.timing.base import PlanContext, Planner
 from planner.timing.ruckig_ import UNLIMITED_JERK, path_bounds
 from planner.trajectory import JointPolySegment, Trajectory
@@ -378,10 +385,23 @@ class RuckigOnline(Planner):
 
     def _plan(self, ctx: PlanContext):
         opts = ctx.options.get("ruckig_online", {})
-        run = _OnlineBug2(ctx, float(opts["sensing_range"]), float(opts.get("dt", DT)))
-        t, q, qd, qdd = run.run()
+        sensing, dt = float(opts["sensing_range"]), float(opts.get("dt", DT))
+        kappa, notes = 1.0, []
+        for _ in range(8):
+            run = _OnlineBug2(ctx, sensing, dt, ctx.limits if kappa == 1.0 else ctx.limits.scaled(kappa))
+            t, q, qd, qdd = run.run()
+            ratio = _torque_ratio(ctx, q, qd, qdd)
+            if ratio <= 1.0:
+                break
+            kappa *= 0.98 / math.sqrt(ratio)
+        else:
+            raise InfeasibleError(f"ruckig_online: the torques exceed their bounds {ratio:.3f}x even with the "
+                                  f"kinematic limits time-scaled by {kappa:.3f}")
+        if kappa < 1.0:
+            notes.append(f"kinematic limits scaled by {kappa:.4f} (v), {kappa**2:.4f} (a), {kappa**3:.4f} (j) "
+                         "to meet the torque bounds")
         traj = Trajectory((JointPolySegment(hermite_ppoly(t, q, qd, qdd)),), jerk_defined=True)
-        extras = dict(run.extras)
+        extras = dict(run.extras, torque_scale=kappa)
         offline = _offline_duration(ctx)
         extras["online_duration_s"] = float(t[-1])
         extras["offline_duration_s"] = offline
@@ -389,8 +409,20 @@ class RuckigOnline(Planner):
         extras["min_joint_speed_inside"] = float(speed[1:-1].min()) if len(speed) > 2 else 0.0
         off = f"{offline:.3f} s" if offline is not None else "n/a"
         msg = (f"online Bug2 at {1 / run.dt:.0f} Hz, sensing range {run.sensing * 1e3:.0f} mm: {t[-1]:.3f} s "
-               f"without stopping (offline ruckig, resting at every corner: {off}); " + "; ".join(run.events))
+               f"without stopping (offline ruckig, resting at every corner: {off}); " + "; ".join(run.events + notes))
         return traj, msg, extras
+
+
+def _torque_ratio(ctx: PlanContext, q, qd, qdd) -> float:
+    """Peak |tau| / tau_max over the samples (0 without a torque bound); gravity alone too much raises."""
+    tau_max = ctx.limits.tau_max
+    if tau_max is None:
+        return 0.0
+    g = float(np.max(np.abs(ctx.robot.gravity_torque(q, ctx.payload)) / tau_max))
+    if g > 1.0:
+        raise InfeasibleError(f"ruckig_online: holding the arm against gravity alone needs {g:.3f}x the torque "
+                              "bound somewhere along the path")
+    return float(np.max(np.abs(ctx.robot.inverse_dynamics(q, qd, qdd, ctx.payload)) / tau_max))
 
 
 def _offline_duration(ctx: PlanContext) -> float | None:
@@ -467,10 +499,10 @@ class _Reject(Exception):
 class _OnlineBug2:
     """One online run: phases on successive paths, every control period recorded."""
 
-    def __init__(self, ctx: PlanContext, sensing: float, dt: float):
+    def __init__(self, ctx: PlanContext, sensing: float, dt: float, limits: Limits):
         m = ctx.motion
         ex = m.extras
-        self.robot, self.limits, self.dt = ctx.robot, ctx.limits, dt
+        self.robot, self.limits, self.dt = ctx.robot, limits, dt
         self.bug2: Bug2Path = ex["bug2_path"]
         self.z = float(ex["z"])
         self.roll = float(ex.get("roll", 0.0))
@@ -572,8 +604,8 @@ class _OnlineBug2:
         else:
             raise InfeasibleError(f"ruckig_online: cannot round detour {k + 1} (pillars "
                                   f"{list(self.bug2.detours[k].pillars)}) from where it is sensed: " + "; ".join(reasons))
-        path, prims, s_in, s_out, v_c, b = plan
-        self.events.append(f"detour {k + 1}: pillar sensed at {sd:.3f} m/s, fillets {rho * 1e3:.1f} mm, "
+        path, curve, s_in, s_out, v_c, b = plan
+        self.events.append(f"detour {k + 1}: pillar sensed at {sd:.3f} m/s, replanned onto fillets {rho * 1e3:.1f} mm, "
                            f"round at {v_c:.3f} m/s" + (f" ({'; '.join(reasons)})" if reasons else ""))
         self.extras["fillet_radius_m"].append(rho)
         self.extras["cruise_speed"].append(v_c)
@@ -585,7 +617,7 @@ class _OnlineBug2:
         self.ctl.set_limits(_s_limits(v_c * (1 + 1e-9), max(b[1], 1e-3), max(b[2], 1e-3)))
         self.ctl.set_target([s_out], [v_c], [0.0])
         s, sd, sdd = self._steps(path)                        # round the pillar at constant speed
-        return _curve_point(prims, s), (path, s), sd, sdd
+        return curve.point(s)[0], (path, s), sd, sdd
 
     def _round(self, k: int, p, prev, sd: float, sdd: float, rho: float):
         """The rounded detour k with fillets ``rho`` [m], its lead-in end, cruise end, cruise speed and the
@@ -617,7 +649,7 @@ class _OnlineBug2:
             b = path_bounds(lead, lim, min(1.0, beta * (1 + 1e-9)))
             if min(b) <= 0:
                 continue
-            left = float(np.hypot(*(self.bug2.goal - _curve_point(prims, s_out))))
+            left = float(np.hypot(*(self.bug2.goal - curve.point(s_out)[0])))
             if left < stop_distance(v_c, b[1], b[2]):
                 raise _Reject(f"{left * 1e3:.0f} mm after the detour are too few to stop at m2")
             self.ctl.reset([0.0], [sd], [sdd])
@@ -626,7 +658,7 @@ class _OnlineBug2:
             traj = self.ctl.plan()
             tt = np.arange(0.0, traj.duration, self.dt)
             if min(traj.at_time(float(x))[1][0] for x in tt) > 0.0:
-                return path, prims, s_in, s_out, v_c, b
+                return path, curve, s_in, s_out, v_c, b
             why = f"the lead-in of {s_in * 1e3:.0f} mm is too short to slow from {sd:.3f} to {v_c:.3f} m/s"
         raise _Reject(why)
 
@@ -646,15 +678,6 @@ class _OnlineBug2:
         qd[-1] = 0.0
         qdd[-1] = 0.0
         return np.arange(len(q)) * self.dt, q, qd, qdd
-
-
-def _curve_point(prims, s: float) -> np.ndarray:
-    """Point of the planar primitives laid end to end at arc length s [m] (clipped to the end)."""
-    for p in prims:
-        if s <= p.length or p is prims[-1]:
-            return p.eval(np.array([min(max(s, 0.0), p.length)]))[0]
-        s -= p.length
-    return prims[-1].end
 
 
 __all__ = ["OnlineController", "RuckigOnline", "hermite_ppoly", "rounded_detour", "cruise_speed", "stop_distance"]
