@@ -165,7 +165,8 @@ class OnlineController:
 
         Returns:
             (t, q, qd, qdd): times in [s], shape (N,), and states at them, each shape (N, n); the first
-            row is the initial state, the last the target.
+            row is the initial state, the last the first period at or after arrival (Ruckig carries the
+            target state on at its acceleration for the rest of that period).
 
         Raises:
             SolverError: Ruckig failed, or the target was not reached within ``max_steps``.
@@ -223,20 +224,16 @@ class _Window:
         return self.path.eval(np.asarray(s, float) + self.s0, order)
 
 
-def cruise_speed(path, limits: Limits, s0: float, s1: float, n: int = 4001) -> float:
-    """Largest constant s_dot on [s0, s1] with |q'| s_dot <= v, |q''| s_dot^2 <= a, |q'''| s_dot^3 <= j."""
-    s = np.linspace(s0, s1, n)
+def cruise_speed(path, limits: Limits, s0: float, s1: float) -> float:
+    """Largest constant s_dot on [s0, s1] with |q'| s_dot <= v, |q''| s_dot^2 <= a, |q'''| s_dot^3 <= j.
+
+    Sampled every 0.25 mm at most, finer than the 2 mm IK knots on which a spline's q''' is constant.
+    """
+    s = np.linspace(s0, s1, max(2001, int(np.ceil((s1 - s0) / 2.5e-4)) + 1))
     d1, d2, d3 = (np.abs(path.eval(s, k)) for k in (1, 2, 3))
     j = limits.j_max if limits.j_max is not None else np.full_like(limits.v_max, UNLIMITED_JERK)
     with np.errstate(divide="ignore"):
-        sd = min(np.min(limits.v_max / d1), np.min(np.sqrt(limits.a_max / d2)), np.min(np.cbrt(j / d3)))
-    knots = getattr(path, "s_knots", None)
-    if knots is not None:  # q''' is constant per spline interval: check every interval inside the window
-        inner = knots[(knots > s0) & (knots < s1)]
-        mid = 0.5 * (inner[1:] + inner[:-1]) if len(inner) > 1 else np.array([0.5 * (s0 + s1)])
-        with np.errstate(divide="ignore"):
-            sd = min(sd, float(np.min(np.cbrt(j / np.abs(path.eval(mid, 3))))))
-    return float(sd)
+        return float(min(np.min(limits.v_max / d1), np.min(np.sqrt(limits.a_max / d2)), np.min(np.cbrt(j / d3))))
 
 
 def stop_distance(v: float, a: float, j: float) -> float:
@@ -585,7 +582,7 @@ class _OnlineBug2:
                 if sensed is None or not sensed(s_now):
                     break  # at m2
             p, prev = p + s_now * u, (line, s_now)
-            self.extras["sensed_at"].append((p + 0.0).tolist())
+            self.extras["sensed_at"].append(p.tolist())
             # 2. round the pillars of detour k
             p, prev, sd, sdd = self._detour(k, p, prev, sd, sdd)
             k += 1
@@ -605,8 +602,9 @@ class _OnlineBug2:
             raise InfeasibleError(f"ruckig_online: cannot round detour {k + 1} (pillars "
                                   f"{list(self.bug2.detours[k].pillars)}) from where it is sensed: " + "; ".join(reasons))
         path, curve, s_in, s_out, v_c, b = plan
-        self.events.append(f"detour {k + 1}: pillar sensed at {sd:.3f} m/s, replanned onto fillets {rho * 1e3:.1f} mm, "
-                           f"round at {v_c:.3f} m/s" + (f" ({'; '.join(reasons)})" if reasons else ""))
+        pillars = ", ".join(str(i) for i in self.bug2.detours[k].pillars)
+        self.events.append(f"detour {k + 1}: pillar {pillars} sensed at {sd:.3f} m/s, replanned onto fillets "
+                           f"{rho * 1e3:.1f} mm, round at {v_c:.3f} m/s" + (f" ({'; '.join(reasons)})" if reasons else ""))
         self.extras["fillet_radius_m"].append(rho)
         self.extras["cruise_speed"].append(v_c)
         self.extras["splice_offset_rad"].append(path.offset)
@@ -650,16 +648,22 @@ class _OnlineBug2:
             if min(b) <= 0:
                 continue
             left = float(np.hypot(*(self.bug2.goal - curve.point(s_out)[0])))
-            if left < stop_distance(v_c, b[1], b[2]):
+            if path.length - s_out > 10 * _DS:  # the m-line after the detour: its bounds at v_c
+                tail = _Window(path, s_out, path.length)
+                b_out = path_bounds(tail, lim, min(1.0, v_c / path_bounds(tail, lim, 1.0)[0] * (1 + 1e-9)))
+            else:
+                b_out = b
+            if min(b_out) <= 0 or left < 1.5 * stop_distance(v_c, b_out[1], b_out[2]):
                 raise _Reject(f"{left * 1e3:.0f} mm after the detour are too few to stop at m2")
             self.ctl.reset([0.0], [sd], [sdd])
             self.ctl.set_limits(_s_limits(*b))
             self.ctl.set_target([s_in], [v_c], [0.0])
             traj = self.ctl.plan()
-            tt = np.arange(0.0, traj.duration, self.dt)
+            tt = np.arange(self.dt, traj.duration + self.dt, self.dt)  # moving forward after t = 0
             if min(traj.at_time(float(x))[1][0] for x in tt) > 0.0:
                 return path, curve, s_in, s_out, v_c, b
-            why = f"the lead-in of {s_in * 1e3:.0f} mm is too short to slow from {sd:.3f} to {v_c:.3f} m/s"
+            why = (f"the lead-in of {s_in * 1e3:.0f} mm is too short to go from {sd:.3f} to {v_c:.3f} m/s "
+                   "without reversing")
         raise _Reject(why)
 
     def _samples(self):
@@ -674,6 +678,8 @@ class _OnlineBug2:
             s, sd, sdd = a[:, 0], a[:, 1:2], a[:, 2:3]
             d1, d2 = path.eval(s, 1), path.eval(s, 2)
             blocks.append((path.eval(s), d1 * sd, d2 * sd**2 + d1 * sdd))
+        if not blocks:
+            raise InfeasibleError("ruckig_online: m1 and m2 coincide, there is no motion to run")
         q, qd, qdd = (np.vstack([b[i] for b in blocks]) for i in range(3))
         qd[-1] = 0.0
         qdd[-1] = 0.0
