@@ -102,7 +102,7 @@ def bug2_motion(robot, start, goal, circles: Sequence[Circle], clearance: float 
         ``waypoint_names`` and ``waypoint_s`` [m] (aligned with ``joint_waypoints``).
 
     Raises:
-        PathError: m1 and m2 at different heights; for a forced turn, IK fails along the path.
+        PathError: m1 and m2 at different heights or equal; for a forced turn, IK fails along the path.
         UnreachableError: m1 or m2 out of the arm's reach.
         ObstacleError: m1 or m2 inside an inflated pillar (from :func:`~planner.paths.bug2.plan_bug2`).
         UnreachableGoalError: the pillars enclose the goal (Bug2's walk returns to its hit point).
@@ -112,6 +112,8 @@ def bug2_motion(robot, start, goal, circles: Sequence[Circle], clearance: float 
     start, goal = (np.asarray(p, float).reshape(3) for p in (start, goal))
     if abs(start[2] - goal[2]) > 1e-9:
         raise PathError(f"Bug2 plans in a horizontal plane: m1 z = {start[2]:.6g} m and m2 z = {goal[2]:.6g} m differ")
+    if np.linalg.norm(goal - start) <= 1e-9:
+        raise PathError(f"m1 and m2 coincide at ({start[0]:.6g}, {start[1]:.6g}, {start[2]:.6g}) m: no path to plan")
     z = float(start[2])
     pillars = [(np.asarray(c, float).reshape(2), float(r)) for c, r in circles]
     ik_waypoints(robot, np.array([start, goal]), pitch)  # m1 and m2 within reach, named as the task's points 1, 2
