@@ -22,6 +22,8 @@ limits:
 seed_ranges:                      # seed §2 workspace plot ranges (theta2..4 in [-pi/2, pi/2])
   lower: [-3.141592653589793, -1.5707963267948966, -1.5707963267948966, -1.5707963267948966, -3.141592653589793]
   upper: [3.141592653589793, 1.5707963267948966, 1.5707963267948966, 1.5707963267948966, 3.141592653589793]
+# Capsule radii (m, clearance checks, our assumption): 0.04 base column, 0.03 upper arm and forearm,
+# 0.015 wrist link, so that Bug2's default 0.02 m tool clearance also keeps the wrist off a pillar.
 # Inertial parameters per link (link i moves with joint i), fixed in issue 2 from seed Table 2:
 # masses 2, 2, 1 kg, centre of mass at mid-link, isotropic inertia about the COM
 # 0.5, 0.5, 0.25 kg m^2 (about 12x a uniform rod's, the seed's assumption; SEED_NOTES.md).
@@ -29,8 +31,8 @@ links:
   - {mass: 0.0, com: [0.0, 0.0, 0.0], inertia: 0.0, radius: 0.04}     # link 1 (base turret): massless (issue 2)
   - {mass: 2.0, com: [0.25, 0.0, 0.0], inertia: 0.5, radius: 0.03}    # link 2, upper arm L1 along x2
   - {mass: 2.0, com: [0.25, 0.0, 0.0], inertia: 0.5, radius: 0.03}    # link 3, forearm L2 along x3
-  - {mass: 1.0, com: [0.0, 0.1, 0.0], inertia: 0.25, radius: 0.03}    # link 4, L3 along y4
-  - {mass: 0.0, com: [0.0, 0.0, 0.0], inertia: 0.0, radius: 0.03}     # link 5 (roll): massless (issue 2)
+  - {mass: 1.0, com: [0.0, 0.1, 0.0], inertia: 0.25, radius: 0.015}   # link 4, L3 along y4 (a slim wrist)
+  - {mass: 0.0, com: [0.0, 0.0, 0.0], inertia: 0.0, radius: 0.0}      # link 5 (roll): massless (issue 2); the tool point itself, kept off pillars by task.clearance
 payload: 0.9                      # kg point mass at the tool point: the pint (seed §6)
 gravity: [0.0, 0.0, -9.81]        # m/s^2 in the base frame
 # Analytic IK for this geometry (planner/robot/ik_lynxmotion.py): shoulder height d1 and

@@ -177,10 +177,11 @@ def test_neither_turn_clears_the_arm(arm):
     assert "turn right: forearm (link 3) would pass" in msg and "tool at (" in msg
 
 
-def test_clearance_thinner_than_the_tool_capsule_is_explained(arm):
-    """A clearance below the 30 mm tool capsules cannot work; the error says which clearance would."""
-    with pytest.raises(InfeasibleError, match=r"use clearance >= 0\.03 m"):
+def test_default_clearance_keeps_the_wrist_clear(arm):
+    """With the default 0.02 m clearance the 15 mm wrist capsule stays clear; here the forearm decides."""
+    with pytest.raises(InfeasibleError, match=r"forearm \(link 3\) would pass") as info:
         bug2_motion(arm, M1, M2, [PILLAR], clearance=0.02, pitch=0.0)
+    assert "link 4" not in str(info.value) and "link 5" not in str(info.value)
 
 
 def test_free_m_line_with_the_arm_in_a_pillar(arm):
