@@ -235,7 +235,10 @@ def _describe(robot, c: ArmClearance) -> str:
 
 def _hint(robot, margin: float) -> str:
     """Why no detour can do: the capsules at the tool are thicker than the tool's margin."""
-    r_tool = float(robot.radii[-1])
+    pts = robot.chain_points(np.zeros((1, robot.n_joints)))[0]
+    radii = np.concatenate([[robot.radii[0]], robot.radii])  # base column, then link 1..n (verify.link_names)
+    at_tool = np.linalg.norm(pts[1:] - pts[-1], axis=1) < 1e-9  # capsules ending at the tool point
+    r_tool = float(np.max(radii[at_tool], initial=0.0))
     if r_tool > margin:
         return (f" (the capsules at the tool are {r_tool * 1e3:.0f} mm in radius, more than the clearance "
                 f"{margin * 1e3:.0f} mm, so they touch every pillar the tool walks round: use clearance >= "
