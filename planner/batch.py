@@ -40,8 +40,8 @@ class BatchResult:
         return 0 if all(self.met.values()) else 1
 
 
-class _Timeout(Exception):
-    pass
+class _Timeout(BaseException):
+    """Raised by the alarm; not an ``Exception``, so that a back-end's ``except Exception`` cannot swallow it."""
 
 
 def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: float | None = None,
@@ -57,24 +57,34 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
 
     problem = load_problem(path)
     use_alarm = timeout and threading.current_thread() is threading.main_thread() and hasattr(signal, "SIGALRM")
+    alarm = {"armed": True, "fired": False}
     if use_alarm:
         def _raise(signum, frame):
-            raise _Timeout()
+            if alarm["armed"]:
+                alarm["fired"] = True
+                raise _Timeout()
 
         old = signal.signal(signal.SIGALRM, _raise)
-        signal.setitimer(signal.ITIMER_REAL, timeout)
+        # Repeating: a back-end that turns the alarm's exception into its own error (SWIG's
+        # argument conversion in CasADi does) meets the next one; ``fired`` decides the verdict.
+        signal.setitimer(signal.ITIMER_REAL, timeout, 0.05)
     try:
         out_dir = None if out is None else Path(out) / problem.name
         result = solve(problem, planners, out_dir=out_dir)
         rows = rows_for(result, problem.expected)
-        if out is not None:
+        if out is not None and not alarm["fired"]:  # a timed-out problem must not look complete to --resume
             write_problem_outputs(problem, result, rows, Path(out), plots=plots)
-    except _Timeout:
-        return _failure_row(problem.name, "timeout", f"timed out after {timeout:g} s", problem)
+    except BaseException:
+        alarm["armed"] = False
+        if not alarm["fired"]:
+            raise
     finally:
+        alarm["armed"] = False
         if use_alarm:
             signal.setitimer(signal.ITIMER_REAL, 0)
             signal.signal(signal.SIGALRM, old)
+    if alarm["fired"]:
+        return _failure_row(problem.name, "timeout", f"timed out after {timeout:g} s", problem)
     met, why = result.met_expected(problem.expected)
     return {"name": problem.name, "rows": rows, "met": met, "why": why, "status": result.status}
 
@@ -182,6 +192,8 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
 def _guarded(path: str, *args) -> dict:
     try:
         return solve_file(path, *args)
+    except _Timeout:  # the alarm struck after solve_file's own handler (while it was switching the alarm off)
+        return _failure_row(Path(path).stem, "timeout", f"timed out after {args[2]:g} s")
     except PlannerError as e:
         return _failure_row(Path(path).stem, "failed", str(e))
     except Exception as e:  # a bug in one problem must not stop the batch
@@ -209,18 +221,27 @@ def _run_on(executor: Executor, todo: list[str], args: tuple, batch: BatchResult
             except Exception as e:  # the executor itself failed on this task (e.g. a dask worker died)
                 _finish(batch, f, _failure_row(Path(f).stem, "error", f"worker failed: {type(e).__name__}: {e}"),
                         progress)
+        if broken and not rebuild:  # not our pool: what it lost is reported, never dropped
+            for f in broken:
+                _finish(batch, f, _failure_row(Path(f).stem, "error", "a worker process died"), progress)
         if broken and rebuild:
             # Every task still in the broken pool is lost with it: collect them, rebuild, resubmit once.
             for fut in list(pending):
                 broken.append(pending.pop(fut))
             executor.shutdown(wait=False, cancel_futures=True)
             executor = ProcessPoolExecutor(max_workers=max(1, workers))
-            for f in broken:
-                if f in retried:
+            # Lost a second time: run each alone, so that only a problem that kills a worker by
+            # itself is blamed, not the ones that happened to be in flight beside it.
+            for f in [f for f in broken if f in retried]:
+                try:
+                    _finish(batch, f, executor.submit(_guarded, f, *args).result(), progress)
+                except BrokenProcessPool:
                     _finish(batch, f, _failure_row(Path(f).stem, "error", "the worker process died (twice)"), progress)
-                else:
-                    retried.add(f)
-                    pending[executor.submit(_guarded, f, *args)] = f
+                    executor.shutdown(wait=False, cancel_futures=True)
+                    executor = ProcessPoolExecutor(max_workers=max(1, workers))
+            for f in [f for f in broken if f not in retried]:
+                retried.add(f)
+                pending[executor.submit(_guarded, f, *args)] = f
     if rebuild:
         executor.shutdown(wait=True)
 
@@ -238,14 +259,16 @@ def _collect(batch: BatchResult, outcome: dict) -> None:
         batch.messages[outcome["name"]] = outcome["why"]
 
 
-def write_summary(batch: BatchResult, out: str | Path) -> None:
-    """summary.csv and summary.md under ``out`` (atomic), plus the overview figure."""
+def write_summary(batch: BatchResult, out: str | Path, plots: bool = True) -> None:
+    """summary.csv and summary.md under ``out`` (atomic), plus the overview figure if ``plots``."""
     from planner.outputs import atomic_write
     from planner.report import to_csv, to_markdown
 
     out = Path(out)
     atomic_write(out / "summary.csv", to_csv(batch.rows))
     atomic_write(out / "summary.md", to_markdown(batch.rows))
+    if not plots:
+        return
     try:
         from planner.plot.trajectory import plot_overview
 

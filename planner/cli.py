@@ -82,7 +82,7 @@ def _solve(args) -> int:
     with _Progress(len(files)) as progress:
         batch = run_batch(files, args.out, planners, args.workers, args.scheduler, args.timeout, args.resume,
                           plots=not args.no_plots, progress=progress)
-    write_summary(batch, args.out)
+    write_summary(batch, args.out, plots=not args.no_plots)
     for path, msg in batch.invalid:
         print(msg, file=sys.stderr)
     for name, why in batch.messages.items():
@@ -99,8 +99,10 @@ def _validate(args) -> int:
     from planner.problem import load_problem, problem_paths
 
     files = problem_paths(args.paths)
-    if not files:
-        print("planner: error: no problem files", file=sys.stderr)
+    missing = [str(f) for f in files if not f.exists()]
+    if missing or not files:
+        print(f"planner: error: no such problem file or folder: {', '.join(missing) or ' '.join(args.paths)}",
+              file=sys.stderr)
         return 2
     bad = 0
     for f in files:

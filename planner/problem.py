@@ -196,8 +196,9 @@ def load_problem(path: str | Path) -> Problem:
     problem._source = str(path)
     try:
         robot = problem.robot_model()
-    except UnknownNameError as e:
-        raise ProblemFileError(str(path), "robot", str(e), lines.get(("robot",))) from None
+    except UnknownNameError as e:  # the name quoted with repr: a newline in it must not break the line
+        raise ProblemFileError(str(path), "robot", f"robot {e.name!r} does not exist. Available: "
+                               f"{', '.join(e.available) or '(none)'}", lines.get(("robot",))) from None
     except PlannerError as e:
         raise ProblemFileError(str(path), "robot", f"bad model file: {e}", lines.get(("robot",))) from None
     _check_against_robot(problem, robot, path, lines)

@@ -21,20 +21,24 @@ def load_yaml(path: Path, error: Callable[..., Exception]) -> tuple[Any, dict[tu
         The document and a map from key paths (tuples of keys and list indices) to 1-based lines.
     """
     try:
-        text = Path(path).read_text()
+        text = Path(path).read_text(encoding="utf-8")
     except OSError as e:
         raise error(str(path), "", f"cannot read: {e.strerror or e}") from e
+    except UnicodeDecodeError as e:
+        raise error(str(path), "", f"cannot read: not UTF-8 text ({e.reason} at byte {e.start})") from e
     try:
         data = yaml.safe_load(text)
         node = yaml.compose(text)
+        lines: dict[tuple, int] = {}
+        if node is not None:
+            _index(node, (), lines)
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         line = mark.line + 1 if mark is not None else None
         problem = getattr(e, "problem", None) or str(e).splitlines()[0]
         raise error(str(path), "", f"malformed YAML: {problem}", line) from e
-    lines: dict[tuple, int] = {}
-    if node is not None:
-        _index(node, (), lines)
+    except RecursionError:
+        raise error(str(path), "", "malformed YAML: nested too deeply", None) from None
     return data, lines
 
 
@@ -68,10 +72,8 @@ def validate(model: type[BaseModel], data: Any, path: Path, lines: dict[tuple, i
     try:
         return model.model_validate(data, context=context)
     except ValidationError as e:
-        first = e.errors()[0]
-        loc = tuple(x for x in first["loc"] if not (isinstance(x, str) and x.startswith("function-")))
-        loc = _strip_union_tags(loc)
-        field = ".".join(str(x) if not isinstance(x, int) else f"[{x}]" for x in loc).replace(".[", "[")
+        first, loc = _most_specific(e.errors())
+        field = ".".join(_key_text(x) for x in loc).replace(".[", "[")
         msg = first["msg"]
         if msg.startswith("Value error, "):
             msg = msg[len("Value error, "):]
@@ -84,6 +86,33 @@ def validate(model: type[BaseModel], data: Any, path: Path, lines: dict[tuple, i
             allowed = _allowed_keys(model, loc[:-1])
             msg = "unknown field" + (f"; allowed: {', '.join(allowed)}" if allowed else "")
         raise error(str(path), field, msg, line_of(lines, loc)) from None
+
+
+def _key_text(x: Any) -> str:
+    """A location step as text: ``[2]`` for an index, the key itself, or quoted when blank or unprintable."""
+    if isinstance(x, int):
+        return f"[{x}]"
+    x = str(x)
+    return x if x and x.isprintable() and x.strip() == x else repr(x)
+
+
+def _most_specific(errors: list[dict]) -> tuple[dict, tuple]:
+    """The first error and its location, or a deeper one at the same place.
+
+    A union (``2.0`` or ``[1, 2, 3]``) reports one error per member: for ``[1, -2]`` the scalar
+    member's "not a number" comes first, but the list member's ``[1]: must be positive`` is the
+    one that says what is wrong.
+    """
+    def loc_of(err: dict) -> tuple:
+        loc = tuple(x for x in err["loc"] if not (isinstance(x, str) and x.startswith("function-")))
+        return _strip_union_tags(loc)
+
+    best, best_loc = errors[0], loc_of(errors[0])
+    for err in errors[1:]:
+        loc = loc_of(err)
+        if len(loc) > len(best_loc) and loc[:len(best_loc)] == best_loc:
+            best, best_loc = err, loc
+    return best, best_loc
 
 
 def _strip_union_tags(loc: tuple) -> tuple:
