@@ -73,7 +73,7 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
         result = solve(problem, planners, out_dir=out_dir)
         rows = rows_for(result, problem.expected)
         if out is not None and not alarm["fired"]:  # a timed-out problem must not look complete to --resume
-            write_problem_outputs(problem, result, rows, Path(out), plots=plots)
+            write_problem_outputs(problem, result, rows, Path(out), plots=plots, planners=planners)
     except BaseException:
         alarm["armed"] = False
         if not alarm["fired"]:
@@ -151,16 +151,21 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
     batch = BatchResult()
     files = problem_paths(paths)
     todo: list[str] = []
+    names: dict[str, Path] = {}
     for f in files:
         try:
             problem = load_problem(f)
+            if problem.name in names:  # two files would write the same output folder
+                raise ProblemFileError(str(f), "name", f"problem name {problem.name!r} is also used by "
+                                       f"{names[problem.name]}; names must be unique in a batch")
+            names[problem.name] = f
         except ProblemFileError as e:
             batch.invalid.append((str(f), str(e)))
             if progress:
                 progress(str(f), {"status": "invalid file", "message": str(e)})
             continue
         if resume and out is not None:
-            rows = completed_rows(Path(out) / problem.name, f)
+            rows = completed_rows(Path(out) / problem.name, f, planners)
             if rows is not None:
                 _collect(batch, {"name": problem.name, "rows": rows, "met": all(r.get("met_expected") for r in rows),
                                  "why": "", "status": "resumed"})

@@ -37,8 +37,8 @@ def file_hash(path: str | Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
 
 
-def completed_rows(problem_dir: Path, source: str | Path) -> list[dict] | None:
-    """The rows of a finished earlier run of this very problem file, or None."""
+def completed_rows(problem_dir: Path, source: str | Path, planners: list[str] | None = None) -> list[dict] | None:
+    """The rows of a finished earlier run of this very problem file with the same planners, or None."""
     f = Path(problem_dir) / RESULT_FILE
     if not f.exists():
         return None
@@ -46,7 +46,7 @@ def completed_rows(problem_dir: Path, source: str | Path) -> list[dict] | None:
         data = json.loads(f.read_text())
     except (OSError, ValueError):
         return None
-    if data.get("source_hash") != file_hash(source):
+    if data.get("source_hash") != file_hash(source) or data.get("planners_requested") != planners:
         return None
     return data.get("rows")
 
@@ -76,8 +76,13 @@ def _jsonable(x):
     return str(x)
 
 
-def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plots: bool = True) -> Path:
-    """Write everything for one solved problem; returns its folder."""
+def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plots: bool = True,
+                          planners: list[str] | None = None) -> Path:
+    """Write everything for one solved problem; returns its folder.
+
+    ``planners`` is the planner list the run was asked for (None: the problem's own), recorded so
+    that ``--resume`` re-solves a problem asked for with other planners.
+    """
     d = Path(out_dir) / problem.name
     d.mkdir(parents=True, exist_ok=True)
     try:
@@ -100,6 +105,7 @@ def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plot
     data = {
         "problem": problem.name, "source": problem.source,
         "source_hash": file_hash(problem.source) if problem.source else None,
+        "planners_requested": planners,
         "status": result.status, "message": result.message, "baseline_s": result.baseline_s,
         "extras": _jsonable(result.extras),
         "planners": {name: {"status": o.status.value, "message": o.message, "solve_ms": o.solve_ms,
