@@ -1,0 +1,208 @@
+"""The methods compared on every case: our planners and toppra used the way its README shows.
+
+- ``toppra``, ``ruckig``, ``topp_jerk`` (where registered) and the 2 s baselines ``lspb``,
+  ``cubic``, ``spline``: ours, through ``PLANNERS``.
+- ``toppra_readme`` (b): ``toppra.SplineInterpolator`` through the path's knots (a joint line's
+  two ends, a spline path's IK samples: the same geometric path), default
+  ``JointVelocityConstraint`` + ``JointAccelerationConstraint``, default gridpoints
+  (``propose_gridpoints``), default parametrizer (``ParametrizeSpline``), rest to rest per segment.
+- ``toppra_readme_torque`` (c): the same plus ``JointTorqueConstraint`` (default Collocation
+  discretisation) with Pinocchio's ``rnea`` as the inverse dynamics, the Pinocchio model built
+  from the model-file parameters as ``tests/test_dynamics.py`` does.
+
+The output of (b) and (c) is toppra's own trajectory object: a cubic spline in time, used as is
+(its PPoly) in a :class:`~planner.trajectory.JointPolySegment`, so the verifier samples exactly
+what toppra returned.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+
+from planner.timing import PLANNERS, get_planner
+from planner.trajectory import JointPolySegment, Trajectory
+
+OURS = ("toppra", "ruckig", "topp_jerk")
+BASELINES = ("lspb", "cubic", "spline")
+README = "toppra_readme"
+README_TORQUE = "toppra_readme_torque"
+FIXED = "toppra_readme_constaccel"
+FIXED_TORQUE = "toppra_readme_torque_interp"
+DIAGNOSTICS = {README: FIXED, README_TORQUE: FIXED_TORQUE}
+"""Each README form with its two defaults changed (``ParametrizeConstAccel``; Interpolation for torque)."""
+_README_FORMS = {README: (False, False), README_TORQUE: (True, False), FIXED: (False, True), FIXED_TORQUE: (True, True)}
+
+
+@dataclass(frozen=True)
+class Run:
+    """One method on one case.
+
+    Attributes:
+        method: Method name.
+        ok: A trajectory came back.
+        trajectory: The trajectory, or None.
+        solve_ms: Wall time of each repeat in [ms].
+        follows_path: The method claims to follow the path (path deviation judged).
+        claims_jerk: The method claims the jerk limit (jerk judged).
+        message: What the method said (failures).
+    """
+
+    method: str
+    ok: bool
+    trajectory: Trajectory | None
+    solve_ms: list = field(default_factory=list)
+    follows_path: bool = True
+    claims_jerk: bool = False
+    message: str = ""
+
+    @property
+    def median_ms(self) -> float:
+        return float(np.median(self.solve_ms)) if self.solve_ms else float("nan")
+
+
+def methods_for(case, diagnostics: bool = True) -> list[str]:
+    """Every method that applies to ``case``: ours, toppra's README form (b) or (c), the baselines.
+
+    With ``diagnostics`` the README form's variant with the two defaults changed is added last.
+    """
+    ours = [m for m in OURS if m in PLANNERS]
+    readme = README_TORQUE if case.torque else README
+    extra = [DIAGNOSTICS[readme]] if diagnostics else []
+    return ours + [readme] + [m for m in BASELINES if m in PLANNERS] + extra
+
+
+def run_method(method: str, case, repeats: int = 1, budget_s: float = float("inf")) -> Run:
+    """Run ``method`` on ``case`` up to ``repeats`` times; the trajectory of the first run, every wall time.
+
+    After two runs, repeating stops once the runs took ``budget_s`` [s] in all (slow methods).
+    """
+    if method in _README_FORMS:
+        torque, fixed = _README_FORMS[method]
+        once = lambda: toppra_readme(case, torque, fixed)  # noqa: E731
+        first = once()
+        runs = _repeat(once, first, lambda r: r[1], repeats, budget_s)
+        return Run(method, first[0] is not None, first[0], runs, True, False, first[2])
+    planner = get_planner(method)
+    ctx = case.context()
+    if not planner.applies(ctx):
+        return Run(method, False, None, [], planner.follows_path, planner.claims_jerk, "does not apply")
+    first = planner.plan(ctx)
+    runs = _repeat(lambda: planner.plan(ctx), first, lambda r: r.solve_ms, repeats, budget_s)
+    return Run(method, first.trajectory is not None, first.trajectory, runs, planner.follows_path,
+               planner.claims_jerk, first.message)
+
+
+def _repeat(once, first, ms_of, repeats: int, budget_s: float) -> list[float]:
+    times = [ms_of(first)]
+    while len(times) < repeats and not (len(times) >= 2 and sum(times) > budget_s * 1e3):
+        times.append(ms_of(once()))
+    return times
+
+
+def knots(path) -> tuple[np.ndarray, np.ndarray]:
+    """Path positions (m,) and joint positions (m, n) that toppra's SplineInterpolator interpolates."""
+    if hasattr(path, "s_knots"):
+        return np.asarray(path.s_knots, float), np.asarray(path.q_knots, float)
+    return np.array([0.0, path.length]), path.eval(np.array([0.0, path.length]))
+
+
+def toppra_readme(case, torque: bool = False, fixed: bool = False) -> tuple[Trajectory | None, float, str]:
+    """toppra as its README shows, per segment rest to rest; (trajectory or None, wall time [ms], message).
+
+    ``fixed`` changes two defaults: ``parametrizer="ParametrizeConstAccel"`` and Interpolation
+    discretisation for the torque constraint (the diagnostic variants).
+    """
+    import toppra
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    lim = case.limits
+    inv_dyn = _pinocchio_rnea(case.robot.source, case.payload) if torque else None
+    t0 = time.perf_counter()
+    segs = []
+    for i, path in enumerate(case.motion.segments):
+        if path.length <= 1e-12:
+            continue
+        ss, qq = knots(path)
+        tpath = toppra.SplineInterpolator(ss, qq)
+        cons = [constraint.JointVelocityConstraint(np.column_stack([-lim.v_max, lim.v_max])),
+                constraint.JointAccelerationConstraint(np.column_stack([-lim.a_max, lim.a_max]))]
+        if torque:
+            scheme = constraint.DiscretizationType.Interpolation if fixed else constraint.DiscretizationType.Collocation
+            cons.append(constraint.JointTorqueConstraint(inv_dyn, np.column_stack([-lim.tau_max, lim.tau_max]),
+                                                         np.zeros(len(lim.tau_max)), discretization_scheme=scheme))
+        try:
+            if fixed:
+                out = algo.TOPPRA(cons, tpath, parametrizer="ParametrizeConstAccel").compute_trajectory()
+            else:
+                out = algo.TOPPRA(cons, tpath).compute_trajectory()
+        except Exception as e:  # toppra raises bare exceptions on numerical trouble
+            return None, (time.perf_counter() - t0) * 1e3, f"segment {i + 1}: toppra raised {type(e).__name__}: {e}"
+        if out is None:
+            return None, (time.perf_counter() - t0) * 1e3, f"segment {i + 1}: toppra returned None"
+        segs.append(ToppraOutputSegment(out) if fixed else JointPolySegment(out.cspl))
+    ms = (time.perf_counter() - t0) * 1e3
+    return Trajectory(tuple(segs), jerk_defined=False), ms, ""
+
+
+class ToppraOutputSegment:
+    """A toppra output trajectory as a segment: q, q_dot, q_ddot from it, q_dddot by finite differences."""
+
+    def __init__(self, traj):
+        self.traj = traj
+
+    @property
+    def duration(self) -> float:
+        return float(self.traj.duration)
+
+    def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, ...]:
+        t = np.clip(np.atleast_1d(np.asarray(t, float)), 0.0, self.duration)
+        q, qd, qdd = (np.atleast_2d(self.traj(t, k)) for k in range(3))
+        qddd = np.gradient(qdd, t, axis=0) if len(t) > 1 and np.all(np.diff(t) > 0) else np.zeros_like(qdd)
+        return q, qd, qdd, qddd
+
+
+@lru_cache(maxsize=None)
+def _pinocchio_rnea(model_file: str, payload: float):
+    """``inv_dyn(q, qd, qdd)`` by ``pin.rnea`` on a Pinocchio model of the model file (cached per file)."""
+    import pinocchio as pin
+
+    from planner.robot import load_robot
+
+    model = pinocchio_model(load_robot(model_file), payload)
+    data = model.createData()
+    return lambda q, qd, qdd: pin.rnea(model, data, np.asarray(q, float), np.asarray(qd, float),
+                                       np.asarray(qdd, float))
+
+
+def pinocchio_model(robot, payload: float):
+    """A Pinocchio model from the model-file parameters of ``robot`` (as in ``tests/test_dynamics.py``).
+
+    Joint i is a revolute Z joint placed by its modified DH row (Craig eq. 3.6),
+    RotX(alpha) TransX(a) TransZ(d) RotZ(offset); the payload is a point mass at the tool point.
+    """
+    import pinocchio as pin
+
+    spec = robot.spec
+    model = pin.Model()
+    parent = 0
+    for i, (row, link) in enumerate(zip(spec.dh, spec.links)):
+        alpha, a, d = row[:3]
+        offset = row[3] if len(row) > 3 else 0.0
+        placement = (pin.SE3(pin.utils.rotate("x", alpha), np.zeros(3))
+                     * pin.SE3(np.eye(3), np.array([a, 0.0, d]))
+                     * pin.SE3(pin.utils.rotate("z", offset), np.zeros(3)))
+        parent = model.addJoint(parent, pin.JointModelRZ(), placement, f"joint{i + 1}")
+        inertia = link.inertia
+        I = float(inertia) * np.eye(3) if isinstance(inertia, (int, float)) else np.array(
+            [[inertia[0], inertia[3], inertia[4]], [inertia[3], inertia[1], inertia[5]],
+             [inertia[4], inertia[5], inertia[2]]])
+        model.appendBodyToJoint(parent, pin.Inertia(link.mass, np.array(link.com, float), I), pin.SE3.Identity())
+    model.appendBodyToJoint(parent, pin.Inertia(payload, np.array(spec.tool, float), np.zeros((3, 3))),
+                            pin.SE3.Identity())
+    model.gravity = pin.Motion(np.array(spec.gravity, float), np.zeros(3))
+    return model

@@ -1,0 +1,143 @@
+"""``planner bench``: every section in one run, written to ``benchmarks.md`` and ``benchmarks.csv``."""
+
+from __future__ import annotations
+
+import sys
+import time
+from dataclasses import asdict, dataclass
+from datetime import datetime, timezone
+from pathlib import Path
+
+import numpy as np
+
+from planner.bench.aggregate import aggregate, verify_cost
+from planner.bench.cases import PROBLEMS_DIR, m_cases
+from planner.bench.convergence import convergence_rows
+from planner.bench.machine import machine_info, package_versions
+from planner.bench.methods import README, README_TORQUE
+from planner.bench.micro import end_to_end, ruckig_us_per_calc
+from planner.bench.quality import case_rows, random_pair, run_case
+from planner.bench.table import Row, ratio, to_csv
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How much a run measures.
+
+    Attributes:
+        n_random: Random free paths (each also with torque bounds).
+        repeats: Solves per method and case (medians); after two, stop once ``budget_s`` [s] is spent.
+        n_max: Largest N of the optimum's grid refinement.
+        batch_problems: Generated problems per batch configuration.
+        grid_sizes: N of the convergence sweep.
+        ruckig_calls: Ruckig calculations timed.
+        e2e_repeats: Runs of m_line end to end.
+    """
+
+    quick: bool
+    n_random: int
+    repeats: int
+    budget_s: float
+    n_max: int
+    batch_problems: int
+    grid_sizes: tuple
+    ruckig_calls: int
+    e2e_repeats: int
+
+
+FULL = Settings(False, 50, 5, 1.0, 25600, 200, (50, 100, 200, 500, 1000, 2000, 5000), 100_000, 3)
+QUICK = Settings(True, 8, 3, 0.3, 3200, 40, (50, 100, 200, 500, 1000, 2000), 20_000, 1)
+
+
+def _say(msg: str) -> None:
+    print(f"bench: {msg}", file=sys.stderr, flush=True)
+
+
+class _Clock:
+    """Wall time per section, kept in the header."""
+
+    def __init__(self, say):
+        self.say, self.times, self._name, self._t = say, {}, None, time.perf_counter()
+
+    def section(self, name: str | None) -> None:
+        now = time.perf_counter()
+        if self._name is not None:
+            self.times[self._name] = now - self._t
+            self.say(f"{self._name}: {now - self._t:.1f} s")
+        self._name, self._t = name, now
+
+
+def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
+    """Run every section; the rows and the header (machine, versions, settings, wall time)."""
+    from planner.robot import load_robot
+
+    t_start = time.perf_counter()
+    header = {"machine": machine_info(), "versions": package_versions(), "settings": asdict(settings),
+              "started": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}
+    rows: list[Row] = []
+    results = []
+    clock = _Clock(say)
+
+    clock.section("M problems")
+    by_name = {}
+    for case in m_cases():
+        res = run_case(case, settings.repeats, settings.n_max, settings.budget_s)
+        by_name[case.name] = res
+        results.append(res)
+        rows += case_rows(res, by_name.get("m_line") if case.name == "m_line_torque" else None)
+
+    clock.section(f"{settings.n_random} random paths, with and without torque bounds")
+    robot = load_robot("lynxmotion")
+    plain, torque = [], []
+    for i in range(settings.n_random):
+        base, twin = random_pair(i, settings.repeats, settings.n_max, settings.budget_s, robot)
+        results.append(base)
+        rows += case_rows(base)
+        plain.append(base.case.name)
+        if twin is not None:
+            results.append(twin)
+            rows += case_rows(twin, base)
+            torque.append(twin.case.name)
+    per_path = list(rows)
+    rows += aggregate(per_path, "random", plain, README) + aggregate(per_path, "random+tau", torque, README_TORQUE)
+
+    clock.section("ruckig per calculation, verifier cost, m_line end to end")
+    us, worked = ruckig_us_per_calc(settings.ruckig_calls)
+    seg_ms = [r.value / 4 for r in per_path if r.case in set(plain) and r.method == "toppra" and r.metric == "solve_ms"]
+    peer = float(np.median(seg_ms)) * 1e3 if seg_ms else None
+    rows += [Row("micro", f"{settings.ruckig_calls} random 5-DoF states", "ruckig", "us_per_calculate", us,
+                 ratio(us, peer), "toppra per free-motion segment (random paths, median)"),
+             Row("micro", f"{settings.ruckig_calls} random 5-DoF states", "ruckig", "working_share", worked)]
+    vc = verify_cost(results)
+    if vc is not None:
+        rows.append(vc)
+    rows += end_to_end(PROBLEMS_DIR / "m_line.yaml", settings.e2e_repeats)
+
+    clock.section("convergence against the grid size")
+    for label, res, k in (("m_line segment 2", by_name["m_line"], 1), ("m_line_blend", by_name["m_line_blend"], 0)):
+        c = res.case
+        rows += convergence_rows(label, c.motion.segments[k], c.limits, c.robot, c.payload, list(settings.grid_sizes),
+                                 settings.repeats, max(settings.n_max, 2 * max(settings.grid_sizes)))
+
+    clock.section(f"batch scaling, {settings.batch_problems} problems")
+    from planner.bench.scaling import run_scaling
+
+    rows += run_scaling(settings.batch_problems)
+    clock.section(None)
+    header["sections_s"] = clock.times
+    header["wall_s"] = time.perf_counter() - t_start
+    return rows, header
+
+
+def run_bench(out: Path, quick: bool = False) -> Path:
+    """Measure everything and write ``out/benchmarks.md`` and ``out/benchmarks.csv``; returns the .md path."""
+    from planner.bench.report import to_markdown
+    from planner.outputs import atomic_write
+
+    rows, header = measure(QUICK if quick else FULL)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write(out / "benchmarks.csv", to_csv(rows))
+    md = out / "benchmarks.md"
+    atomic_write(md, to_markdown(rows, header))
+    return md
