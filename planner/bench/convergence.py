@@ -12,7 +12,7 @@ import time
 
 import numpy as np
 
-from planner.bench.optimum import segment_optimum
+from planner.bench.optimum import REL_TOL, extrapolate, segment_optimum
 from planner.bench.table import Row, ratio
 from planner.timing.toppra_ import grid_for, solve_segment
 
@@ -20,12 +20,21 @@ DEFAULT_N = 400
 
 
 def convergence_rows(label: str, path, limits, robot, payload: float, grid_sizes: list[int], repeats: int,
-                     n_max: int) -> list[Row]:
-    """Rows ``duration_s``, ``solve_ms`` and ``grid_points`` for each N in ``grid_sizes`` on one path."""
-    opt, change, n_final = segment_optimum(path, limits, robot, payload, n_max=n_max)
+                     n_max: int, optimum: tuple | None = None) -> list[Row]:
+    """Rows ``duration_s``, ``solve_ms`` and ``grid_points`` for each N in ``grid_sizes`` on one path.
+
+    ``optimum`` is the path's (duration, last change, extrapolated limit or None, final N) when
+    already refined (:class:`~planner.bench.optimum.Optimum` ``segments``); else it is refined here.
+    """
+    if optimum is None:
+        T, change, hist = segment_optimum(path, limits, robot, payload, n_max=n_max)
+        optimum = (T, change, None if change < REL_TOL else extrapolate(hist), hist[-1][0])
+    opt, change, limit, n_final = optimum
     rows = [Row("convergence", label, "optimum", "duration_s", opt),
             Row("convergence", label, "optimum", "last_change_pct", 100 * change),
             Row("convergence", label, "optimum", "n_final", float(n_final))]
+    if limit is not None:
+        rows.append(Row("convergence", label, "optimum", "extrapolated_duration_s", limit, limit / opt, "optimum"))
     sizes = sorted(set(grid_sizes) | {DEFAULT_N})
     times = {}
     for n in sizes:

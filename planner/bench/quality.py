@@ -71,6 +71,9 @@ def case_rows(res: CaseResult, base: CaseResult | None = None) -> list[Row]:
                  Row("quality", name, "optimum", "converged", float(opt.converged)),
                  Row("quality", name, "optimum", "last_change_pct", 100 * opt.last_change),
                  Row("quality", name, "optimum", "n_final", float(opt.n_final))]
+        if opt.extrapolated_s is not None:
+            rows.append(Row("quality", name, "optimum", "extrapolated_duration_s", opt.extrapolated_s,
+                            ratio(opt.extrapolated_s, ours_rep.duration_s if ours_rep else None), OURS))
     for m, run in res.runs.items():
         rep = res.reports.get(m)
         rows.append(Row("quality", name, m, "ok", float(run.ok)))

@@ -95,9 +95,18 @@ def optimality(rows: list[Row]) -> list[str]:
         unconv = [r.case for r in pick(rows, section="quality", method="optimum", metric="converged") if r.value == 0]
         txt = (f"Our toppra is within {GAP_TARGET_PCT}% of the converged optimum on {k}/{len(gaps)} cases "
                f"(largest gap {worst.value:+.3f}%, {worst.case})")
-        if unconv:
-            txt += f"; the optimum's refinement stopped at its N cap before settling to 0.01% on {len(unconv)} case(s)"
         out.append(txt + ".")
+        if unconv:
+            caps = {r.case: r.value for r in pick(rows, section="quality", method="optimum", metric="n_final")}
+            ex = [r for r in pick(rows, section="quality", method="optimum", metric="extrapolated_duration_s")
+                  if r.ratio]
+            txt = (f"On {len(unconv)} case(s) the refinement reached its cap (N = {max(caps[c] for c in unconv):.0f}) "
+                   "before the duration settled to 0.01%")
+            if ex:
+                worst = min(ex, key=lambda r: r.ratio)  # the extrapolated limit furthest below ours
+                txt += (f"; against the geometric extrapolation of its last refinements our largest gap is "
+                        f"{100 * (1 / worst.ratio - 1):+.3f}% ({worst.case})")
+            out.append(txt + ".")
     for g_prefix, peer, name in (("random", README, "(b)"), ("random+tau", README_TORQUE, "(c)")):
         g = _group(rows, g_prefix)
         med = one(rows, case=g, method=peer, metric="duration_vs_toppra_median") if g else None
@@ -180,7 +189,7 @@ def speed(rows: list[Row]) -> list[str]:
     r = one(rows, section="micro", method="ruckig", metric="us_per_calculate")
     if r is not None:
         out.append(f"ruckig: {r.value:.1f} us per calculation on random 5-DoF states"
-                   + (f", {1 / r.ratio:.0f}x less than our toppra per free-motion segment" if r.ratio else "") + ".")
+                   + (f", {r.ratio:.2g} of our toppra's time per free-motion segment" if r.ratio else "") + ".")
     r = one(rows, section="micro", method="verify", metric="verify_ms_per_traj_s")
     if r is not None:
         out.append(f"The verifier needs {r.value:.1f} ms per second of trajectory at 1 kHz (median over {r.case}).")

@@ -79,8 +79,12 @@ def _quality_table(rows: list[Row], cases: list[str]) -> str:
         opt = one(rows, section="quality", case=case, method="optimum", metric="duration_s")
         conv = one(rows, section="quality", case=case, method="optimum", metric="converged")
         if opt is not None:
-            body.append([case, "optimum", "(converged)" if conv and conv.value else "(N cap reached)",
-                         fmt(opt.value, ".4f"), "", "", "", "", ""])
+            nf = one(rows, section="quality", case=case, method="optimum", metric="n_final")
+            body.append([case, "optimum", f"({'converged' if conv and conv.value else 'cap'} at N = "
+                         f"{fmt(nf and nf.value, '.0f')})", fmt(opt.value, ".4f"), "", "", "", "", ""])
+            ex = one(rows, section="quality", case=case, method="optimum", metric="extrapolated_duration_s")
+            if ex is not None:
+                body.append([case, "optimum, extrapolated", "", fmt(ex.value, ".4f"), "", "", "", "", ""])
         for r in pick(rows, section="quality", case=case, metric="ok"):
             m = r.method
             get = lambda metric: one(rows, section="quality", case=case, method=m, metric=metric)  # noqa: E731
@@ -88,7 +92,7 @@ def _quality_table(rows: list[Row], cases: list[str]) -> str:
             v, a, t = get("max_vel_ratio"), get("max_acc_ratio"), get("max_torque_ratio")
             body.append([case, label(m), "yes" if feas and feas.value else ("no" if feas else "failed"),
                          fmt(d and d.value, ".4f"), fmt(d and d.ratio, ".4f"), fmt(gap and gap.value, "+.3f"),
-                         fmt(v and v.value, ".4f"), fmt(a and a.value, ".4f"), fmt(t and t.value, ".4f")])
+                         fmt(v and v.value, ".5f"), fmt(a and a.value, ".5f"), fmt(t and t.value, ".5f")])
     return md_table(["case", "method", "feasible", "duration s", "x ours", "gap %", "max v/v_max", "max a/a_max",
                      "max tau/tau_max"], body)
 
@@ -110,7 +114,7 @@ def _random_table(rows: list[Row]) -> str:
             body.append([label(m), f"{int(r.value)}/{n}", f"{int(over.value)}/{n}" if over else "",
                          fmt(dmed and dmed.value, ".4f"), rng, fmt(gmed and gmed.value, "+.3f"),
                          fmt(gmax and gmax.value, "+.3f"),
-                         *(fmt(x and x.value, ".4f") for x in (get("max_vel_ratio_max"), get("max_acc_ratio_max"),
+                         *(fmt(x and x.value, ".5f") for x in (get("max_vel_ratio_max"), get("max_acc_ratio_max"),
                                                              get("max_torque_ratio_max")))])
         out.append(f"**{g}**\n\n" + md_table(
             ["method", "feasible", "overshoots", "duration x ours (median)", "range", "gap % median", "gap % max",
@@ -182,6 +186,14 @@ def _convergence_tables(rows: list[Row]) -> str:
                        for metric in ("gap_to_optimum_pct", "solve_ms", "grid_points"))
             body.append([r.method.replace("toppra ", ""), fmt(n and n.value, ".0f"), fmt(r.value, ".6f"),
                          fmt(g and g.value, "+.4f"), fmt(t and t.value, ".1f"), fmt(t and t.ratio, ".3f")])
-        out.append(f"**{case}** (optimum {fmt(opt and opt.value, '.6f')} s)\n\n"
+        ex = one(rows, section="convergence", case=case, method="optimum", metric="extrapolated_duration_s")
+        nf = one(rows, section="convergence", case=case, method="optimum", metric="n_final")
+        lc = one(rows, section="convergence", case=case, method="optimum", metric="last_change_pct")
+        note = f", refined to N = {fmt(nf and nf.value, '.0f')}"
+        if lc is not None and lc.value >= 0.01:
+            note += f", last change {lc.value:.4f}%, not settled to 0.01%"
+        if ex is not None:
+            note += f"; extrapolated limit {ex.value:.6f} s"
+        out.append(f"**{case}** (optimum {fmt(opt and opt.value, '.6f')} s{note})\n\n"
                    + md_table(["N", "grid points", "duration s", "gap %", "solve ms", "x N=400"], body))
     return "\n\n".join(out)

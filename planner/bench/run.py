@@ -45,8 +45,8 @@ class Settings:
     e2e_repeats: int
 
 
-FULL = Settings(False, 50, 5, 1.0, 25600, 200, (50, 100, 200, 500, 1000, 2000, 5000), 100_000, 3)
-QUICK = Settings(True, 8, 3, 0.3, 3200, 40, (50, 100, 200, 500, 1000, 2000), 20_000, 1)
+FULL = Settings(False, 50, 5, 1.0, 51200, 200, (50, 100, 200, 500, 1000, 2000, 5000), 100_000, 3)
+QUICK = Settings(True, 8, 2, 0.2, 1600, 40, (50, 100, 200, 500, 1000, 2000), 10_000, 1)
 
 
 def _say(msg: str) -> None:
@@ -116,8 +116,12 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
     clock.section("convergence against the grid size")
     for label, res, k in (("m_line segment 2", by_name["m_line"], 1), ("m_line_blend", by_name["m_line_blend"], 0)):
         c = res.case
+        n_conv = max(settings.n_max, 2 * max(settings.grid_sizes))  # refine beyond the sweep's largest N
+        opt = res.optimum.segments[k] if res.optimum is not None else None
+        if opt is not None and opt[1] >= 1e-4 and opt[3] < n_conv:
+            opt = None  # stopped at the quick run's cap: refine again further
         rows += convergence_rows(label, c.motion.segments[k], c.limits, c.robot, c.payload, list(settings.grid_sizes),
-                                 settings.repeats, max(settings.n_max, 2 * max(settings.grid_sizes)))
+                                 settings.repeats, n_conv, opt)
 
     clock.section(f"batch scaling, {settings.batch_problems} problems")
     from planner.bench.scaling import run_scaling
