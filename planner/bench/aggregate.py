@@ -77,6 +77,10 @@ def aggregate(rows: list[Row], kind: str, cases: list[str], peer: str) -> list[R
             out.append(Row("solve_time", label, m, "solve_ms_median", float(np.median([r.value for r in solve])),
                            float(np.median(rat)) if rat else None,
                            "toppra (median of per-path ratios)" if rat else ""))
+        share = [r.ratio for r in q if r.method == m and r.metric == "one_pass_ms" and r.ratio is not None]
+        if share:
+            med = float(np.median(share))
+            out.append(Row("solve_time", label, m, "one_pass_share_median", med, med, "toppra solve_ms"))
         cost = [r.value for r in q if r.method == m and r.metric == "torque_cost"]
         if cost:
             med = float(np.median(cost))

@@ -12,6 +12,8 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from planner.bench.cases import Case, random_case, torque_bounds, with_torque
 from planner.bench.methods import README, README_TORQUE, Run, methods_for, run_method
 from planner.bench.optimum import Optimum, converged_duration
@@ -29,6 +31,7 @@ class CaseResult:
     runs: dict = field(default_factory=dict)
     reports: dict = field(default_factory=dict)
     verify_ms: dict = field(default_factory=dict)
+    pass_ms: list = field(default_factory=list)
     optimum: Optimum | None = None
 
 
@@ -43,8 +46,23 @@ def run_case(case: Case, repeats: int, n_max: int, budget_s: float = 1.0) -> Cas
             res.reports[m] = verify(run.trajectory, case.robot, case.limits, case.payload, case.motion,
                                     judge_jerk=run.claims_jerk, judge_path=run.follows_path)
             res.verify_ms[m] = (time.perf_counter() - t0) * 1e3
+    if OURS in res.runs:
+        res.pass_ms = [one_pass_ms(case) for _ in range(min(repeats, 3))]
     res.optimum = converged_duration(case, n_max=n_max)
     return res
+
+
+def one_pass_ms(case: Case) -> float:
+    """Wall time in [ms] of one ``parameterize`` per segment on the ``toppra`` planner's grids (no self-check)."""
+    from planner.paths.base import JointLine
+    from planner.timing.toppra_ import grid_for, parameterize
+
+    grids = [(p, grid_for(p, 100 if isinstance(p, JointLine) else 400)) for p in case.motion.segments
+             if p.length > 1e-12]
+    t0 = time.perf_counter()
+    for i, (path, grid) in enumerate(grids):
+        parameterize(path, case.limits, case.robot, case.payload, grid, i + 1)
+    return (time.perf_counter() - t0) * 1e3
 
 
 def random_pair(index: int, repeats: int, n_max: int, budget_s: float = 1.0,
@@ -94,6 +112,9 @@ def case_rows(res: CaseResult, base: CaseResult | None = None) -> list[Row]:
             rows.append(Row("solve_time", name, m, "solve_ms", run.median_ms,
                             None if m == OURS else ratio(run.median_ms, ours_run.median_ms if ours_run else None),
                             "" if m == OURS else OURS))
+    if res.pass_ms and ours_run is not None and ours_run.solve_ms:
+        v = float(np.median(res.pass_ms))
+        rows.append(Row("solve_time", name, OURS, "one_pass_ms", v, ratio(v, ours_run.median_ms), "toppra solve_ms"))
     if base is not None:
         for m, peer in ((OURS, OURS), (README_TORQUE, README)):
             if m in res.runs and peer in base.runs and res.runs[m].solve_ms:

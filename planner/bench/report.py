@@ -142,6 +142,8 @@ def _solve_tables(rows: list[Row]) -> str:
     body = []
     for r in pick(rows, section="solve_time", metric="solve_ms_median"):
         body.append([r.case, label(r.method), fmt(r.value, ".2f"), fmt(r.ratio, ".3f")])
+    for r in pick(rows, section="solve_time", metric="one_pass_share_median"):
+        body.append([r.case, f"{label(r.method)}: one pass without self-check, share", "", fmt(r.value, ".3f")])
     for r in pick(rows, section="solve_time", metric="torque_cost_median"):
         body.append([r.case, f"{label(r.method)}: torque cost (with / without torque)", "", fmt(r.value, ".3f")])
     parts.append("Random paths (median over paths of each path's median; x ours is the median of the per-path "

@@ -103,8 +103,9 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
 
     clock.section("ruckig per calculation, verifier cost, m_line end to end")
     us, worked = ruckig_us_per_calc(settings.ruckig_calls)
-    seg_ms = [r.value / 4 for r in per_path if r.case in set(plain) and r.method == "toppra" and r.metric == "solve_ms"]
-    peer = float(np.median(seg_ms)) * 1e3 if seg_ms else None
+    seg_ms = [res.runs["toppra"].median_ms / len(res.case.motion.segments) for res in results
+              if res.case.kind == "random" and "toppra" in res.runs]
+    peer = float(np.median(seg_ms)) * 1e3 if seg_ms else None  # [us]
     rows += [Row("micro", f"{settings.ruckig_calls} random 5-DoF states", "ruckig", "us_per_calculate", us,
                  ratio(us, peer), "toppra per free-motion segment (random paths, median)"),
              Row("micro", f"{settings.ruckig_calls} random 5-DoF states", "ruckig", "working_share", worked)]
