@@ -13,7 +13,8 @@ from planner.errors import SolverError
 from planner.limits import Limits
 from planner.solve import build_motion
 from planner.timing import PlanContext
-from planner.timing.ruckig_online import OnlineController, RuckigOnline, hermite_ppoly, stop_distance
+from planner.timing.online import OnlineController, hermite_ppoly
+from planner.timing.ruckig_online import RuckigOnline, stop_distance
 from planner.verify import verify
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

@@ -1,15 +1,6 @@
 """``ruckig_online``: Bug2 run online by a jerk-limited Ruckig controller that never stops on the way.
 
-Two parts.
-
-:class:`OnlineController` is the online interface of Ruckig (Berscheid & Kroeger, "Jerk-limited
-Real-time Trajectory Generation with Arbitrary Target States", RSS 2021): one call of
-:meth:`~OnlineController.step` per control period computes the next state from the current one,
-which may be moving; the target may change at any period and the next step starts from where the
-motion is. ``intermediate_positions`` is never set (community Ruckig sends them to a remote
-service).
-
-:class:`RuckigOnline` drives the tool along Bug2 as a robot would that sees a pillar only when it
+:class:`RuckigOnline` (on :class:`planner.timing.online.OnlineController`) drives the tool along Bug2 as a robot would that sees a pillar only when it
 comes within its sensing range. Design (Ruckig on the path parameter, one 1-DoF controller at
 1 kHz, the joint state by the chain rule q_dot = q' s_dot, q_ddot = q'' s_dot^2 + q' s_ddot):
 
@@ -48,19 +39,18 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import ruckig
-from scipy.interpolate import PPoly
 
 from planner.errors import InfeasibleError, PathError, PlannerError, SolverError
 from planner.limits import Limits
-from planner.paths.bug2 import Arc, Bug2Path, Line, min_distance_to_circles
+from planner.paths.bug2 import Bug2Path, Line, min_distance_to_circles
 from planner.paths.bug2_motion import lift
 from planner.paths.cartesian import Curve, joint_path
+from planner.paths.rounding import SmoothedCurve, rounded_detour
 from planner.timing.base import PlanContext, Planner
+from planner.timing.online import DT, OnlineController, hermite_ppoly
 from planner.timing.ruckig_ import UNLIMITED_JERK, path_bounds
 from planner.trajectory import JointPolySegment, Trajectory
 
-DT = 1e-3          # [s] control period
 RHO_MAX = 0.05     # [m] largest fillet radius
 RHO_MIN = 2e-3     # [m] smallest fillet radius tried
 EXTRA = 2e-3       # [m] the rounded detour keeps this beyond the clearance (spline deviation)
@@ -70,148 +60,6 @@ TAIL = 0.1         # [m] m-line kept after a detour's last fillet (at most up to
 STOP_SHARE = 0.5   # the tool can stop within this share of (sensing range - clearance)
 CRUISE_SHARE = 0.97  # share of the largest constant path speed used round a pillar
 _DS = 2e-3         # [m] IK sampling step
-
-
-class OnlineController:
-    """Ruckig's online interface: one jerk-limited step per control period from any current state.
-
-    Args:
-        n_dof: Degrees of freedom n.
-        limits: Velocity, acceleration and jerk limits (``v_max``, ``a_max``, ``j_max``, shape (n,));
-            no jerk limit stands for 1e7 units/s^3. Position limits are not enforced (Ruckig's are
-            not used; the verifier checks them).
-        dt: Control period in [s].
-    """
-
-    def __init__(self, n_dof: int, limits: Limits, dt: float = DT):
-        self.n = int(n_dof)
-        self.dt = float(dt)
-        self._otg = ruckig.Ruckig(self.n, self.dt)
-        self._inp = ruckig.InputParameter(self.n)
-        self._out = ruckig.OutputParameter(self.n)
-        self._finished = False
-        self.set_limits(limits)
-        self.reset(np.zeros(self.n))
-        self.set_target(np.zeros(self.n))
-
-    def set_limits(self, limits: Limits) -> None:
-        """New velocity, acceleration and jerk limits from the next step on."""
-        n = self.n
-        j = limits.j_max if limits.j_max is not None else np.full(n, UNLIMITED_JERK)
-        self._inp.max_velocity = _vec(limits.v_max, n)
-        self._inp.max_acceleration = _vec(limits.a_max, n)
-        self._inp.max_jerk = _vec(j, n)
-        self._finished = False
-
-    def reset(self, q, qd=None, qdd=None) -> None:
-        """Set the current state (positions, velocities in units/s, accelerations in units/s^2; shape (n,))."""
-        n = self.n
-        self._inp.current_position = _vec(q, n)
-        self._inp.current_velocity = _vec(0.0 if qd is None else qd, n)
-        self._inp.current_acceleration = _vec(0.0 if qdd is None else qdd, n)
-        self._finished = False
-
-    def set_target(self, q, qd=None, qdd=None) -> None:
-        """Target state (shape (n,)); velocity and acceleration default to rest. Takes effect at the next step."""
-        n = self.n
-        self._inp.target_position = _vec(q, n)
-        self._inp.target_velocity = _vec(0.0 if qd is None else qd, n)
-        self._inp.target_acceleration = _vec(0.0 if qdd is None else qdd, n)
-        self._finished = False
-
-    @property
-    def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The current (q, qd, qdd), each shape (n,)."""
-        i = self._inp
-        return np.array(i.current_position), np.array(i.current_velocity), np.array(i.current_acceleration)
-
-    @property
-    def finished(self) -> bool:
-        """Whether the last step reached the target state."""
-        return self._finished
-
-    def step(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Advance one control period; returns the new (q, qd, qdd), each shape (n,).
-
-        Raises:
-            SolverError: Ruckig rejected the input or found no trajectory (its error chained).
-        """
-        try:
-            result = self._otg.update(self._inp, self._out)
-        except ruckig.RuckigError as e:
-            raise SolverError(f"ruckig (online) failed: {e}") from e
-        if result not in (ruckig.Result.Working, ruckig.Result.Finished):
-            raise SolverError(f"ruckig (online) failed: {result} from state {self.state} to target "
-                              f"{list(self._inp.target_position)}")
-        self._finished = result == ruckig.Result.Finished
-        out = self._out
-        out.pass_to_input(self._inp)
-        return np.array(out.new_position), np.array(out.new_velocity), np.array(out.new_acceleration)
-
-    def plan(self) -> ruckig.Trajectory:
-        """The whole trajectory Ruckig would follow from the current state to the target (no stepping)."""
-        traj = ruckig.Trajectory(self.n)
-        try:
-            result = ruckig.Ruckig(self.n).calculate(self._inp, traj)
-        except ruckig.RuckigError as e:
-            raise SolverError(f"ruckig (online) failed: {e}") from e
-        if result not in (ruckig.Result.Working, ruckig.Result.Finished):
-            raise SolverError(f"ruckig (online) failed: {result}")
-        return traj
-
-    def run_to_target(self, q0, qd0, qdd0, target_q, target_qd=None, target_qdd=None,
-                      max_steps: int = 100_000) -> tuple[np.ndarray, ...]:
-        """Run from a (possibly moving) state to a target state.
-
-        Returns:
-            (t, q, qd, qdd): times in [s], shape (N,), and states at them, each shape (N, n); the first
-            row is the initial state, the last the first period at or after arrival (Ruckig carries the
-            target state on at its acceleration for the rest of that period).
-
-        Raises:
-            SolverError: Ruckig failed, or the target was not reached within ``max_steps``.
-        """
-        self.reset(q0, qd0, qdd0)
-        self.set_target(target_q, target_qd, target_qdd)
-        inp, out, update = self._inp, self._out, self._otg.update
-        rows = [(inp.current_position, inp.current_velocity, inp.current_acceleration)]
-        working = ruckig.Result.Working
-        for _ in range(max_steps):  # step() unrolled: this loop runs for every control period
-            try:
-                result = update(inp, out)
-            except ruckig.RuckigError as e:
-                raise SolverError(f"ruckig (online) failed: {e}") from e
-            if result != working and result != ruckig.Result.Finished:
-                raise SolverError(f"ruckig (online) failed: {result}")
-            rows.append((out.new_position, out.new_velocity, out.new_acceleration))
-            out.pass_to_input(inp)
-            if result != working:
-                self._finished = True
-                break
-        else:
-            raise SolverError(f"ruckig (online) did not reach the target in {max_steps} steps")
-        q, qd, qdd = (np.array([r[k] for r in rows]) for k in range(3))
-        return np.arange(len(rows)) * self.dt, q, qd, qdd
-
-
-def _vec(x, n: int) -> list[float]:
-    return np.broadcast_to(np.asarray(x, float), (n,)).astype(float).tolist()
-
-
-def hermite_ppoly(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray) -> PPoly:
-    """Quintic Hermite interpolation of sampled states: C2, exact q, qd, qdd at every sample.
-
-    Args:
-        t: Sample times in [s], increasing. Shape (N,).
-        q, qd, qdd: States at the samples. Shape (N, n).
-    """
-    h = np.diff(t)[:, None]
-    q0, q1, v0, v1, a0, a1 = q[:-1], q[1:], qd[:-1], qd[1:], qdd[:-1], qdd[1:]
-    dq = q1 - q0
-    c3 = (20 * dq - (8 * v1 + 12 * v0) * h - (3 * a0 - a1) * h**2) / (2 * h**3)
-    c4 = (-30 * dq + (14 * v1 + 16 * v0) * h + (3 * a0 - 2 * a1) * h**2) / (2 * h**4)
-    c5 = (12 * dq - 6 * (v1 + v0) * h + (a1 - a0) * h**2) / (2 * h**5)
-    return PPoly(np.stack([c5, c4, c3, a0 / 2, v0, q0]), t)
 
 
 class _Window:
@@ -270,105 +118,6 @@ def line_bounds(path, limits: Limits, stop_within: float) -> tuple[float, float,
 
 
 # ----------------------------------------------------------------------------- rounded detours
-def _ang(v) -> float:
-    return math.atan2(float(v[1]), float(v[0]))
-
-
-def _arc(center, radius: float, a0: float, a1: float, sign: float) -> Arc:
-    """Arc from angle a0 to a1 turning with ``sign`` (+1 counter-clockwise)."""
-    return Arc(center, radius, a0, sign * ((sign * (a1 - a0)) % (2 * math.pi)))
-
-
-def _fillet_line_circle(p, u, n_free, c, R: float, rho: float, first: bool):
-    """Fillet of radius rho tangent to the line p + t u (its centre on side n_free) and outside circle (c, R).
-
-    Returns (centre, t of the line tangency, circle tangency point), the smaller t if ``first``, or None.
-    """
-    w = p + rho * n_free - c
-    b = float(w @ u)
-    disc = b * b - (float(w @ w) - (R + rho) ** 2)
-    if disc < 0:
-        return None
-    t = -b - math.sqrt(disc) if first else -b + math.sqrt(disc)
-    F = p + t * u + rho * n_free
-    return F, t, c + R * (F - c) / (R + rho)
-
-
-def _fillet_circles(ci, ri: float, cj, rj: float, rho: float, corner):
-    """Fillet of radius rho outside both circles, the one nearer ``corner``: (centre, tangency on i, on j)."""
-    a, b = ri + rho, rj + rho
-    d = float(np.hypot(*(cj - ci)))
-    if d <= 0 or d > a + b or d < abs(a - b):
-        return None
-    x = (d * d + a * a - b * b) / (2 * d)
-    h = math.sqrt(max(a * a - x * x, 0.0))
-    e = (cj - ci) / d
-    nrm = np.array([-e[1], e[0]])
-    F = min((ci + x * e + h * nrm, ci + x * e - h * nrm), key=lambda f: float(np.hypot(*(f - corner))))
-    return F, ci + ri * (F - ci) / a, cj + rj * (F - cj) / b
-
-
-def rounded_detour(path: Bug2Path, k: int, p_from: np.ndarray, rho: float, extra: float, tail: float
-                   ) -> tuple[list, float, float] | None:
-    """Detour ``k`` of a Bug2 path from the tool at ``p_from`` (on the m-line), its corners filleted.
-
-    Args:
-        path: The Bug2 path (its arcs have radius r + clearance).
-        k: 0-based detour index.
-        p_from: Tool position on the m-line before the hit point in [m]. Shape (2,).
-        rho: Fillet radius in [m].
-        extra: Added to every arc radius in [m].
-        tail: Length of m-line kept after the last fillet in [m] (at most up to the goal).
-
-    Returns:
-        (primitives, s where the first fillet starts, s where the last one ends), or None when rho
-        does not fit (the lead-in, an arc or the leave line too short).
-    """
-    d = path.detours[k]
-    arcs = [p for p, s0 in zip(path.primitives, path.breaks[:-1])
-            if isinstance(p, Arc) and d.s_hit - 1e-9 <= s0 < d.s_leave - 1e-9]
-    sigma = 1.0 if arcs[0].sweep > 0 else -1.0          # the pillar arcs' turn
-    free = lambda u: -sigma * np.array([-u[1], u[0]])   # noqa: E731 - the fillets' side of a line
-    m = path.goal - path.start
-    m = m / np.hypot(*m)
-    u_in = m if float((d.hit - p_from) @ m) >= 0 else -m
-    to_goal = path.goal - d.leave
-    if np.hypot(*to_goal) <= 1e-9:
-        return None  # a leave point at the goal: nothing to fillet onto
-    u_out = m if float(to_goal @ m) >= 0 else -m
-    circles = [(a.center, a.radius + extra) for a in arcs]
-    first = _fillet_line_circle(p_from, u_in, free(u_in), *circles[0], rho, True)
-    last = _fillet_line_circle(d.leave, u_out, free(u_out), *circles[-1], rho, False)
-    if first is None or last is None or first[1] <= 0:
-        return None
-    room = float(to_goal @ u_out)
-    if last[1] <= 0 or last[1] >= room:
-        return None
-    prims: list = [Line(p_from, p_from + first[1] * u_in)]
-    fillets = [(first[0], prims[0].end, first[2])]  # (centre, entry, exit)
-    for i in range(len(arcs) - 1):
-        f = _fillet_circles(*circles[i], *circles[i + 1], rho, arcs[i].end)
-        if f is None:
-            return None
-        fillets.append(f)
-    fillets.append((last[0], last[2], d.leave + last[1] * u_out))
-    for i, (F, a_in, a_out) in enumerate(fillets):
-        prims.append(_arc(F, rho, _ang(a_in - F), _ang(a_out - F), -sigma))
-        if i < len(arcs):
-            c, R = circles[i]
-            nxt = fillets[i + 1][1]
-            arc = _arc(c, R, _ang(a_out - c), _ang(nxt - c), sigma)
-            if abs(arc.sweep) > abs(arcs[i].sweep) + 1e-6:
-                return None  # the fillets at both ends of this arc overlap
-            prims.append(arc)
-    end = fillets[-1][2]
-    prims.append(Line(end, end + min(tail, room - last[1]) * u_out))
-    s_first = prims[0].length
-    s_last = sum(p.length for p in prims[:-1])
-    return prims, s_first, s_last
-
-
-# ----------------------------------------------------------------------------- the planner
 class RuckigOnline(Planner):
     """Online Bug2: jerk-limited Ruckig on the path parameter, detours rounded when a pillar is sensed."""
 
@@ -429,47 +178,6 @@ def _offline_duration(ctx: PlanContext) -> float | None:
     return None if res.trajectory is None else float(res.trajectory.duration)
 
 
-class _SmoothedCurve:
-    """A rounded detour with its curvature jumps spread out: the planar curve p(s) convolved with a
-    Gaussian of standard deviation ``sigma`` [m] in s, at height ``z``.
-
-    A jerk-limited follower cannot pass a curvature jump at speed (the centripetal acceleration
-    would jump); the convolution makes the curve C-infinity, leaves the straight ends exact (the
-    end lines are extended beyond them), pulls arcs towards their centres by about
-    sigma^2 / (2 r) and is evaluated by quadrature at every sample, so that IK sees a smooth
-    curve. s stays the parameter of the unsmoothed curve (close to arc length).
-    """
-
-    def __init__(self, prims, sigma: float, z: float):
-        self.path = Bug2Path(prims[0].start, prims[-1].end, tuple(prims))
-        self.length, self.sigma, self.z = self.path.length, float(sigma), float(z)
-        tau = np.linspace(-4.0, 4.0, 321) * self.sigma
-        w = np.exp(-0.5 * (tau / self.sigma) ** 2)
-        self._tau, self._w = tau, w / w.sum()
-        self._t0 = prims[0].eval(np.array([0.0]), 1)[0]
-        self._t1 = prims[-1].eval(np.array([prims[-1].length]), 1)[0]
-
-    def _raw(self, s: np.ndarray) -> np.ndarray:
-        out = self.path.eval(np.clip(s, 0.0, self.length))
-        before, after = s < 0, s > self.length
-        out[before] = self.path.start + s[before, None] * self._t0
-        out[after] = self.path.goal + (s[after, None] - self.length) * self._t1
-        return out
-
-    def point(self, s) -> np.ndarray:
-        """Smoothed planar points at parameters ``s`` [m]. Shape (N, 2)."""
-        s = np.atleast_1d(np.asarray(s, float))
-        grid = (s[:, None] + self._tau[None]).ravel()
-        return np.einsum("nk,nkj->nj", np.broadcast_to(self._w, (len(s), len(self._w))),
-                         self._raw(grid).reshape(len(s), len(self._tau), 2))
-
-    def sample(self, ds: float) -> tuple[np.ndarray, np.ndarray]:
-        """Points (N, 3) in [m] and their parameters s (N,), spaced at most ``ds``."""
-        s = np.linspace(0.0, self.length, max(2, int(np.ceil(self.length / ds)) + 1))
-        p = self.point(s)
-        return np.column_stack([p, np.full(len(s), self.z)]), s
-
-
 class _Spliced:
     """A path plus a quintic correction fading out over ``ell`` [m], so that it starts exactly at
     (q, q', q'') of the path it takes over from: the joint state stays C2 across a switch."""
@@ -528,7 +236,7 @@ class _OnlineBug2:
         self.segment += 1
         q_start = self.q0 if prev is None else prev[0].eval(np.array([prev[1]]))[0]
         if sigma > 0:
-            curve = _SmoothedCurve(prims2d, sigma, self.z)
+            curve = SmoothedCurve(prims2d, sigma, self.z)
         else:
             curve = Curve(tuple(lift(p, self.z) for p in prims2d))
         path = joint_path(self.robot, curve, self.pitch, self.pitch, q_start, self.segment, _DS, self.roll)
@@ -686,4 +394,4 @@ class _OnlineBug2:
         return np.arange(len(q)) * self.dt, q, qd, qdd
 
 
-__all__ = ["OnlineController", "RuckigOnline", "hermite_ppoly", "rounded_detour", "cruise_speed", "stop_distance"]
+__all__ = ["RuckigOnline", "cruise_speed", "stop_distance"]
