@@ -8,7 +8,6 @@ reported as such).
 
 from __future__ import annotations
 
-import os
 import signal
 import threading
 import time
@@ -109,7 +108,7 @@ def make_executor(workers: int, scheduler: str | None = None) -> tuple[Executor 
             raise PlannerError("--scheduler needs dask: pip install 'planner[dask]'") from e
         if scheduler == "local":
             cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
-                                   dashboard_address=None)
+                                   dashboard_address=":0")
             client = Client(cluster)
         else:
             cluster, client = None, Client(scheduler)
@@ -282,4 +281,4 @@ def write_summary(batch: BatchResult, out: str | Path, plots: bool = True) -> No
         pass
 
 
-__all__ = ["run_batch", "solve_file", "make_executor", "write_summary", "BatchResult", "os"]
+__all__ = ["run_batch", "solve_file", "make_executor", "write_summary", "BatchResult"]

@@ -10,7 +10,6 @@ import math
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-import numpy as np
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 from planner.errors import PlannerError, ProblemFileError, UnknownNameError
@@ -165,8 +164,6 @@ class Problem(_Frozen):
         out = self.model_dump(mode="json")
         out["robot_file"] = getattr(robot, "source", "")
         if getattr(robot, "kind", "") == "serial":
-            from planner.limits import Limits
-
             out["limits"] = limits_for(self, robot).to_dict()
             out["payload"] = robot.payload if self.payload is None else self.payload
         return out
@@ -245,4 +242,4 @@ def problem_paths(paths) -> list[Path]:
     return out
 
 
-__all__ = ["Problem", "Task", "load_problem", "limits_for", "problem_paths", "TASK_KINDS", "np"]
+__all__ = ["Problem", "Task", "load_problem", "limits_for", "problem_paths", "TASK_KINDS"]

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planner.errors import InfeasibleError, ObstacleError, PathError, PlannerError, UnreachableError
+from planner.errors import InfeasibleError, ObstacleError, PathError, UnreachableError
 from planner.problem import Problem, limits_for
 from planner.timing import PLANNERS, PlanContext, Status, get_planner
 from planner.verify import Report, verify
@@ -193,4 +193,4 @@ def _why(o: PlannerOutcome) -> str:
     return o.message or o.status.value
 
 
-__all__ = ["solve", "SolveResult", "PlannerOutcome", "build_motion", "PlannerError"]
+__all__ = ["solve", "SolveResult", "PlannerOutcome", "build_motion"]

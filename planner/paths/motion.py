@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from planner.errors import PathError, PlannerError, UnreachableError
+from planner.errors import PathError, UnreachableError
 from planner.paths.base import GeometricPath, JointLine
 from planner.paths.blend import blend_polyline
 from planner.paths.cartesian import Curve, Line3, joint_path
@@ -161,4 +161,4 @@ def _fmt(p) -> str:
     return "(" + ", ".join(f"{float(v):.4g}" for v in p) + ")"
 
 
-__all__ = ["Motion", "free_motion", "line_motion", "ik_waypoints", "PlannerError"]
+__all__ = ["Motion", "free_motion", "line_motion", "ik_waypoints", "reach_check"]
