@@ -150,7 +150,8 @@ def parameterize(path, limits: Limits, robot=None, payload: float = 0.0, gridpoi
     if sd is None or code != algo.ParameterizationReturnCode.Ok or np.any(~np.isfinite(sd)):
         raise InfeasibleError(f"segment {segment}: toppra found no parameterisation ({code.name}): the path cannot be "
                               "followed within the limits")
-    return s_of_t_const_accel(gridpoints, np.maximum(sd, 0.0)), {"grid": len(gridpoints)}
+    sd = np.maximum(sd, 0.0)
+    return s_of_t_const_accel(gridpoints, sd), {"grid": len(gridpoints), "sd": sd}
 
 
 def s_of_t_const_accel(s: np.ndarray, sd: np.ndarray) -> PPoly:
@@ -165,7 +166,7 @@ def s_of_t_const_accel(s: np.ndarray, sd: np.ndarray) -> PPoly:
 
 def solve_segment(path, limits: Limits, robot, payload: float, grid: np.ndarray, segment: int,
                   rounds: int = 4) -> tuple[PathSegment, dict]:
-    """``parameterize`` with a margin that grows until a dense self-check (4 kHz) sees no overshoot.
+    """``parameterize`` with a margin that grows until a self-check between grid points sees no overshoot.
 
     Between grid points the constraints are not imposed; on tight curves the limits can be
     exceeded by ~1e-4 there. Each round widens the margin by the overshoot seen.
@@ -174,7 +175,7 @@ def solve_segment(path, limits: Limits, robot, payload: float, grid: np.ndarray,
     for _ in range(rounds):
         s_t, ex = parameterize(path, limits, robot, payload, grid, segment, margin)
         seg = PathSegment(path, s_t)
-        worst = _worst_ratio(seg, limits, robot, payload)
+        worst = _worst_ratio(path, grid, ex.pop("sd"), limits, robot, payload)
         if worst <= 1.0:
             break
         margin += (worst - 1.0) * 1.5 + MARGIN
@@ -182,9 +183,24 @@ def solve_segment(path, limits: Limits, robot, payload: float, grid: np.ndarray,
     return seg, ex
 
 
-def _worst_ratio(seg: PathSegment, limits: Limits, robot, payload: float) -> float:
-    t = np.linspace(0.0, seg.duration, max(2, int(seg.duration * 4000) + 1))
-    q, qd, qdd, _ = seg.evaluate(t)
+def _worst_ratio(path, grid: np.ndarray, sd: np.ndarray, limits: Limits, robot, payload: float,
+                 per_interval: int = 4) -> float:
+    """Peak limit ratio at ``per_interval`` points of every grid interval.
+
+    With constant s_ddot = u_i on interval i, s_dot^2 is linear in s there: x(s) = x_i + 2 u_i (s - s_i),
+    so q_dot = q' sqrt(x) and q_ddot = q'' x + q' u_i are exact at any s of the interval.
+    """
+    x = sd**2
+    ds = np.diff(grid)
+    u = np.diff(x) / (2 * ds)
+    frac = np.arange(per_interval) / per_interval
+    s = (grid[:-1, None] + ds[:, None] * frac).ravel()
+    xs = np.maximum((x[:-1, None] + 2 * (u * ds)[:, None] * frac).ravel(), 0.0)
+    us = np.repeat(u, per_interval)
+    dq, ddq = path.eval(s, 1), path.eval(s, 2)
+    qd = dq * np.sqrt(xs)[:, None]
+    qdd = ddq * xs[:, None] + dq * us[:, None]
+    q = path.eval(s, 0)
     worst = max(float(np.max(np.abs(qd) / limits.v_max)), float(np.max(np.abs(qdd) / limits.a_max)))
     if limits.tau_max is not None:
         worst = max(worst, float(np.max(np.abs(robot.inverse_dynamics(q, qd, qdd, payload)) / limits.tau_max)))
