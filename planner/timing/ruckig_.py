@@ -16,6 +16,8 @@ never set here. Ruckig does not enforce position limits: the verifier checks the
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 import ruckig
 from scipy.interpolate import PPoly
@@ -81,14 +83,26 @@ def rest_to_rest(q0, q1, v_max, a_max, j_max, synchronization=ruckig.Synchroniza
     return merge_ppolys(out)
 
 
+_DERIVATIVES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _abs_derivatives(path, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Absolute first, second and third path derivatives on n points, once per path (searches reuse them)."""
+    cached = _DERIVATIVES.get(path)
+    if cached is None or cached[0] != n:
+        s = np.linspace(0.0, path.length, n)
+        cached = (n, tuple(np.abs(path.eval(s, k)) for k in (1, 2, 3)))
+        _DERIVATIVES[path] = cached
+    return cached[1]
+
+
 def path_bounds(path, limits: Limits, beta: float, n: int = 2001) -> tuple[float, float, float]:
     """Uniform (s_dot, s_ddot, s_dddot) bounds holding the joint limits along ``path`` for share beta.
 
     s_dot_max = beta * min v/|q'|; s_ddot_max = min (a - |q''| s_dot^2)/|q'|;
     s_dddot_max = min (j - |q'''| s_dot^3 - 3 |q''| s_dot s_ddot)/|q'| (triangle inequality: sufficient).
     """
-    s = np.linspace(0.0, path.length, n)
-    d1, d2, d3 = (np.abs(path.eval(s, k)) for k in (1, 2, 3))
+    d1, d2, d3 = _abs_derivatives(path, n)
     tiny = 1e-12
     with np.errstate(divide="ignore", invalid="ignore"):
         sd = beta * float(np.min(np.where(d1 > tiny, limits.v_max / d1, np.inf)))
