@@ -9,6 +9,7 @@ from planner.timing.lspb import Lspb
 from planner.timing.ruckig_ import Ruckig
 from planner.timing.ruckig_online import RuckigOnline
 from planner.timing.spline import Spline
+from planner.timing.topp_jerk import ToppJerk
 from planner.timing.toppra_ import Toppra
 
 PLANNERS: dict[str, type[Planner]] = {
@@ -17,6 +18,7 @@ PLANNERS: dict[str, type[Planner]] = {
     "spline": Spline,
     "toppra": Toppra,
     "ruckig": Ruckig,
+    "topp_jerk": ToppJerk,
     "ruckig_online": RuckigOnline,
 }
 """Every planner by name, baselines first."""

@@ -1,0 +1,658 @@
+"""``topp_jerk``: time-optimal path following under velocity, acceleration, jerk and torque bounds.
+
+Sequential convex programming on the TOPP profile x(s) = s_dot^2, the scheme of Debrouwere et
+al., "Time-Optimal Path Following for Robots With Convex-Concave Constraints Using Sequential
+Convex Programming", IEEE T-RO 29(6), 2013, §III-IV, started below TOPPRA's profile (Pham & Pham,
+T-RO 2018).
+
+On a grid s_0 .. s_N the unknowns are x_i and y_i = x'(s_i) = 2 s_ddot_i; x(s) is quadratic on each
+interval (x'' = z_i = (y_{i+1} - y_i) / h_i), so s_ddot is continuous and the jerk bounded. Then
+q_dot = q' sqrt(x), q_ddot = q'' x + q' x' / 2 and tau = a x' / 2 + b x + c are linear in (x, y), and
+q_dddot = sqrt(x) L with L = q''' x + 1.5 q'' x' + 0.5 q' z. The jerk bound |L| <= j / sqrt(x) has a
+convex right-hand side: its tangent at the current profile is below it everywhere, so each QP is
+an inner approximation and its solution is feasible for the true discretised constraints
+(Debrouwere §IV-B). The objective is the travel time T = sum 2 h / (sqrt(x_i) + sqrt(x_{i+1})),
+convex in x, taken to second order, with a proximal term and a trust region x in
+[x_k / rho, rho x_k]; a backtracking line search keeps every iterate feasible and T decreasing.
+The QPs go to PIQP (interior point, shipped with CasADi), or to OSQP through qpsolvers (about
+ten times slower here: ADMM needs thousands of iterations on these nearly degenerate
+vertex-like optima); OSQP also stands in when PIQP fails.
+
+A quadratic x(s) cannot leave rest in finite time (x ~ s^2 gives s ~ e^t), so the two end
+intervals are jerk phases s = J t^3 / 6 from and to rest: y_1 = 4 x_1 / (3 h_0), and x_1 is bounded
+so that every limit holds along the phase (all terms scale with x_1 or x_1^1.5). Each end
+interval is as long as the 1-DoF jerk phase at the local path-parameter limits, so that on a
+joint line the grid holds the time-optimal phase exactly.
+
+s(t) is rebuilt exactly as a piecewise quintic: on each interval the Hermite quintic matching
+(s, s_dot, s_ddot) at both ends over the interval's time (the integral of ds / sqrt(x) of the
+quadratic x(s), in closed form); on the end intervals that quintic is the cubic J t^3 / 6 itself.
+A dense self-check of the analytic velocity, acceleration, jerk and torque follows; an overshoot
+between grid points is removed by slowing the segment in time by the factor it needs (exact:
+v / k, a / k^2, j / k^3, torque minus gravity / k^2). If the iteration fails, the segment falls
+back to the ``ruckig`` path-parameter solution. On a joint line without torque bounds the
+path-parameter limits are constant and Ruckig's 1-DoF motion in s is exactly optimal: it is used
+there unless ``exact_joint_lines`` is off.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+
+import numpy as np
+import qpsolvers
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.interpolate import PPoly
+
+from planner.errors import InfeasibleError, SolverError
+from planner.limits import Limits
+from planner.paths.base import JointLine
+from planner.timing.base import PlanContext, Planner
+from planner.timing.toppra_ import parameterize, static_torque_check, torque_coefficients
+from planner.trajectory import PathSegment, Trajectory
+
+MARGIN = 2e-3        # relative margin on every limit inside the QPs
+N_GRID = 100         # uniform grid intervals per segment (denser spline knots are added)
+MAX_ITER = 40
+REL_TOL = 2e-4       # stop when an iteration improves the duration by less than this share
+START_RATIO = 10.0   # trust region of the first QP: x within [x0 / 10, 10 x0] of the guess
+CHECK_RATE = 4000.0  # [Hz] dense self-check of the rebuilt s(t)
+_GAUSS = np.polynomial.legendre.leggauss(6)
+
+
+def jerk_grid(path, limits: Limits, n: int = N_GRID) -> np.ndarray:
+    """Grid on [0, L]: the two end intervals as long as the 1-DoF jerk phases from and to rest at
+    the local path-parameter limits (J = min j / |q'| for t = min(A / J, sqrt(V / J))), ``n`` uniform
+    intervals between them, and a spline path's knots where they are denser than usual (blends,
+    where the path's third derivative is large and changes fast)."""
+    L = path.length
+
+    def phase(s0: float) -> float:
+        d1 = np.abs(path.eval(np.array([s0]), 1)[0])
+        act = d1 > 1e-9
+        V, A, J = (float(np.min(lim[act] / d1[act])) for lim in (limits.v_max, limits.a_max, limits.j_max))
+        t = min(A / J, np.sqrt(V / J))
+        return float(np.clip(J * t**3 / 6, 1e-6 * L, L / 8))
+
+    h0, h1 = phase(0.0), phase(L)
+    g = np.linspace(h0, L - h1, n + 1)
+    knots = getattr(path, "s_knots", None)
+    if knots is not None and len(knots) > 2:
+        k = np.asarray(knots, float)
+        gap = np.minimum(np.diff(k, prepend=-np.inf), np.diff(k, append=np.inf))
+        dense = k[(gap < 0.5 * min(L / n, float(np.median(np.diff(k))))) & (k > h0) & (k < L - h1)]
+        g = np.union1d(g, dense)
+    g = g[np.concatenate([[True], np.diff(g) > 1e-9 * L])]
+    return np.concatenate([[0.0], g, [L]])
+
+
+class _Profile:
+    """The discretised problem on one path: constraint data, QP rows and the travel time.
+
+    Variables v = [x_0 .. x_N, y_0 .. y_N]; ``points`` are the grid points 1 .. N-1 and the
+    midpoints of the interior intervals (velocity, acceleration, torque); jerk is imposed at both
+    ends and the middle of every interior interval, with that interval's z.
+    """
+
+    def __init__(self, path, limits: Limits, robot, payload: float, s: np.ndarray, margin: float,
+                 qp_solver: str = "piqp"):
+        self.qp_solver = qp_solver
+        self.s, self.h = s, np.diff(s)
+        N = self.N = len(s) - 1
+        if N < 4:
+            raise SolverError(f"topp_jerk: the grid needs at least 4 intervals, got {N}")
+        self.nv = 2 * (N + 1)
+        k = 1.0 - margin
+        self.v_max, self.a_max, self.j_max = limits.v_max * k, limits.a_max * k, limits.j_max * k
+        self.tau_max = None if limits.tau_max is None else limits.tau_max * k
+        h, inner = self.h, np.arange(1, N - 1)
+        # linear maps v -> x, x' at the constraint points
+        grid_idx = np.arange(1, N)
+        ex_g, ey_g = self._unit(grid_idx, 0), self._unit(grid_idx, N + 1)
+        ex_m, ey_m = self._mid(inner)
+        self.Ex, self.Ey = sp.vstack([ex_g, ex_m]).tocsr(), sp.vstack([ey_g, ey_m]).tocsr()
+        s_pts = np.concatenate([s[grid_idx], s[inner] + h[inner] / 2])
+        d1, d2 = (path.eval(s_pts, o) for o in (1, 2))
+        # jerk points: (interval start, middle, end) of each interior interval
+        eps = 1e-6 * h[inner]
+        s_j = np.concatenate([s[inner] + eps, s[inner] + h[inner] / 2, s[inner + 1] - eps])
+        z = (self._unit(inner + 1, N + 1) - self._unit(inner, N + 1)).multiply(1.0 / h[inner][:, None])
+        self.Jx = sp.vstack([self._unit(inner, 0), ex_m, self._unit(inner + 1, 0)]).tocsr()
+        self.Jy = sp.vstack([self._unit(inner, N + 1), ey_m, self._unit(inner + 1, N + 1)]).tocsr()
+        self.Jz = sp.vstack([z, z, z]).tocsr()
+        self.j1, self.j2, self.j3 = (path.eval(s_j, o) for o in (1, 2, 3))
+        tiny = 1e-9
+        self.jerk_joints = np.flatnonzero(
+            (np.abs(self.j1).max(0) + np.abs(self.j2).max(0) + np.abs(self.j3).max(0)) > tiny)
+        # constant rows: velocity, acceleration, torque
+        rows, lo, up = [], [], []
+        with np.errstate(divide="ignore"):
+            xmax = np.min(np.where(np.abs(d1) > tiny, self.v_max**2 / d1**2, np.inf), axis=1)
+        self.xmax_pts = xmax
+        fin = np.isfinite(xmax)
+        rows.append(sp.diags(1.0 / xmax[fin]) @ self.Ex[fin])
+        lo.append(np.zeros(fin.sum())), up.append(np.ones(fin.sum()))
+        for j in np.flatnonzero((np.abs(d1).max(0) + np.abs(d2).max(0)) > tiny):
+            rows.append((sp.diags(d2[:, j]) @ self.Ex + sp.diags(0.5 * d1[:, j]) @ self.Ey) / self.a_max[j])
+            lo.append(-np.ones(len(s_pts))), up.append(np.ones(len(s_pts)))
+        if self.tau_max is not None:
+            a, b, c = torque_coefficients(robot, path, s_pts, payload)
+            for j in range(a.shape[1]):
+                rows.append((sp.diags(b[:, j]) @ self.Ex + sp.diags(0.5 * a[:, j]) @ self.Ey) / self.tau_max[j])
+                lo.append((-self.tau_max[j] - c[:, j]) / self.tau_max[j])
+                up.append((self.tau_max[j] - c[:, j]) / self.tau_max[j])
+        self.G_lin, self.l_lin, self.u_lin = sp.vstack(rows).tocsr(), np.concatenate(lo), np.concatenate(up)
+        # equalities: the end jerk phases and the trapezoid rule of each interior quadratic
+        eq = [self._unit([1], N + 1) - self._unit([1], 0) * (4 / (3 * h[0])),
+              self._unit([N - 1], N + 1) + self._unit([N - 1], 0) * (4 / (3 * h[-1])),
+              (self._unit(inner + 1, 0) - self._unit(inner, 0)).multiply(1.0 / h[inner][:, None])
+              - 0.5 * (self._unit(inner, N + 1) + self._unit(inner + 1, N + 1))]
+        self.A_eq = sp.vstack(eq).tocsr()
+        self._lu = None
+        # bounds: rest at both ends; x >= 0; the end intervals' jerk bound on x_1 and x_{N-1}
+        self.lb = np.concatenate([np.zeros(N + 1), np.full(N + 1, -np.inf)])
+        self.ub = np.full(self.nv, np.inf)
+        for i in (0, N, N + 1, 2 * N + 1):
+            self.ub[i] = 0.0
+            self.lb[i] = 0.0
+        self.ub[1] = self._end_bound(path, robot, payload, True)
+        self.ub[N - 1] = self._end_bound(path, robot, payload, False)
+
+    def _unit(self, idx, offset: int) -> sp.csr_matrix:
+        idx = np.asarray(idx)
+        return sp.csr_matrix((np.ones(len(idx)), (np.arange(len(idx)), idx + offset)), shape=(len(idx), self.nv))
+
+    def _mid(self, i):
+        """x and x' at the middle of intervals ``i``, as rows on v."""
+        N, h = self.N, self.h[i][:, None]
+        ex = 0.5 * (self._unit(i, 0) + self._unit(i + 1, 0)) + (
+            self._unit(i, N + 1) - self._unit(i + 1, N + 1)).multiply(h / 8)
+        ey = 0.5 * (self._unit(i, N + 1) + self._unit(i + 1, N + 1))
+        return ex, ey
+
+    def _end_bound(self, path, robot, payload: float, start: bool) -> float:
+        """Largest x at the inner end of the jerk phase s = J t^3 / 6 from (or to) rest that keeps
+        every limit on it. With tau = t / t_1: s_dot = sqrt(x) tau^2, s_ddot = +-(2/3) (x / h) tau,
+        s_dddot = (2/9) x^1.5 / h^2, so v^2 and a scale with x, the jerk with x^1.5."""
+        h = self.h[0] if start else self.h[-1]
+        sign = 1.0 if start else -1.0
+        tau = np.linspace(0.0, 1.0, 33)[:, None]
+        s = h * tau[:, 0] ** 3 if start else self.s[-1] - h * tau[:, 0] ** 3
+        d1, d2, d3 = (path.eval(s, o) for o in (1, 2, 3))
+        bounds = []
+        with np.errstate(divide="ignore", invalid="ignore"):
+            bounds.append(self.v_max**2 / (d1**2 * tau**4))
+            bounds.append(self.a_max / np.abs(d2 * tau**4 + sign * d1 * (2 / 3) * tau / h))
+            jerk = np.abs(d1 * (2 / 9) / h**2 + sign * 2 * d2 * tau**3 / h + d3 * tau**6)
+            bounds.append((self.j_max / jerk) ** (2 / 3))
+            if self.tau_max is not None:
+                a, b, c = torque_coefficients(robot, path, s, payload)
+                k = sign * a * (2 / 3) * tau / h + b * tau**4
+                bounds.append(np.where(k > 0, (self.tau_max - c) / k, (self.tau_max + c) / -k))
+        return float(np.nanmin(np.where(np.concatenate(bounds) > 0, np.concatenate(bounds), np.nan)))
+
+
+    # -- the travel time and its second-order model ------------------------------------------------
+    def duration(self, x: np.ndarray) -> float:
+        r = np.sqrt(np.maximum(x, 0.0))
+        h = self.h
+        with np.errstate(divide="ignore"):
+            return float(3 * h[0] / r[1] + 3 * h[-1] / r[-2] + np.sum(2 * h[1:-1] / (r[1:-2] + r[2:-1])))
+
+    def time_model(self, x: np.ndarray, floor: float):
+        """Gradient and Hessian of the duration in x (x floored), shape (N+1,) and sparse (N+1, N+1)."""
+        N, h = self.N, self.h
+        xf = np.maximum(x, floor)
+        r = np.sqrt(xf)
+        g = np.zeros(N + 1)
+        rows, cols, vals = [], [], []
+        for i, hi in ((1, h[0]), (N - 1, h[-1])):  # 3 h / sqrt(x)
+            g[i] += -1.5 * hi * xf[i] ** -1.5
+            rows.append([i]), cols.append([i]), vals.append([2.25 * hi * xf[i] ** -2.5])
+        i = np.arange(1, N - 1)
+        a, b, ra, rb, hi = xf[i], xf[i + 1], r[i], r[i + 1], h[i]
+        S = ra + rb
+        np.add.at(g, i, -hi / (S**2 * ra))
+        np.add.at(g, i + 1, -hi / (S**2 * rb))
+        haa = hi / (S**3 * a) + 0.5 * hi / (S**2 * a**1.5)
+        hbb = hi / (S**3 * b) + 0.5 * hi / (S**2 * b**1.5)
+        hab = hi / (S**3 * ra * rb)
+        rows += [i, i + 1, i, i + 1]
+        cols += [i, i + 1, i + 1, i]
+        vals += [haa, hbb, hab, hab]
+        H = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(N + 1, N + 1))
+        return g, H
+
+    # -- the jerk rows, linearised about xbar --------------------------------------------------------
+    def jerk_rows(self, xbar_pts: np.ndarray):
+        """Rows G v <= 1.5 (two per joint and point) of |L| <= j (1.5 / sqrt(xb) - 0.5 x / xb^1.5)."""
+        w = np.sqrt(xbar_pts)
+        G = []
+        for j in self.jerk_joints:
+            Lrow = sp.diags(self.j3[:, j]) @ self.Jx + sp.diags(1.5 * self.j2[:, j]) @ self.Jy + \
+                sp.diags(0.5 * self.j1[:, j]) @ self.Jz
+            Lrow = sp.diags(w / self.j_max[j]) @ Lrow
+            tang = sp.diags(0.5 / xbar_pts) @ self.Jx
+            G += [Lrow + tang, -Lrow + tang]
+        G = sp.vstack(G).tocsr()
+        return G, np.full(G.shape[0], 1.5)
+
+    def jerk_ratio(self, v: np.ndarray) -> np.ndarray:
+        """|q_dddot| / j_max at every jerk point and joint, for the profile v."""
+        x, xd, z = np.maximum(self.Jx @ v, 0.0), self.Jy @ v, self.Jz @ v
+        L = self.j3 * x[:, None] + 1.5 * self.j2 * xd[:, None] + 0.5 * self.j1 * z[:, None]
+        return np.abs(np.sqrt(x)[:, None] * L) / self.j_max
+
+    def project(self, v: np.ndarray) -> np.ndarray:
+        """The nearest profile satisfying the equalities exactly (QP solutions hold them to ~1e-6)."""
+        if self._lu is None:
+            self._lu = spla.splu((self.A_eq @ self.A_eq.T).tocsc())
+        return v - self.A_eq.T @ self._lu.solve(self.A_eq @ v)
+
+    def worst(self, v: np.ndarray) -> float:
+        """Largest constraint ratio of the discretised (not linearised) problem; <= 1 is feasible."""
+        r = self.G_lin @ v
+        lin = np.max(np.maximum(r - self.u_lin, self.l_lin - r)) + 1.0
+        jer = float(self.jerk_ratio(v).max()) if len(self.jerk_joints) else 0.0
+        N = self.N
+        bnd = max(v[1] / self.ub[1], v[N - 1] / self.ub[N - 1])
+        neg = -min(0.0, float(v[: N + 1].min())) / max(1e-300, float(v[: N + 1].max()))
+        return float(max(lin, jer, bnd, 1.0 + neg))
+
+
+def _solve_qp(prof: _Profile, v_lin: np.ndarray, v_k: np.ndarray, floor: float, mu: float, rho: float
+              ) -> np.ndarray:
+    """One convex subproblem about v_k, the jerk bound linearised about v_lin.
+
+    Variables are scaled by the current profile (x ~ X, x' ~ X / distance to the nearer end) and
+    rows by their size. Objective: the second-order model of T / T_k plus the proximal term
+    (mu / N) |v / v_scale - v_k / v_scale|^2, which keeps the QP strongly convex; x stays within
+    [x_k / rho, rho x_k] at the interior grid points.
+    """
+    N = prof.N
+    x_k = v_k[: N + 1]
+    g, H = prof.time_model(x_k, floor)
+    X = np.maximum(x_k, max(floor, 1e-6 * x_k.max()))
+    dist = np.maximum(np.minimum(prof.s, prof.s[-1] - prof.s), np.concatenate([prof.h[:1], prof.h]))
+    dv = np.concatenate([X, np.maximum(np.abs(v_k[N + 1:]), X / dist)])
+    D = sp.diags(dv)
+    T_k = prof.duration(np.maximum(x_k, floor))
+    P = sp.block_diag([sp.diags(X) @ H @ sp.diags(X) / T_k + sp.identity(N + 1) * (mu / N),
+                       sp.identity(N + 1) * (1e-6 / N)])
+    vs = v_k / dv
+    q = np.concatenate([g * X / T_k, np.zeros(N + 1)]) - P @ vs
+    Gj, hj = prof.jerk_rows(np.maximum(prof.Jx @ v_lin, floor))
+    G = (sp.vstack([prof.G_lin, -prof.G_lin, Gj]) @ D).tocsr()
+    h = np.concatenate([prof.u_lin, -prof.l_lin, hj])
+    rn = abs(G).max(axis=1).toarray().ravel()
+    keep = np.isfinite(h) & (rn > 1e-12 * rn.max())
+    G, h, rn = G[keep], h[keep], rn[keep]
+    G, h = sp.diags(1.0 / rn) @ G, h / rn
+    A = (prof.A_eq @ D).tocsr()
+    A = sp.diags(1.0 / np.maximum(abs(A).max(axis=1).toarray().ravel(), 1e-300)) @ A
+    lb, ub = prof.lb / dv, prof.ub / dv
+    if np.isfinite(rho):
+        inner = np.arange(1, N)
+        lb[inner] = np.minimum(1.0 / rho, ub[inner])
+        ub[inner] = np.minimum(ub[inner], rho)
+    x = None
+    for solver in dict.fromkeys((prof.qp_solver, "osqp")):
+        try:
+            x = solve_qp(solver, P.tocsc(), q, G.tocsc(), h, A.tocsc(), lb, ub, vs)
+            break
+        except SolverError as e:
+            err = e
+    if x is None:
+        raise err
+    return x * dv
+
+
+def solve_qp(solver: str, P, q, G, h, A, lb, ub, x0) -> np.ndarray:
+    """min 1/2 v'Pv + q'v s.t. G v <= h, A v = 0, lb <= v <= ub, with PIQP (interior point, through
+    CasADi's ``conic``) or OSQP (ADMM, through qpsolvers); back-end failures become SolverError."""
+    if solver == "piqp":
+        import casadi as ca
+
+        Gs = sp.vstack([G, A]).tocsc()
+        lba = np.concatenate([np.full(G.shape[0], -np.inf), np.zeros(A.shape[0])])
+        uba = np.concatenate([h, np.zeros(A.shape[0])])
+        Hd, Gd = _dm(P), _dm(Gs)
+        try:
+            S = ca.conic("topp_jerk_qp", "piqp", {"h": Hd.sparsity(), "a": Gd.sparsity()},
+                         {"error_on_fail": False, "verbose": False})
+            r = S(h=Hd, g=q, a=Gd, lba=lba, uba=uba, lbx=lb, ubx=ub, x0=x0)
+        except RuntimeError as e:
+            raise SolverError(f"topp_jerk: PIQP failed: {e}") from e
+        x = np.array(r["x"]).ravel()
+        if not S.stats().get("success", False) or not np.all(np.isfinite(x)):
+            raise SolverError(f"topp_jerk: PIQP returned {S.stats().get('return_status')}")
+        return x
+    if solver != "osqp":
+        raise SolverError(f"topp_jerk: QP solver '{solver}' does not exist. Available: piqp, osqp")
+    problem = qpsolvers.Problem(P, q, G, h, A, np.zeros(A.shape[0]), lb, ub)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            sol = qpsolvers.solve_problem(problem, solver="osqp", initvals=x0, eps_abs=1e-5, eps_rel=1e-5,
+                                          polish=True, max_iter=8000, verbose=False)
+    except Exception as e:  # OSQP raises ValueError / RuntimeError on bad data
+        raise SolverError(f"topp_jerk: OSQP failed: {e}") from e
+    if sol.x is None or not np.all(np.isfinite(sol.x)):
+        raise SolverError("topp_jerk: OSQP returned no solution")
+    return sol.x
+
+
+def _dm(M):
+    """A scipy sparse matrix as a CasADi DM with the same sparsity."""
+    import casadi as ca
+
+    M = sp.csc_matrix(M)
+    M.sort_indices()
+    return ca.DM(ca.Sparsity(M.shape[0], M.shape[1], M.indptr.tolist(), M.indices.tolist()), M.data.tolist())
+
+
+def _restore(prof: _Profile, v: np.ndarray, tol: float) -> np.ndarray:
+    """Scale a profile down (x by lam, y by lam) until the discretised problem holds to ``tol``."""
+    if prof.worst(v) <= tol:
+        return v
+    lo, hi = 0.0, 1.0
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if prof.worst(v * mid) <= tol else (lo, mid)
+    if lo == 0.0:
+        raise SolverError("topp_jerk: no feasible scaling of the QP solution")
+    return v * lo
+
+
+def start_profile(prof: _Profile, path, limits: Limits, x_toppra: np.ndarray) -> np.ndarray:
+    """A guess below TOPPRA's profile, the jerk phases from and to rest and q''' s_dot^3 <= j.
+
+    The jerk phase uses the path's smallest path-jerk bound J = min j / |q'|:
+    x = (J^2 / 4) (6 s / J)^(4/3) for s = J t^3 / 6.
+    """
+    s, L = prof.s, prof.s[-1]
+    d1, d3 = np.abs(path.eval(s, 1)), np.abs(path.eval(s, 3))
+    with np.errstate(divide="ignore"):
+        J = float(np.min(np.where(d1.max(0) > 1e-9, limits.j_max / d1.max(0), np.inf)))
+        x_j = np.min(np.where(d3 > 1e-9, (limits.j_max / d3) ** (2 / 3), np.inf), axis=1)
+
+    def ramp(u):
+        return J**2 / 4 * (6 * np.maximum(u, 0.0) / J) ** (4 / 3)
+
+    return np.minimum.reduce([x_toppra, ramp(s), ramp(L - s), x_j])
+
+
+def optimize_profile(prof: _Profile, x0: np.ndarray, max_iter: int = MAX_ITER, rel_tol: float = REL_TOL):
+    """SCP from the start profile ``x0``. Returns v and iteration detail.
+
+    Each QP keeps x within [x_k / rho, rho x_k] (a trust region in ratio: the quadratic model of
+    1 / sqrt(x) holds only near x_k, and x -> 0 at one point would cost a time the model does not
+    see); rho grows after full steps and shrinks after backtracking.
+    """
+    N = prof.N
+    xs = np.maximum(x0, 0.0)
+    xs[0] = xs[-1] = 0.0
+    y0 = np.gradient(xs, prof.s)
+    y0[0] = y0[-1] = 0.0
+    v_k = np.concatenate([xs, y0])
+    floor = max(1e-14, 1e-9 * float(xs.max()))
+    tol = 1.0 + MARGIN / 2
+    solves = 0
+    for rho in (START_RATIO, np.inf):  # the guess may be far above the jerk-feasible profile somewhere
+        solves += 1
+        try:
+            v = _restore(prof, prof.project(_solve_qp(prof, v_k, v_k, floor, 0.1, rho)), tol)
+            break
+        except SolverError:
+            if rho == np.inf:
+                raise
+    history, mu, rho = [prof.duration(v[: N + 1])], 0.1, 4.0
+    it = 1
+    for it in range(2, max_iter + 1):
+        cand = prof.project(_solve_qp(prof, v, v, floor, mu, rho))
+        solves += 1
+        d = cand - v
+        T0, accepted = history[-1], None
+        for alpha in (1.0, 0.5, 0.25):
+            trial = v + alpha * d
+            if prof.worst(trial) <= tol:
+                T = prof.duration(trial[: N + 1])
+                if T < T0:
+                    accepted = (trial, T, alpha)
+                    break
+        if accepted is None:
+            rho = 1.0 + (rho - 1.0) / 4
+            if rho < 1.01:
+                break
+            continue
+        v, T, alpha = accepted
+        history.append(T)
+        rho = min(16.0, 1.0 + (rho - 1.0) * 2) if alpha == 1.0 else 1.0 + (rho - 1.0) / 2
+        if T0 - T < rel_tol * T:
+            break
+    return v, {"iterations": it, "qp_solves": solves, "history": history}
+
+
+# -- s(t) from the profile -------------------------------------------------------------------------
+def s_of_t_quintic(prof: _Profile, v: np.ndarray) -> PPoly:
+    """Piecewise-quintic s(t) through (s, sqrt(x), y / 2) at every grid point; exact cubic end phases."""
+    N, s, h = prof.N, prof.s, prof.h
+    x, y = np.maximum(v[: N + 1], 0.0), v[N + 1:].copy()
+    x[0] = x[-1] = y[0] = y[-1] = 0.0
+    sd, sdd = np.sqrt(x), y / 2
+    dt = interval_times(x, y, h)
+    dt[0], dt[-1] = 3 * h[0] / sd[1], 3 * h[-1] / sd[-2]
+    if not np.all(np.isfinite(dt)) or np.any(dt <= 0):
+        raise SolverError("topp_jerk: the profile stops inside the path (x = 0 at an interior point)")
+    dp = s[1:] - s[:-1] - sd[:-1] * dt - sdd[:-1] * dt**2 / 2
+    dv = sd[1:] - sd[:-1] - sdd[:-1] * dt
+    da = sdd[1:] - sdd[:-1]
+    c3 = (10 * dp - 4 * dv * dt + 0.5 * da * dt**2) / dt**3
+    c4 = (-15 * dp + 7 * dv * dt - da * dt**2) / dt**4
+    c5 = (6 * dp - 3 * dv * dt + 0.5 * da * dt**2) / dt**5
+    c = np.vstack([c5, c4, c3, sdd[:-1] / 2, sd[:-1], s[:-1]])
+    return PPoly(c, np.concatenate([[0.0], np.cumsum(dt)]))
+
+
+def interval_times(x: np.ndarray, y: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """Time over each interval of the quadratic x(s) = x_i + y_i s + c s^2 (c = z / 2), in [s].
+
+    The integral of ds / sqrt(x) in closed form: ln|2 sqrt(c x) + 2 c s + y_i| / sqrt(c) for c > 0
+    (in its cancellation-free form left of the vertex), -arcsin((2 c s + y_i) / sqrt(y_i^2 - 4 c x_i))
+    / sqrt(-c) for c < 0. Where the curvature is negligible (|c| h^2 < 4e-4 max x) the closed forms
+    cancel: there x = l(s) (1 + c s (s - h) / l) with l the chord, 1 / sqrt(l) exactly through
+    u = sqrt(l) and the factor, within 1e-3 of 1, by Gauss-Legendre.
+    """
+    x0, x1 = np.maximum(x[:-1], 0.0), np.maximum(x[1:], 0.0)
+    b, c = y[:-1], 0.5 * np.diff(y) / h
+    out = _chord_times(x0, x1, c, h)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        bent = np.abs(c) * h**2 > 4e-4 * np.maximum(x0, x1)
+        pos, neg = bent & (c > 0), bent & (c < 0)
+        if pos.any():
+            cp, bp, ap, hp = c[pos], b[pos], x0[pos], h[pos]
+            D = np.abs(4 * ap * cp - bp**2)
+
+            def F(s, xs):
+                w, r = 2 * cp * s + bp, 2 * np.sqrt(cp * xs)
+                return np.where(w >= 0, np.log(r + w), np.log(D) - np.log(r - w)) / np.sqrt(cp)
+
+            out[pos] = F(hp, x1[pos]) - F(0.0, ap)
+        if neg.any():
+            cn, bn, an, hn = c[neg], b[neg], x0[neg], h[neg]
+            root = np.sqrt(bn**2 - 4 * an * cn)
+            arg = lambda s: np.clip((2 * cn * s + bn) / root, -1.0, 1.0)  # noqa: E731
+            out[neg] = (np.arcsin(arg(0.0)) - np.arcsin(arg(hn))) / np.sqrt(-cn)
+    return out
+
+
+def _chord_times(x0: np.ndarray, x1: np.ndarray, c: np.ndarray, h: np.ndarray) -> np.ndarray:
+    w, wq = (_GAUSS[0] + 1) / 2, _GAUSS[1] / 2
+    slope = (x1 - x0) / h
+    steep = np.abs(x1 - x0) > 1e-3 * (x0 + x1)
+    u0, u1 = np.sqrt(x0), np.sqrt(x1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = u0[:, None] + (u1 - u0)[:, None] * w[None, :]
+        sig = np.where(steep[:, None], (u**2 - x0[:, None]) / slope[:, None], h[:, None] * w[None, :])
+        chord = x0[:, None] + slope[:, None] * sig
+        g = 1.0 / np.sqrt(np.maximum(1.0 + c[:, None] * sig * (sig - h[:, None]) / chord, 1e-12))
+        sub = 2 * (u1 - u0) / slope * (g * wq[None, :]).sum(axis=1)
+        direct = h * (g / np.sqrt(chord) * wq[None, :]).sum(axis=1)
+    return np.where(steep, sub, direct)
+
+
+def time_scaled(s_t: PPoly, k: float) -> PPoly:
+    """s(t / k): the same path k times slower (v / k, a / k^2, j / k^3)."""
+    deg = s_t.c.shape[0] - 1
+    return PPoly(s_t.c / k ** (deg - np.arange(deg + 1))[:, None], s_t.x * k)
+
+
+def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float, rate: float = CHECK_RATE) -> dict:
+    """Peak |v|, |a|, |j|, |tau| ratios of a segment: dense samples plus every piece's ends and middle."""
+    br = seg.s_of_t.x
+    t = np.unique(np.concatenate([np.linspace(0.0, seg.duration, max(2, int(seg.duration * rate) + 1)),
+                                  br, (br[:-1] + br[1:]) / 2, br[1:] - 1e-9 * np.diff(br)]))
+    q, qd, qdd, qddd = seg.evaluate(t)
+    out = {"v": float(np.max(np.abs(qd) / limits.v_max)), "a": float(np.max(np.abs(qdd) / limits.a_max)),
+           "j": float(np.max(np.abs(qddd) / limits.j_max)), "tau": 0.0, "tau_dyn": 0.0}
+    if limits.tau_max is not None:
+        tau = robot.inverse_dynamics(q, qd, qdd, payload)
+        g = robot.gravity_torque(q, payload)
+        out["tau"] = float(np.max(np.abs(tau) / limits.tau_max))
+        with np.errstate(divide="ignore", invalid="ignore"):  # slowing by k divides tau - g by k^2
+            need = np.abs(tau - g) / (limits.tau_max - np.abs(g))
+        out["tau_dyn"] = float(np.nanmax(np.where(np.abs(tau) > limits.tau_max, need, 0.0)))
+    return out
+
+
+def slow_down_factor(r: dict) -> float:
+    """The time scaling k >= 1 that brings every ratio of ``check_ratios`` to 1."""
+    return max(1.0, r["v"], np.sqrt(r["a"]), np.cbrt(r["j"]), np.sqrt(max(r["tau_dyn"], 0.0)))
+
+
+def solve_segment(path, limits: Limits, robot, payload: float, segment: int, n_grid: int = N_GRID,
+                  qp_solver: str = "piqp") -> tuple[PathSegment, dict]:
+    """Jerk-limited time-optimal s(t) along ``path`` by SCP, at rest at both ends.
+
+    Args:
+        path: The geometric path q(s).
+        limits: Joint limits; ``j_max`` must be set.
+        robot: The serial robot (torque coefficients, dense torque check).
+        payload: Payload in [kg].
+        segment: 1-based segment index for messages.
+        n_grid: Uniform grid intervals (denser spline knots and the two jerk phases are added).
+        qp_solver: "piqp" (interior point, through CasADi) or "osqp" (through qpsolvers).
+
+    Returns:
+        The segment and detail: iterations, qp_solves, grid, history (model duration per
+        iteration in [s]), toppra_s, slowed (time scaling of the dense check), ms.
+
+    Raises:
+        InfeasibleError: gravity alone exceeds a torque bound, or TOPPRA finds no start profile.
+        SolverError: a QP back-end failed, or no feasible s(t) came out.
+    """
+    t0 = time.perf_counter()
+    if limits.tau_max is not None:
+        static_torque_check(robot, path, limits.tau_max, payload, segment)
+    s = jerk_grid(path, limits, n_grid)
+    start, _ = parameterize(path, limits, robot, payload, s, segment)
+    sd0 = np.append(start.c[2], 0.0)  # TOPPRA's s_dot at the grid points (its pieces are the grid intervals)
+    try:
+        prof = _Profile(path, limits, robot, payload, s, MARGIN, qp_solver)
+        v, info = optimize_profile(prof, start_profile(prof, path, limits, sd0**2))
+        seg = PathSegment(path, s_of_t_quintic(prof, v))
+        ratios = check_ratios(seg, limits, robot, payload)
+    except (ValueError, ArithmeticError, RuntimeError, np.linalg.LinAlgError) as e:
+        raise SolverError(f"segment {segment}: topp_jerk failed numerically: {e}") from e
+    k, slowed = slow_down_factor(ratios), 1.0
+    for _ in range(3):  # the dense check sees between grid points; slowing in time is exact
+        if k <= 1.0:
+            break
+        slowed *= k * (1 + 1e-6)
+        seg = PathSegment(path, time_scaled(s_of_t_quintic(prof, v), slowed))
+        ratios = check_ratios(seg, limits, robot, payload)
+        k = slow_down_factor(ratios)
+    if k > 1.0:
+        raise SolverError(f"segment {segment}: topp_jerk's s(t) still exceeds a limit by {k - 1:.2e} after slowing")
+    info.update(grid=len(s), toppra_s=float(start.x[-1]), slowed=slowed, ratios=ratios,
+                ms=(time.perf_counter() - t0) * 1e3)
+    return seg, info
+
+
+def joint_line_segment(path: JointLine, limits: Limits) -> PathSegment:
+    """The exact optimum on a joint line without torque bounds: q' is constant, so the path-parameter
+    limits are too, and Ruckig's 1-DoF rest-to-rest motion in s is time-optimal (a cubic PPoly)."""
+    from planner.timing.ruckig_ import rest_to_rest
+
+    d1 = np.abs(path.direction)
+    act = d1 > 1e-12
+    V, A, J = (float(np.min(lim[act] / d1[act])) for lim in (limits.v_max, limits.a_max, limits.j_max))
+    s_t = rest_to_rest([0.0], [path.length], V, A, J)
+    return PathSegment(path, PPoly(s_t.c[:, :, 0], s_t.x))
+
+
+class ToppJerk(Planner):
+    """Time-optimal along the path under v, a, jerk and torque bounds; rest-to-rest per segment.
+
+    Options (``ctx.options["topp_jerk"]``): ``grid`` (uniform intervals, default 100),
+    ``qp_solver`` ("piqp" or "osqp"), ``exact_joint_lines`` (default True: Ruckig's exact 1-DoF
+    solution on joint lines without torque bounds instead of the SCP).
+    """
+
+    name = "topp_jerk"
+    follows_path = True
+    claims_jerk = True
+
+    def applies(self, ctx: PlanContext) -> bool:
+        return ctx.limits.j_max is not None
+
+    def _plan(self, ctx: PlanContext):
+        lim = ctx.limits
+        if lim.j_max is None:
+            raise InfeasibleError("topp_jerk needs a jerk limit (limits.jerk); none was given")
+        opts = ctx.options.get(self.name, {})
+        n_grid, solver = int(opts.get("grid", N_GRID)), str(opts.get("qp_solver", "piqp"))
+        exact_lines = bool(opts.get("exact_joint_lines", True))
+        segs, notes = [], []
+        keys = ("method", "iterations", "qp_solves", "grid", "duration_history", "slowed", "segment_ms")
+        extras = {k: [] for k in keys} | {"fallback": [], "qp_solver": solver}
+        for i, path in enumerate(ctx.motion.segments):
+            if path.length <= 1e-12:
+                continue
+            t0 = time.perf_counter()
+            row = dict.fromkeys(keys)
+            if exact_lines and isinstance(path, JointLine) and lim.tau_max is None:
+                seg, row["method"] = joint_line_segment(path, lim), "ruckig_1dof"
+            else:
+                try:
+                    seg, info = solve_segment(path, lim, ctx.robot, ctx.payload, i + 1, n_grid, solver)
+                    row.update(method="scp", iterations=info["iterations"], qp_solves=info["qp_solves"],
+                               grid=info["grid"], duration_history=info["history"], slowed=info["slowed"])
+                except SolverError as e:
+                    seg, row["method"] = _fallback(path, ctx, i + 1), "ruckig_fallback"
+                    notes.append(f"segment {i + 1}: {e}; fell back to ruckig's path-parameter solution")
+                    extras["fallback"].append(i + 1)
+            row["segment_ms"] = (time.perf_counter() - t0) * 1e3
+            for k in keys:
+                extras[k].append(row[k])
+            segs.append(seg)
+        if not segs:
+            raise InfeasibleError("the motion has no segment of non-zero length")
+        torque = ", jerk and torque" if lim.tau_max is not None else " and jerk"
+        msg = "; ".join([f"time-optimal along the path under velocity, acceleration{torque} limits"] + notes)
+        return Trajectory(tuple(segs), jerk_defined=True), msg, extras
+
+
+def _fallback(path, ctx: PlanContext, segment: int):
+    """The ``ruckig`` planner's segment (uniform path-parameter limits, torque by time scaling)."""
+    from planner.timing.ruckig_ import Ruckig, _segment, torque_ratio
+
+    seg, _ = _segment(path, ctx.limits)
+    if ctx.limits.tau_max is not None and torque_ratio(seg, ctx.robot, ctx.limits, ctx.payload) > 1.0:
+        seg, _ = Ruckig()._scale_for_torque(path, ctx, segment)
+    return seg
+
+
+__all__ = ["ToppJerk", "jerk_grid", "joint_line_segment", "solve_segment", "s_of_t_quintic", "time_scaled"]
