@@ -62,6 +62,16 @@ def trajectory_csv(trajectory, robot, payload: float, dt: float = 1e-3) -> str:
     return "\n".join(lines) + "\n"
 
 
+def key_configurations_csv(keys: dict, robot) -> str:
+    """Named configurations (Bug2's m1, hit, bypass, leave, m2 points) with their tool points by FK."""
+    n = robot.n_joints
+    lines = [",".join(["name"] + [f"q{j + 1}" for j in range(n)] + ["x", "y", "z"])]
+    for name, q in keys.items():
+        p = robot.fk(np.asarray(q, float))[:3, 3]
+        lines.append(",".join([name] + [f"{v:.9g}" for v in q] + [f"{v:.6g}" for v in p]))
+    return "\n".join(lines) + "\n"
+
+
 def _jsonable(x):
     if isinstance(x, dict):
         return {str(k): _jsonable(v) for k, v in x.items()}
@@ -100,6 +110,9 @@ def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plot
         for name, o in result.outcomes.items():
             if o.trajectory is not None:
                 atomic_write(d / f"{name}.csv", trajectory_csv(o.trajectory, robot, payload))
+        keys = result.extras.get("key_configurations") or {}
+        if keys:
+            atomic_write(d / "key_configurations.csv", key_configurations_csv(keys, robot))
         if plots:
             _plots(problem, result, rows, robot, limits, payload, d)
     data = {
