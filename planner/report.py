@@ -38,6 +38,7 @@ def rows_for(result, expected=None) -> list[dict]:
             "feasible": o.feasible, "duration_s": d, "baseline_s": result.baseline_s,
             "speedup": (result.baseline_s / d) if (d and result.baseline_s) else None,
             "solve_ms": o.solve_ms, "expected": exp, "met_expected": met, "baseline": o.baseline,
+            "problem_message": result.message,
             "message": "; ".join(r.violations[:3]) if (r is not None and r.violations) else o.message,
         }
         if r is not None:
@@ -95,6 +96,8 @@ def to_markdown(rows: list[dict]) -> str:
             r = group[0]
             out += [f"- {r['planner']}: **{r['status']}** — {r.get('message', '')}", ""]
             continue
+        if group[0].get("problem_message"):
+            out += [f"{group[0]['problem_message']}", ""]
         out.append("| planner | verdict | duration [s] | speed-up | v | a | j | τ | path err [mm] | clearance tool / arm [mm] | solve [ms] |")
         out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         for r in group:
