@@ -53,12 +53,14 @@ from planner.timing.base import PlanContext, Planner
 from planner.timing.toppra_ import parameterize, static_torque_check, torque_coefficients
 from planner.trajectory import PathSegment, Trajectory
 
-MARGIN = 2e-3        # relative margin on every limit inside the QPs
+MARGIN = 5e-4        # relative margin on every limit inside the QPs
 N_GRID = 100         # uniform grid intervals per segment (denser spline knots are added)
 MAX_ITER = 40
 REL_TOL = 2e-4       # stop when an iteration improves the duration by less than this share
+REFINE_RATIO = 1.1   # a second pass splits intervals across which s_dot changes by more than 10%
+REFINE_SHARE = 0.2   # ... when that adds at least 20% to the grid
 START_RATIO = 10.0   # trust region of the first QP: x within [x0 / 10, 10 x0] of the guess
-CHECK_RATE = 4000.0  # [Hz] dense self-check of the rebuilt s(t)
+CHECK_RATE = 2000.0  # [Hz] dense self-check of the rebuilt s(t), besides every piece's ends and middle
 _GAUSS = np.polynomial.legendre.leggauss(6)
 
 
@@ -88,17 +90,36 @@ def jerk_grid(path, limits: Limits, n: int = N_GRID) -> np.ndarray:
     return np.concatenate([[0.0], g, [L]])
 
 
+class _Rows:
+    """Constraint rows lo <= sum_k vals[r, k] v[cols[r, k]] <= up, each on one interval's four unknowns."""
+
+    def __init__(self, cols: np.ndarray, vals: np.ndarray, lo: np.ndarray, up: np.ndarray):
+        self.cols, self.vals, self.lo, self.up = cols, vals, lo, up
+
+    @staticmethod
+    def stack(parts: list[_Rows]) -> _Rows:
+        return _Rows(*(np.concatenate([getattr(p, k) for p in parts]) for k in ("cols", "vals", "lo", "up")))
+
+    def __matmul__(self, v: np.ndarray) -> np.ndarray:
+        return np.einsum("rk,rk->r", self.vals, v[self.cols])
+
+    def matrix(self, nv: int, scale: np.ndarray | None = None) -> sp.csr_matrix:
+        vals = self.vals if scale is None else self.vals * scale[:, None]
+        n = len(self.lo)
+        return sp.csr_matrix((vals.ravel(), self.cols.ravel(), np.arange(0, 4 * n + 1, 4)), shape=(n, nv))
+
+
 class _Profile:
     """The discretised problem on one path: constraint data, QP rows and the travel time.
 
-    Variables v = [x_0 .. x_N, y_0 .. y_N]; ``points`` are the grid points 1 .. N-1 and the
-    midpoints of the interior intervals (velocity, acceleration, torque); jerk is imposed at both
-    ends and the middle of every interior interval, with that interval's z.
+    Variables v = [x_0 .. x_N, y_0 .. y_N]. Velocity, acceleration and torque are imposed at the
+    grid points 1 .. N-1 and the middles of the interior intervals; the jerk at both ends and the
+    middle of every interior interval, with that interval's z.
     """
 
     def __init__(self, path, limits: Limits, robot, payload: float, s: np.ndarray, margin: float,
                  qp_solver: str = "piqp"):
-        self.qp_solver = qp_solver
+        self.qp_solver, self._conic, self._lu = qp_solver, None, None
         self.s, self.h = s, np.diff(s)
         N = self.N = len(s) - 1
         if N < 4:
@@ -107,70 +128,67 @@ class _Profile:
         k = 1.0 - margin
         self.v_max, self.a_max, self.j_max = limits.v_max * k, limits.a_max * k, limits.j_max * k
         self.tau_max = None if limits.tau_max is None else limits.tau_max * k
-        h, inner = self.h, np.arange(1, N - 1)
-        # linear maps v -> x, x' at the constraint points
-        grid_idx = np.arange(1, N)
-        ex_g, ey_g = self._unit(grid_idx, 0), self._unit(grid_idx, N + 1)
-        ex_m, ey_m = self._mid(inner)
-        self.Ex, self.Ey = sp.vstack([ex_g, ex_m]).tocsr(), sp.vstack([ey_g, ey_m]).tocsr()
-        s_pts = np.concatenate([s[grid_idx], s[inner] + h[inner] / 2])
+        h, inner, grid = self.h, np.arange(1, N - 1), np.arange(1, N)
+        # points: grid point g as the end of interval g - 1, then the middles of the inner intervals
+        iv = np.concatenate([grid - 1, inner])
+        frac = np.concatenate([np.ones(N - 1), np.full(N - 2, 0.5)])
+        self.p_cols, self.p_x, self.p_y, _ = self._point(iv, frac)
+        s_pts = s[iv] + frac * h[iv]
         d1, d2 = (path.eval(s_pts, o) for o in (1, 2))
-        # jerk points: (interval start, middle, end) of each interior interval
-        eps = 1e-6 * h[inner]
-        s_j = np.concatenate([s[inner] + eps, s[inner] + h[inner] / 2, s[inner + 1] - eps])
-        z = (self._unit(inner + 1, N + 1) - self._unit(inner, N + 1)).multiply(1.0 / h[inner][:, None])
-        self.Jx = sp.vstack([self._unit(inner, 0), ex_m, self._unit(inner + 1, 0)]).tocsr()
-        self.Jy = sp.vstack([self._unit(inner, N + 1), ey_m, self._unit(inner + 1, N + 1)]).tocsr()
-        self.Jz = sp.vstack([z, z, z]).tocsr()
-        self.j1, self.j2, self.j3 = (path.eval(s_j, o) for o in (1, 2, 3))
         tiny = 1e-9
-        self.jerk_joints = np.flatnonzero(
-            (np.abs(self.j1).max(0) + np.abs(self.j2).max(0) + np.abs(self.j3).max(0)) > tiny)
-        # constant rows: velocity, acceleration, torque
-        rows, lo, up = [], [], []
+        rows = []
         with np.errstate(divide="ignore"):
             xmax = np.min(np.where(np.abs(d1) > tiny, self.v_max**2 / d1**2, np.inf), axis=1)
-        self.xmax_pts = xmax
         fin = np.isfinite(xmax)
-        rows.append(sp.diags(1.0 / xmax[fin]) @ self.Ex[fin])
-        lo.append(np.zeros(fin.sum())), up.append(np.ones(fin.sum()))
+        rows.append(_Rows(self.p_cols[fin], self.p_x[fin] / xmax[fin, None], np.zeros(fin.sum()), np.ones(fin.sum())))
+        one = np.ones(len(s_pts))
         for j in np.flatnonzero((np.abs(d1).max(0) + np.abs(d2).max(0)) > tiny):
-            rows.append((sp.diags(d2[:, j]) @ self.Ex + sp.diags(0.5 * d1[:, j]) @ self.Ey) / self.a_max[j])
-            lo.append(-np.ones(len(s_pts))), up.append(np.ones(len(s_pts)))
+            vals = (d2[:, j, None] * self.p_x + 0.5 * d1[:, j, None] * self.p_y) / self.a_max[j]
+            rows.append(_Rows(self.p_cols, vals, -one, one))
         if self.tau_max is not None:
             a, b, c = torque_coefficients(robot, path, s_pts, payload)
             for j in range(a.shape[1]):
-                rows.append((sp.diags(b[:, j]) @ self.Ex + sp.diags(0.5 * a[:, j]) @ self.Ey) / self.tau_max[j])
-                lo.append((-self.tau_max[j] - c[:, j]) / self.tau_max[j])
-                up.append((self.tau_max[j] - c[:, j]) / self.tau_max[j])
-        self.G_lin, self.l_lin, self.u_lin = sp.vstack(rows).tocsr(), np.concatenate(lo), np.concatenate(up)
+                vals = (b[:, j, None] * self.p_x + 0.5 * a[:, j, None] * self.p_y) / self.tau_max[j]
+                rows.append(_Rows(self.p_cols, vals, (-self.tau_max[j] - c[:, j]) / self.tau_max[j],
+                                  (self.tau_max[j] - c[:, j]) / self.tau_max[j]))
+        self.lin = _Rows.stack(rows)
+        self.lin = _Rows(*(getattr(self.lin, k)[np.abs(self.lin.vals).max(axis=1) > 0]
+                           for k in ("cols", "vals", "lo", "up")))
+        # jerk points: start, middle and end of each interior interval
+        ivj, fj = np.tile(inner, 3), np.repeat([0.0, 0.5, 1.0], len(inner))
+        self.j_cols, self.j_x, self.j_y, self.j_z = self._point(ivj, fj)
+        s_j = s[ivj] + np.clip(fj, 1e-6, 1 - 1e-6) * h[ivj]  # inside the interval: q''' jumps at knots
+        self.j1, self.j2, self.j3 = (path.eval(s_j, o) for o in (1, 2, 3))
+        self.jerk_joints = np.flatnonzero(
+            (np.abs(self.j1).max(0) + np.abs(self.j2).max(0) + np.abs(self.j3).max(0)) > tiny)
         # equalities: the end jerk phases and the trapezoid rule of each interior quadratic
-        eq = [self._unit([1], N + 1) - self._unit([1], 0) * (4 / (3 * h[0])),
-              self._unit([N - 1], N + 1) + self._unit([N - 1], 0) * (4 / (3 * h[-1])),
-              (self._unit(inner + 1, 0) - self._unit(inner, 0)).multiply(1.0 / h[inner][:, None])
-              - 0.5 * (self._unit(inner, N + 1) + self._unit(inner + 1, N + 1))]
-        self.A_eq = sp.vstack(eq).tocsr()
-        self._lu = None
-        # bounds: rest at both ends; x >= 0; the end intervals' jerk bound on x_1 and x_{N-1}
+        cols = np.vstack([self._cols(np.array([0])), self._cols(inner), self._cols(np.array([N - 1]))])
+        vals = np.vstack([[0.0, -4 / (3 * h[0]), 0.0, 1.0],
+                          np.column_stack([-1 / h[inner], 1 / h[inner], -0.5 * np.ones(N - 2), -0.5 * np.ones(N - 2)]),
+                          [4 / (3 * h[-1]), 0.0, 1.0, 0.0]])
+        self.eq = _Rows(cols, vals, np.zeros(N), np.zeros(N))
+        # bounds: rest at both ends; x >= 0; the end intervals' jerk phases bound x_1 and x_{N-1}
         self.lb = np.concatenate([np.zeros(N + 1), np.full(N + 1, -np.inf)])
         self.ub = np.full(self.nv, np.inf)
-        for i in (0, N, N + 1, 2 * N + 1):
-            self.ub[i] = 0.0
-            self.lb[i] = 0.0
+        self.lb[[0, N, N + 1, 2 * N + 1]] = self.ub[[0, N, N + 1, 2 * N + 1]] = 0.0
         self.ub[1] = self._end_bound(path, robot, payload, True)
         self.ub[N - 1] = self._end_bound(path, robot, payload, False)
 
-    def _unit(self, idx, offset: int) -> sp.csr_matrix:
-        idx = np.asarray(idx)
-        return sp.csr_matrix((np.ones(len(idx)), (np.arange(len(idx)), idx + offset)), shape=(len(idx), self.nv))
+    def _cols(self, i: np.ndarray) -> np.ndarray:
+        """The unknowns of intervals i: x_i, x_{i+1}, y_i, y_{i+1}. Shape (len(i), 4)."""
+        N = self.N
+        return np.column_stack([i, i + 1, N + 1 + i, N + 2 + i])
 
-    def _mid(self, i):
-        """x and x' at the middle of intervals ``i``, as rows on v."""
-        N, h = self.N, self.h[i][:, None]
-        ex = 0.5 * (self._unit(i, 0) + self._unit(i + 1, 0)) + (
-            self._unit(i, N + 1) - self._unit(i + 1, N + 1)).multiply(h / 8)
-        ey = 0.5 * (self._unit(i, N + 1) + self._unit(i + 1, N + 1))
-        return ex, ey
+    def _point(self, i: np.ndarray, f: np.ndarray | float):
+        """Columns and weights giving x, x' and z at the fractions f of intervals i, from
+        x = (1 - f) x_i + f x_{i+1} + (z / 2) s (s - h) with s = f h and z = (y_{i+1} - y_i) / h."""
+        f = np.broadcast_to(np.asarray(f, float), i.shape)
+        h, zero = self.h[i], np.zeros(i.shape)
+        c = h * f * (f - 1) / 2
+        ax = np.column_stack([1 - f, f, -c, c])
+        ay = np.column_stack([zero, zero, 1 - f, f])
+        az = np.column_stack([zero, zero, -1 / h, 1 / h])
+        return self._cols(i), ax, ay, az
 
     def _end_bound(self, path, robot, payload: float, start: bool) -> float:
         """Largest x at the inner end of the jerk phase s = J t^3 / 6 from (or to) rest that keeps
@@ -202,59 +220,64 @@ class _Profile:
             return float(3 * h[0] / r[1] + 3 * h[-1] / r[-2] + np.sum(2 * h[1:-1] / (r[1:-2] + r[2:-1])))
 
     def time_model(self, x: np.ndarray, floor: float):
-        """Gradient and Hessian of the duration in x (x floored), shape (N+1,) and sparse (N+1, N+1)."""
+        """Gradient, Hessian diagonal and Hessian (i, i+1) band of the duration in x (x floored).
+
+        Shapes (N+1,), (N+1,), (N,).
+        """
         N, h = self.N, self.h
         xf = np.maximum(x, floor)
         r = np.sqrt(xf)
-        g = np.zeros(N + 1)
-        rows, cols, vals = [], [], []
-        for i, hi in ((1, h[0]), (N - 1, h[-1])):  # 3 h / sqrt(x)
+        g, diag, off = np.zeros(N + 1), np.zeros(N + 1), np.zeros(N)
+        for i, hi in ((1, h[0]), (N - 1, h[-1])):  # the jerk phases: 3 h / sqrt(x)
             g[i] += -1.5 * hi * xf[i] ** -1.5
-            rows.append([i]), cols.append([i]), vals.append([2.25 * hi * xf[i] ** -2.5])
+            diag[i] += 2.25 * hi * xf[i] ** -2.5
         i = np.arange(1, N - 1)
         a, b, ra, rb, hi = xf[i], xf[i + 1], r[i], r[i + 1], h[i]
         S = ra + rb
         np.add.at(g, i, -hi / (S**2 * ra))
         np.add.at(g, i + 1, -hi / (S**2 * rb))
-        haa = hi / (S**3 * a) + 0.5 * hi / (S**2 * a**1.5)
-        hbb = hi / (S**3 * b) + 0.5 * hi / (S**2 * b**1.5)
-        hab = hi / (S**3 * ra * rb)
-        rows += [i, i + 1, i, i + 1]
-        cols += [i, i + 1, i + 1, i]
-        vals += [haa, hbb, hab, hab]
-        H = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(N + 1, N + 1))
-        return g, H
+        np.add.at(diag, i, hi / (S**3 * a) + 0.5 * hi / (S**2 * a**1.5))
+        np.add.at(diag, i + 1, hi / (S**3 * b) + 0.5 * hi / (S**2 * b**1.5))
+        off[i] = hi / (S**3 * ra * rb)
+        return g, diag, off
 
     # -- the jerk rows, linearised about xbar --------------------------------------------------------
-    def jerk_rows(self, xbar_pts: np.ndarray):
-        """Rows G v <= 1.5 (two per joint and point) of |L| <= j (1.5 / sqrt(xb) - 0.5 x / xb^1.5)."""
-        w = np.sqrt(xbar_pts)
-        G = []
+    def jerk_rows(self, xbar: np.ndarray) -> _Rows:
+        """|L| <= j (1.5 / sqrt(xb) - 0.5 x / xb^1.5) at every jerk point, two rows per joint, times
+        sqrt(xb) / j: (w / j) L + 0.5 x / xb <= 1.5 and (w / j) L - 0.5 x / xb >= -1.5."""
+        w, P = np.sqrt(xbar)[:, None], len(xbar)
+        tang = 0.5 / xbar[:, None] * self.j_x
+        parts = []
         for j in self.jerk_joints:
-            Lrow = sp.diags(self.j3[:, j]) @ self.Jx + sp.diags(1.5 * self.j2[:, j]) @ self.Jy + \
-                sp.diags(0.5 * self.j1[:, j]) @ self.Jz
-            Lrow = sp.diags(w / self.j_max[j]) @ Lrow
-            tang = sp.diags(0.5 / xbar_pts) @ self.Jx
-            G += [Lrow + tang, -Lrow + tang]
-        G = sp.vstack(G).tocsr()
-        return G, np.full(G.shape[0], 1.5)
+            L = (self.j3[:, j, None] * self.j_x + 1.5 * self.j2[:, j, None] * self.j_y
+                 + 0.5 * self.j1[:, j, None] * self.j_z) * (w / self.j_max[j])
+            parts += [_Rows(self.j_cols, L + tang, np.full(P, -np.inf), np.full(P, 1.5)),
+                      _Rows(self.j_cols, L - tang, np.full(P, -1.5), np.full(P, np.inf))]
+        return _Rows.stack(parts)
+
+    def jerk_x(self, v: np.ndarray) -> np.ndarray:
+        """x at the jerk points."""
+        return np.einsum("rk,rk->r", self.j_x, v[self.j_cols])
 
     def jerk_ratio(self, v: np.ndarray) -> np.ndarray:
         """|q_dddot| / j_max at every jerk point and joint, for the profile v."""
-        x, xd, z = np.maximum(self.Jx @ v, 0.0), self.Jy @ v, self.Jz @ v
+        vc = v[self.j_cols]
+        x = np.maximum(np.einsum("rk,rk->r", self.j_x, vc), 0.0)
+        xd, z = np.einsum("rk,rk->r", self.j_y, vc), np.einsum("rk,rk->r", self.j_z, vc)
         L = self.j3 * x[:, None] + 1.5 * self.j2 * xd[:, None] + 0.5 * self.j1 * z[:, None]
         return np.abs(np.sqrt(x)[:, None] * L) / self.j_max
 
     def project(self, v: np.ndarray) -> np.ndarray:
-        """The nearest profile satisfying the equalities exactly (QP solutions hold them to ~1e-6)."""
+        """The nearest profile satisfying the equalities exactly (QP solutions hold them to ~1e-9)."""
+        A = self.eq.matrix(self.nv)
         if self._lu is None:
-            self._lu = spla.splu((self.A_eq @ self.A_eq.T).tocsc())
-        return v - self.A_eq.T @ self._lu.solve(self.A_eq @ v)
+            self._lu = spla.splu((A @ A.T).tocsc())
+        return v - A.T @ self._lu.solve(A @ v)
 
     def worst(self, v: np.ndarray) -> float:
         """Largest constraint ratio of the discretised (not linearised) problem; <= 1 is feasible."""
-        r = self.G_lin @ v
-        lin = np.max(np.maximum(r - self.u_lin, self.l_lin - r)) + 1.0
+        r = self.lin @ v
+        lin = np.max(np.maximum(r - self.lin.up, self.lin.lo - r)) + 1.0
         jer = float(self.jerk_ratio(v).max()) if len(self.jerk_joints) else 0.0
         N = self.N
         bnd = max(v[1] / self.ub[1], v[N - 1] / self.ub[N - 1])
@@ -266,41 +289,40 @@ def _solve_qp(prof: _Profile, v_lin: np.ndarray, v_k: np.ndarray, floor: float, 
               ) -> np.ndarray:
     """One convex subproblem about v_k, the jerk bound linearised about v_lin.
 
-    Variables are scaled by the current profile (x ~ X, x' ~ X / distance to the nearer end) and
-    rows by their size. Objective: the second-order model of T / T_k plus the proximal term
-    (mu / N) |v / v_scale - v_k / v_scale|^2, which keeps the QP strongly convex; x stays within
-    [x_k / rho, rho x_k] at the interior grid points.
+    Variables are scaled by the current profile (x ~ X, x' ~ max(|x'_k|, X / distance to the
+    nearer end)) and rows by their largest coefficient. Objective: the second-order model of
+    T / T_k plus (mu / N) |x / X - x_k / X|^2, which keeps the QP strongly convex; x stays within
+    [x_k / rho, rho x_k] at the interior grid points. Every matrix keeps one sparsity pattern
+    per profile, so the PIQP solver object is built once.
     """
-    N = prof.N
+    N, nv = prof.N, prof.nv
     x_k = v_k[: N + 1]
-    g, H = prof.time_model(x_k, floor)
+    g, hd, ho = prof.time_model(x_k, floor)
     X = np.maximum(x_k, max(floor, 1e-6 * x_k.max()))
     dist = np.maximum(np.minimum(prof.s, prof.s[-1] - prof.s), np.concatenate([prof.h[:1], prof.h]))
     dv = np.concatenate([X, np.maximum(np.abs(v_k[N + 1:]), X / dist)])
-    D = sp.diags(dv)
     T_k = prof.duration(np.maximum(x_k, floor))
-    P = sp.block_diag([sp.diags(X) @ H @ sp.diags(X) / T_k + sp.identity(N + 1) * (mu / N),
-                       sp.identity(N + 1) * (1e-6 / N)])
+    diag = np.concatenate([X**2 * hd / T_k + mu / N, np.full(N + 1, 1e-6 / N)])
+    off = X[:-1] * X[1:] * ho / T_k
+    i = np.arange(N)
+    P = sp.csc_matrix((np.concatenate([diag, off, off]),
+                       (np.concatenate([np.arange(nv), i, i + 1]), np.concatenate([np.arange(nv), i + 1, i]))),
+                      shape=(nv, nv))
     vs = v_k / dv
     q = np.concatenate([g * X / T_k, np.zeros(N + 1)]) - P @ vs
-    Gj, hj = prof.jerk_rows(np.maximum(prof.Jx @ v_lin, floor))
-    G = (sp.vstack([prof.G_lin, -prof.G_lin, Gj]) @ D).tocsr()
-    h = np.concatenate([prof.u_lin, -prof.l_lin, hj])
-    rn = abs(G).max(axis=1).toarray().ravel()
-    keep = np.isfinite(h) & (rn > 1e-12 * rn.max())
-    G, h, rn = G[keep], h[keep], rn[keep]
-    G, h = sp.diags(1.0 / rn) @ G, h / rn
-    A = (prof.A_eq @ D).tocsr()
-    A = sp.diags(1.0 / np.maximum(abs(A).max(axis=1).toarray().ravel(), 1e-300)) @ A
+    rows = _Rows.stack([prof.lin, prof.jerk_rows(np.maximum(prof.jerk_x(v_lin), floor)), prof.eq])
+    vals = rows.vals * dv[rows.cols]
+    rn = np.abs(vals).max(axis=1)
+    rows = _Rows(rows.cols, vals / rn[:, None], rows.lo / rn, rows.up / rn)
     lb, ub = prof.lb / dv, prof.ub / dv
     if np.isfinite(rho):
         inner = np.arange(1, N)
         lb[inner] = np.minimum(1.0 / rho, ub[inner])
         ub[inner] = np.minimum(ub[inner], rho)
-    x = None
+    x, err = None, None
     for solver in dict.fromkeys((prof.qp_solver, "osqp")):
         try:
-            x = solve_qp(solver, P.tocsc(), q, G.tocsc(), h, A.tocsc(), lb, ub, vs)
+            x = solve_qp(solver, P, q, rows, nv, lb, ub, vs, prof)
             break
         except SolverError as e:
             err = e
@@ -309,20 +331,26 @@ def _solve_qp(prof: _Profile, v_lin: np.ndarray, v_k: np.ndarray, floor: float, 
     return x * dv
 
 
-def solve_qp(solver: str, P, q, G, h, A, lb, ub, x0) -> np.ndarray:
-    """min 1/2 v'Pv + q'v s.t. G v <= h, A v = 0, lb <= v <= ub, with PIQP (interior point, through
-    CasADi's ``conic``) or OSQP (ADMM, through qpsolvers); back-end failures become SolverError."""
+def solve_qp(solver: str, P: sp.csc_matrix, q: np.ndarray, rows: _Rows, nv: int, lb: np.ndarray, ub: np.ndarray,
+             x0: np.ndarray, cache=None) -> np.ndarray:
+    """min 1/2 v'Pv + q'v s.t. rows.lo <= A v <= rows.up, lb <= v <= ub, with PIQP (interior point,
+    through CasADi's ``conic``; its solver object kept on ``cache``) or OSQP (ADMM, through
+    qpsolvers). Back-end failures become SolverError."""
+    A = rows.matrix(nv).tocsc()
     if solver == "piqp":
         import casadi as ca
 
-        Gs = sp.vstack([G, A]).tocsc()
-        lba = np.concatenate([np.full(G.shape[0], -np.inf), np.zeros(A.shape[0])])
-        uba = np.concatenate([h, np.zeros(A.shape[0])])
-        Hd, Gd = _dm(P), _dm(Gs)
+        Hd, Ad = _dm(P), _dm(A)
+        key = (Hd.nnz(), Ad.nnz(), A.shape)
         try:
-            S = ca.conic("topp_jerk_qp", "piqp", {"h": Hd.sparsity(), "a": Gd.sparsity()},
-                         {"error_on_fail": False, "verbose": False})
-            r = S(h=Hd, g=q, a=Gd, lba=lba, uba=uba, lbx=lb, ubx=ub, x0=x0)
+            if cache is None or getattr(cache, "_conic", None) is None or cache._conic[0] != key:
+                S = ca.conic("topp_jerk_qp", "piqp", {"h": Hd.sparsity(), "a": Ad.sparsity()},
+                             {"error_on_fail": False, "verbose": False})
+                if cache is not None:
+                    cache._conic = (key, S)
+            else:
+                S = cache._conic[1]
+            r = S(h=Hd, g=q, a=Ad, lba=rows.lo, uba=rows.up, lbx=lb, ubx=ub, x0=x0)
         except RuntimeError as e:
             raise SolverError(f"topp_jerk: PIQP failed: {e}") from e
         x = np.array(r["x"]).ravel()
@@ -331,7 +359,12 @@ def solve_qp(solver: str, P, q, G, h, A, lb, ub, x0) -> np.ndarray:
         return x
     if solver != "osqp":
         raise SolverError(f"topp_jerk: QP solver '{solver}' does not exist. Available: piqp, osqp")
-    problem = qpsolvers.Problem(P, q, G, h, A, np.zeros(A.shape[0]), lb, ub)
+    eq = rows.lo == rows.up
+    up, lo = ~eq & np.isfinite(rows.up), ~eq & np.isfinite(rows.lo)
+    A = A.tocsr()
+    G = sp.vstack([A[up], -A[lo]]).tocsc()
+    problem = qpsolvers.Problem(P, q, G, np.concatenate([rows.up[up], -rows.lo[lo]]), A[eq].tocsc(), rows.lo[eq],
+                                lb, ub)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -345,7 +378,7 @@ def solve_qp(solver: str, P, q, G, h, A, lb, ub, x0) -> np.ndarray:
 
 
 def _dm(M):
-    """A scipy sparse matrix as a CasADi DM with the same sparsity."""
+    """A scipy sparse matrix as a CasADi DM with the same sparsity (explicit zeros kept)."""
     import casadi as ca
 
     M = sp.csc_matrix(M)
@@ -384,20 +417,23 @@ def start_profile(prof: _Profile, path, limits: Limits, x_toppra: np.ndarray) ->
     return np.minimum.reduce([x_toppra, ramp(s), ramp(L - s), x_j])
 
 
-def optimize_profile(prof: _Profile, x0: np.ndarray, max_iter: int = MAX_ITER, rel_tol: float = REL_TOL):
-    """SCP from the start profile ``x0``. Returns v and iteration detail.
+def optimize_profile(prof: _Profile, x0: np.ndarray | None = None, v0: np.ndarray | None = None,
+                     max_iter: int = MAX_ITER, rel_tol: float = REL_TOL):
+    """SCP from the start profile ``x0`` (x' by differences) or ``v0`` (x and x'). Returns v and detail.
 
     Each QP keeps x within [x_k / rho, rho x_k] (a trust region in ratio: the quadratic model of
     1 / sqrt(x) holds only near x_k, and x -> 0 at one point would cost a time the model does not
     see); rho grows after full steps and shrinks after backtracking.
     """
     N = prof.N
-    xs = np.maximum(x0, 0.0)
-    xs[0] = xs[-1] = 0.0
-    y0 = np.gradient(xs, prof.s)
-    y0[0] = y0[-1] = 0.0
-    v_k = np.concatenate([xs, y0])
-    floor = max(1e-14, 1e-9 * float(xs.max()))
+    if v0 is None:
+        xs = np.maximum(x0, 0.0)
+        xs[0] = xs[-1] = 0.0
+        y0 = np.gradient(xs, prof.s)
+        y0[0] = y0[-1] = 0.0
+        v0 = np.concatenate([xs, y0])
+    v_k = v0
+    floor = max(1e-14, 1e-9 * float(v0[: N + 1].max()))
     tol = 1.0 + MARGIN / 2
     solves = 0
     for rho in (START_RATIO, np.inf):  # the guess may be far above the jerk-feasible profile somewhere
@@ -433,6 +469,26 @@ def optimize_profile(prof: _Profile, x0: np.ndarray, max_iter: int = MAX_ITER, r
         if T0 - T < rel_tol * T:
             break
     return v, {"iterations": it, "qp_solves": solves, "history": history}
+
+
+def refine(prof: _Profile, v: np.ndarray, ratio: float = REFINE_RATIO) -> tuple[np.ndarray, np.ndarray]:
+    """Split every inner interval across which s_dot changes by more than ``ratio`` into pieces
+    that change it by about ``ratio`` each; the profile restricted to the new grid (the same
+    quadratics, so the equalities still hold). Returns the grid and the profile on it."""
+    N, s, h = prof.N, prof.s, prof.h
+    x, y = np.maximum(v[: N + 1], 0.0), v[N + 1:]
+    with np.errstate(divide="ignore"):
+        r = np.abs(np.log(np.maximum(x[1:], 1e-300) / np.maximum(x[:-1], 1e-300))) / 2
+    parts = np.ones(N, int)
+    parts[1:-1] = np.clip(np.ceil(r[1:-1] / np.log(ratio)), 1, 16).astype(int)
+    f = np.concatenate([np.arange(k) / k for k in parts])
+    i = np.repeat(np.arange(N), parts)
+    s_new = np.append(s[i] + f * h[i], s[-1])
+    sig = f * h[i]
+    z = np.diff(y) / h
+    x_new = np.append(x[i] + y[i] * sig + 0.5 * z[i] * sig**2, 0.0)
+    y_new = np.append(y[i] + z[i] * sig, 0.0)
+    return s_new, np.concatenate([x_new, y_new])
 
 
 # -- s(t) from the profile -------------------------------------------------------------------------
@@ -510,20 +566,47 @@ def time_scaled(s_t: PPoly, k: float) -> PPoly:
 
 
 def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float, rate: float = CHECK_RATE) -> dict:
-    """Peak |v|, |a|, |j|, |tau| ratios of a segment: dense samples plus every piece's ends and middle."""
+    """Peak |v|, |a|, |j|, |tau| ratios of a segment, in [1].
+
+    Samples: ``rate`` [Hz] uniform, every piece's ends and middle, then the extremes between
+    samples: the roots of q_ddot (velocity peaks) and of q_dddot (acceleration peaks) by linear
+    interpolation, and the vertex of the parabola through each local jerk maximum.
+    """
     br = seg.s_of_t.x
     t = np.unique(np.concatenate([np.linspace(0.0, seg.duration, max(2, int(seg.duration * rate) + 1)),
                                   br, (br[:-1] + br[1:]) / 2, br[1:] - 1e-9 * np.diff(br)]))
     q, qd, qdd, qddd = seg.evaluate(t)
+    piece = np.searchsorted(br, t, side="right")
+    same = (piece[:-1] == piece[1:])[:, None]
+    extra = []
+    for f in (qdd, qddd):
+        k, j = np.nonzero((f[:-1] * f[1:] < 0) & same)
+        extra.append(t[k] - f[k, j] * (t[k + 1] - t[k]) / (f[k + 1, j] - f[k, j]))
+    a = np.abs(qddd)
+    k, j = np.nonzero((a[1:-1] > a[:-2]) & (a[1:-1] >= a[2:]) & same[1:] & same[:-1])
+    if len(k):
+        t0, t1, t2 = t[k], t[k + 1], t[k + 2]
+        f0, f1, f2 = qddd[k, j], qddd[k + 1, j], qddd[k + 2, j]
+        d01, d12 = (f1 - f0) / (t1 - t0), (f2 - f1) / (t2 - t1)
+        c2 = (d12 - d01) / (t2 - t0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            tv = (t0 + t1) / 2 - d01 / (2 * c2)
+        extra.append(tv[np.isfinite(tv) & (tv > t0) & (tv < t2)])
+    te = np.unique(np.concatenate(extra))
+    if len(te):
+        more = seg.evaluate(te)
+        q, qd, qdd, qddd = (np.vstack([u, w]) for u, w in zip((q, qd, qdd, qddd), more))
     out = {"v": float(np.max(np.abs(qd) / limits.v_max)), "a": float(np.max(np.abs(qdd) / limits.a_max)),
            "j": float(np.max(np.abs(qddd) / limits.j_max)), "tau": 0.0, "tau_dyn": 0.0}
     if limits.tau_max is not None:
         tau = robot.inverse_dynamics(q, qd, qdd, payload)
-        g = robot.gravity_torque(q, payload)
         out["tau"] = float(np.max(np.abs(tau) / limits.tau_max))
-        with np.errstate(divide="ignore", invalid="ignore"):  # slowing by k divides tau - g by k^2
-            need = np.abs(tau - g) / (limits.tau_max - np.abs(g))
-        out["tau_dyn"] = float(np.nanmax(np.where(np.abs(tau) > limits.tau_max, need, 0.0)))
+        over = np.flatnonzero(np.any(np.abs(tau) > limits.tau_max, axis=1))
+        if len(over):  # slowing by k divides tau - g by k^2
+            g = robot.gravity_torque(q[over], payload)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                need = np.abs(tau[over] - g) / (limits.tau_max - np.abs(g))
+            out["tau_dyn"] = float(np.nanmax(np.where(np.abs(tau[over]) > limits.tau_max, need, 0.0)))
     return out
 
 
@@ -533,7 +616,7 @@ def slow_down_factor(r: dict) -> float:
 
 
 def solve_segment(path, limits: Limits, robot, payload: float, segment: int, n_grid: int = N_GRID,
-                  qp_solver: str = "piqp") -> tuple[PathSegment, dict]:
+                  qp_solver: str = "piqp", refine_ratio: float | None = REFINE_RATIO) -> tuple[PathSegment, dict]:
     """Jerk-limited time-optimal s(t) along ``path`` by SCP, at rest at both ends.
 
     Args:
@@ -544,6 +627,8 @@ def solve_segment(path, limits: Limits, robot, payload: float, segment: int, n_g
         segment: 1-based segment index for messages.
         n_grid: Uniform grid intervals (denser spline knots and the two jerk phases are added).
         qp_solver: "piqp" (interior point, through CasADi) or "osqp" (through qpsolvers).
+        refine_ratio: Second pass on a grid refined where s_dot changes by more than this factor
+            across an interval (when that adds 20% to the grid); None: one pass.
 
     Returns:
         The segment and detail: iterations, qp_solves, grid, history (model duration per
@@ -562,6 +647,13 @@ def solve_segment(path, limits: Limits, robot, payload: float, segment: int, n_g
     try:
         prof = _Profile(path, limits, robot, payload, s, MARGIN, qp_solver)
         v, info = optimize_profile(prof, start_profile(prof, path, limits, sd0**2))
+        if refine_ratio:
+            s2, v2 = refine(prof, v, refine_ratio)
+            if len(s2) - len(s) >= REFINE_SHARE * len(s):  # worth a second pass (blends, not lines)
+                prof = _Profile(path, limits, robot, payload, s2, MARGIN, qp_solver)
+                v, info2 = optimize_profile(prof, v0=v2)
+                info = {key: info[key] + info2[key] for key in info}  # iterations, QP solves, history
+                s = s2
         seg = PathSegment(path, s_of_t_quintic(prof, v))
         ratios = check_ratios(seg, limits, robot, payload)
     except (ValueError, ArithmeticError, RuntimeError, np.linalg.LinAlgError) as e:
