@@ -59,6 +59,7 @@ MAX_ITER = 40
 REL_TOL = 2e-4       # stop when an iteration improves the duration by less than this share
 REFINE_RATIO = 1.1   # a second pass splits intervals across which s_dot changes by more than 10%
 REFINE_SHARE = 0.2   # ... when that adds at least 20% to the grid
+REPAIR_TOL = 1e-3    # a pass more, on knots, where the dense check finds a limit exceeded by more
 START_RATIO = 10.0   # trust region of the first QP: x within [x0 / 10, 10 x0] of the guess
 CHECK_RATE = 2000.0  # [Hz] dense self-check of the rebuilt s(t), besides every piece's ends and middle
 _GAUSS = np.polynomial.legendre.leggauss(6)
@@ -154,10 +155,11 @@ class _Profile:
         self.lin = _Rows.stack(rows)
         self.lin = _Rows(*(getattr(self.lin, k)[np.abs(self.lin.vals).max(axis=1) > 0]
                            for k in ("cols", "vals", "lo", "up")))
-        # jerk points: start, middle and end of each interior interval
-        ivj, fj = np.tile(inner, 3), np.repeat([0.0, 0.5, 1.0], len(inner))
+        # jerk points: start, middle and end of each interior interval, just inside it (the path's
+        # third derivative jumps at spline knots)
+        ivj, fj = np.tile(inner, 3), np.repeat([1e-6, 0.5, 1 - 1e-6], len(inner))
         self.j_cols, self.j_x, self.j_y, self.j_z = self._point(ivj, fj)
-        s_j = s[ivj] + np.clip(fj, 1e-6, 1 - 1e-6) * h[ivj]  # inside the interval: q''' jumps at knots
+        s_j = s[ivj] + fj * h[ivj]
         self.j1, self.j2, self.j3 = (path.eval(s_j, o) for o in (1, 2, 3))
         self.jerk_joints = np.flatnonzero(
             (np.abs(self.j1).max(0) + np.abs(self.j2).max(0) + np.abs(self.j3).max(0)) > tiny)
@@ -285,15 +287,15 @@ class _Profile:
         return float(max(lin, jer, bnd, 1.0 + neg))
 
 
-def _solve_qp(prof: _Profile, v_lin: np.ndarray, v_k: np.ndarray, floor: float, mu: float, rho: float
-              ) -> np.ndarray:
+def _solve_qp(prof: _Profile, v_lin: np.ndarray, v_k: np.ndarray, floor: float, mu: float, rho: float,
+              beta: float = 1.0) -> np.ndarray:
     """One convex subproblem about v_k, the jerk bound linearised about v_lin.
 
     Variables are scaled by the current profile (x ~ X, x' ~ max(|x'_k|, X / distance to the
     nearer end)) and rows by their largest coefficient. Objective: the second-order model of
-    T / T_k plus (mu / N) |x / X - x_k / X|^2, which keeps the QP strongly convex; x stays within
-    [x_k / rho, rho x_k] at the interior grid points. Every matrix keeps one sparsity pattern
-    per profile, so the PIQP solver object is built once.
+    T / T_k, its curvature weighted by beta <= 1, plus (mu / N) |x / X - x_k / X|^2, which keeps
+    the QP strongly convex; x stays within [x_k / rho, rho x_k] at the interior grid points.
+    Every matrix keeps one sparsity pattern per profile, so the PIQP solver object is built once.
     """
     N, nv = prof.N, prof.nv
     x_k = v_k[: N + 1]
@@ -302,8 +304,8 @@ def _solve_qp(prof: _Profile, v_lin: np.ndarray, v_k: np.ndarray, floor: float, 
     dist = np.maximum(np.minimum(prof.s, prof.s[-1] - prof.s), np.concatenate([prof.h[:1], prof.h]))
     dv = np.concatenate([X, np.maximum(np.abs(v_k[N + 1:]), X / dist)])
     T_k = prof.duration(np.maximum(x_k, floor))
-    diag = np.concatenate([X**2 * hd / T_k + mu / N, np.full(N + 1, 1e-6 / N)])
-    off = X[:-1] * X[1:] * ho / T_k
+    diag = np.concatenate([beta * X**2 * hd / T_k + mu / N, np.full(N + 1, 1e-6 / N)])
+    off = beta * X[:-1] * X[1:] * ho / T_k
     i = np.arange(N)
     P = sp.csc_matrix((np.concatenate([diag, off, off]),
                        (np.concatenate([np.arange(nv), i, i + 1]), np.concatenate([np.arange(nv), i + 1, i]))),
@@ -319,16 +321,12 @@ def _solve_qp(prof: _Profile, v_lin: np.ndarray, v_k: np.ndarray, floor: float, 
         inner = np.arange(1, N)
         lb[inner] = np.minimum(1.0 / rho, ub[inner])
         ub[inner] = np.minimum(ub[inner], rho)
-    x, err = None, None
-    for solver in dict.fromkeys((prof.qp_solver, "osqp")):
-        try:
-            x = solve_qp(solver, P, q, rows, nv, lb, ub, vs, prof)
-            break
-        except SolverError as e:
-            err = e
-    if x is None:
-        raise err
-    return x * dv
+    try:
+        return solve_qp(prof.qp_solver, P, q, rows, nv, lb, ub, vs, prof) * dv
+    except SolverError as e:
+        if prof.qp_solver == "osqp" or "INFEASIBLE" in str(e).upper():  # OSQP would not do better
+            raise
+        return solve_qp("osqp", P, q, rows, nv, lb, ub, vs, prof) * dv  # stands in for a numerical failure
 
 
 def solve_qp(solver: str, P: sp.csc_matrix, q: np.ndarray, rows: _Rows, nv: int, lb: np.ndarray, ub: np.ndarray,
@@ -372,8 +370,8 @@ def solve_qp(solver: str, P: sp.csc_matrix, q: np.ndarray, rows: _Rows, nv: int,
                                           polish=True, max_iter=8000, verbose=False)
     except Exception as e:  # OSQP raises ValueError / RuntimeError on bad data
         raise SolverError(f"topp_jerk: OSQP failed: {e}") from e
-    if sol.x is None or not np.all(np.isfinite(sol.x)):
-        raise SolverError("topp_jerk: OSQP returned no solution")
+    if not sol.found or sol.x is None or not np.all(np.isfinite(sol.x)):
+        raise SolverError(f"topp_jerk: OSQP returned {sol.extras['info'].status if sol.extras else 'no solution'}")
     return sol.x
 
 
@@ -400,21 +398,19 @@ def _restore(prof: _Profile, v: np.ndarray, tol: float) -> np.ndarray:
 
 
 def start_profile(prof: _Profile, path, limits: Limits, x_toppra: np.ndarray) -> np.ndarray:
-    """A guess below TOPPRA's profile, the jerk phases from and to rest and q''' s_dot^3 <= j.
-
-    The jerk phase uses the path's smallest path-jerk bound J = min j / |q'|:
-    x = (J^2 / 4) (6 s / J)^(4/3) for s = J t^3 / 6.
-    """
-    s, L = prof.s, prof.s[-1]
+    """A guess: TOPPRA's profile and the jerk bound at constant speed (|q'''| s_dot^3 <= j), each
+    point's s_dot then capped by what pure path jerk J = min j / |q'| allows from every other:
+    s_dot(s) <= s_dot(s_k) + (J / 2) (6 |s - s_k| / J)^(2/3) (from s = v t + J t^3 / 6 after a speed
+    minimum). The rest ends give the jerk phases; slow corners their jerk-limited approaches."""
+    s = prof.s
     d1, d3 = np.abs(path.eval(s, 1)), np.abs(path.eval(s, 3))
     with np.errstate(divide="ignore"):
         J = float(np.min(np.where(d1.max(0) > 1e-9, limits.j_max / d1.max(0), np.inf)))
         x_j = np.min(np.where(d3 > 1e-9, (limits.j_max / d3) ** (2 / 3), np.inf), axis=1)
-
-    def ramp(u):
-        return J**2 / 4 * (6 * np.maximum(u, 0.0) / J) ** (4 / 3)
-
-    return np.minimum.reduce([x_toppra, ramp(s), ramp(L - s), x_j])
+    g = np.sqrt(np.maximum(np.minimum(x_toppra, x_j), 0.0))
+    g[0] = g[-1] = 0.0
+    reach = J / 2 * (6 * np.abs(s[:, None] - s[None, :]) / J) ** (2 / 3)
+    return np.min(g[None, :] + reach, axis=1) ** 2
 
 
 def optimize_profile(prof: _Profile, x0: np.ndarray | None = None, v0: np.ndarray | None = None,
@@ -423,7 +419,9 @@ def optimize_profile(prof: _Profile, x0: np.ndarray | None = None, v0: np.ndarra
 
     Each QP keeps x within [x_k / rho, rho x_k] (a trust region in ratio: the quadratic model of
     1 / sqrt(x) holds only near x_k, and x -> 0 at one point would cost a time the model does not
-    see); rho grows after full steps and shrinks after backtracking.
+    see); rho grows after full steps and shrinks after backtracking. Far below the optimum the
+    Newton step on T ~ x^(-1/2) grows x by at most 5/3: after full steps that still gain 2%, the
+    model's curvature is weighted down (beta) so that the trust region sets the step.
     """
     N = prof.N
     if v0 is None:
@@ -444,10 +442,10 @@ def optimize_profile(prof: _Profile, x0: np.ndarray | None = None, v0: np.ndarra
         except SolverError:
             if rho == np.inf:
                 raise
-    history, mu, rho = [prof.duration(v[: N + 1])], 0.1, 4.0
+    history, mu, rho, beta = [prof.duration(v[: N + 1])], 0.1, 4.0, 1.0
     it = 1
     for it in range(2, max_iter + 1):
-        cand = prof.project(_solve_qp(prof, v, v, floor, mu, rho))
+        cand = prof.project(_solve_qp(prof, v, v, floor, mu, rho, beta))
         solves += 1
         d = cand - v
         T0, accepted = history[-1], None
@@ -459,36 +457,59 @@ def optimize_profile(prof: _Profile, x0: np.ndarray | None = None, v0: np.ndarra
                     accepted = (trial, T, alpha)
                     break
         if accepted is None:
-            rho = 1.0 + (rho - 1.0) / 4
+            rho, beta = 1.0 + (rho - 1.0) / 4, 1.0
             if rho < 1.01:
                 break
             continue
         v, T, alpha = accepted
         history.append(T)
-        rho = min(16.0, 1.0 + (rho - 1.0) * 2) if alpha == 1.0 else 1.0 + (rho - 1.0) / 2
+        if alpha == 1.0:
+            rho = min(16.0, 1.0 + (rho - 1.0) * 2)
+            beta = max(1 / 64, beta / 4) if T0 - T > 0.02 * T else beta
+        else:
+            rho, beta = 1.0 + (rho - 1.0) / 2, min(1.0, beta * 4)
         if T0 - T < rel_tol * T:
             break
     return v, {"iterations": it, "qp_solves": solves, "history": history}
 
 
-def refine(prof: _Profile, v: np.ndarray, ratio: float = REFINE_RATIO) -> tuple[np.ndarray, np.ndarray]:
-    """Split every inner interval across which s_dot changes by more than ``ratio`` into pieces
-    that change it by about ``ratio`` each; the profile restricted to the new grid (the same
-    quadratics, so the equalities still hold). Returns the grid and the profile on it."""
-    N, s, h = prof.N, prof.s, prof.h
-    x, y = np.maximum(v[: N + 1], 0.0), v[N + 1:]
-    with np.errstate(divide="ignore"):
-        r = np.abs(np.log(np.maximum(x[1:], 1e-300) / np.maximum(x[:-1], 1e-300))) / 2
+def refine_grid(prof: _Profile, v: np.ndarray, ratio: float = REFINE_RATIO) -> np.ndarray:
+    """The grid with every inner interval across which s_dot changes by more than ``ratio`` split
+    into pieces that change it by about ``ratio`` each."""
+    N, s, h, x = prof.N, prof.s, prof.h, np.maximum(v[: prof.N + 1], 1e-300)
+    r = np.abs(np.log(x[1:] / x[:-1])) / 2
     parts = np.ones(N, int)
     parts[1:-1] = np.clip(np.ceil(r[1:-1] / np.log(ratio)), 1, 16).astype(int)
     f = np.concatenate([np.arange(k) / k for k in parts])
     i = np.repeat(np.arange(N), parts)
-    s_new = np.append(s[i] + f * h[i], s[-1])
-    sig = f * h[i]
+    return np.append(s[i] + f * h[i], s[-1])
+
+
+def repair_grid(prof: _Profile, path, bad_s: np.ndarray) -> np.ndarray:
+    """The grid with the inner intervals holding (or next to) a path position ``bad_s`` where the
+    dense check found a limit exceeded split at the spline knots inside them, else halved."""
+    N, s = prof.N, prof.s
+    i = np.unique(np.clip(np.searchsorted(s, bad_s, side="right") - 1, 1, N - 2))
+    i = np.unique(np.clip(np.concatenate([i - 1, i, i + 1]), 1, N - 2))
+    knots = np.asarray(getattr(path, "s_knots", []), float)
+    k = np.searchsorted(s, knots, side="right") - 1
+    new = [knots[np.isin(k, i) & (knots - s[np.clip(k, 0, N)] > 1e-9 * s[-1])]]
+    bare = np.setdiff1d(i, k[np.isin(k, i)])
+    new.append((s[bare] + s[bare + 1]) / 2)
+    return np.union1d(s, np.concatenate(new))
+
+
+def restrict(prof: _Profile, v: np.ndarray, s_new: np.ndarray) -> np.ndarray:
+    """The profile on a finer grid ``s_new`` (holding every old point): the same quadratics, so the
+    equalities still hold."""
+    N, s, h = prof.N, prof.s, prof.h
+    x, y = np.maximum(v[: N + 1], 0.0), v[N + 1:]
+    i = np.clip(np.searchsorted(s, s_new, side="right") - 1, 0, N - 1)
+    sig = s_new - s[i]
     z = np.diff(y) / h
-    x_new = np.append(x[i] + y[i] * sig + 0.5 * z[i] * sig**2, 0.0)
-    y_new = np.append(y[i] + z[i] * sig, 0.0)
-    return s_new, np.concatenate([x_new, y_new])
+    x_new, y_new = x[i] + y[i] * sig + 0.5 * z[i] * sig**2, y[i] + z[i] * sig
+    x_new[-1] = y_new[-1] = 0.0
+    return np.concatenate([x_new, y_new])
 
 
 # -- s(t) from the profile -------------------------------------------------------------------------
@@ -566,7 +587,8 @@ def time_scaled(s_t: PPoly, k: float) -> PPoly:
 
 
 def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float, rate: float = CHECK_RATE) -> dict:
-    """Peak |v|, |a|, |j|, |tau| ratios of a segment, in [1].
+    """Peak |v|, |a|, |j|, |tau| ratios of a segment, in [1], and ``bad_s``: the path positions of the
+    samples that exceed a limit.
 
     Samples: ``rate`` [Hz] uniform, every piece's ends and middle, then the extremes between
     samples: the roots of q_ddot (velocity peaks) and of q_dddot (acceleration peaks) by linear
@@ -596,8 +618,10 @@ def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float, rate: 
     if len(te):
         more = seg.evaluate(te)
         q, qd, qdd, qddd = (np.vstack([u, w]) for u, w in zip((q, qd, qdd, qddd), more))
-    out = {"v": float(np.max(np.abs(qd) / limits.v_max)), "a": float(np.max(np.abs(qdd) / limits.a_max)),
-           "j": float(np.max(np.abs(qddd) / limits.j_max)), "tau": 0.0, "tau_dyn": 0.0}
+    t = np.concatenate([t, te])
+    rv, ra, rj = np.abs(qd) / limits.v_max, np.abs(qdd) / limits.a_max, np.abs(qddd) / limits.j_max
+    out = {"v": float(rv.max()), "a": float(ra.max()), "j": float(rj.max()), "tau": 0.0, "tau_dyn": 0.0}
+    bad = np.max(np.maximum(np.maximum(rv, ra), rj), axis=1) > 1.0
     if limits.tau_max is not None:
         tau = robot.inverse_dynamics(q, qd, qdd, payload)
         out["tau"] = float(np.max(np.abs(tau) / limits.tau_max))
@@ -607,6 +631,8 @@ def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float, rate: 
             with np.errstate(divide="ignore", invalid="ignore"):
                 need = np.abs(tau[over] - g) / (limits.tau_max - np.abs(g))
             out["tau_dyn"] = float(np.nanmax(np.where(np.abs(tau[over]) > limits.tau_max, need, 0.0)))
+            bad[over] = True
+    out["bad_s"] = seg.s_of_t(t[bad])
     return out
 
 
@@ -647,15 +673,27 @@ def solve_segment(path, limits: Limits, robot, payload: float, segment: int, n_g
     try:
         prof = _Profile(path, limits, robot, payload, s, MARGIN, qp_solver)
         v, info = optimize_profile(prof, start_profile(prof, path, limits, sd0**2))
+
+        def again(s_new):  # a further pass on a finer grid, from the profile so far
+            p = _Profile(path, limits, robot, payload, s_new, MARGIN, qp_solver)
+            v_new, more = optimize_profile(p, v0=restrict(prof, v, s_new))
+            return p, v_new, {key: info[key] + more[key] for key in info}  # iterations, QP solves, history
+
+        passes = 1
         if refine_ratio:
-            s2, v2 = refine(prof, v, refine_ratio)
+            s2 = refine_grid(prof, v, refine_ratio)
             if len(s2) - len(s) >= REFINE_SHARE * len(s):  # worth a second pass (blends, not lines)
-                prof = _Profile(path, limits, robot, payload, s2, MARGIN, qp_solver)
-                v, info2 = optimize_profile(prof, v0=v2)
-                info = {key: info[key] + info2[key] for key in info}  # iterations, QP solves, history
-                s = s2
+                prof, v, info = again(s2)
+                passes += 1
         seg = PathSegment(path, s_of_t_quintic(prof, v))
         ratios = check_ratios(seg, limits, robot, payload)
+        if slow_down_factor(ratios) > 1 + REPAIR_TOL:  # limits exceeded between constraint points
+            s3 = repair_grid(prof, path, ratios["bad_s"])
+            if len(s3) > prof.N + 1:
+                prof, v, info = again(s3)
+                passes += 1
+                seg = PathSegment(path, s_of_t_quintic(prof, v))
+                ratios = check_ratios(seg, limits, robot, payload)
     except (ValueError, ArithmeticError, RuntimeError, np.linalg.LinAlgError) as e:
         raise SolverError(f"segment {segment}: topp_jerk failed numerically: {e}") from e
     k, slowed = slow_down_factor(ratios), 1.0
@@ -668,7 +706,8 @@ def solve_segment(path, limits: Limits, robot, payload: float, segment: int, n_g
         k = slow_down_factor(ratios)
     if k > 1.0:
         raise SolverError(f"segment {segment}: topp_jerk's s(t) still exceeds a limit by {k - 1:.2e} after slowing")
-    info.update(grid=len(s), toppra_s=float(start.x[-1]), slowed=slowed, ratios=ratios,
+    ratios.pop("bad_s")
+    info.update(grid=prof.N + 1, passes=passes, toppra_s=float(start.x[-1]), slowed=slowed, ratios=ratios,
                 ms=(time.perf_counter() - t0) * 1e3)
     return seg, info
 
