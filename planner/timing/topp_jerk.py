@@ -747,7 +747,7 @@ class ToppJerk(Planner):
         n_grid, solver = int(opts.get("grid", N_GRID)), str(opts.get("qp_solver", "piqp"))
         exact_lines = bool(opts.get("exact_joint_lines", True))
         segs, notes = [], []
-        keys = ("method", "iterations", "qp_solves", "grid", "duration_history", "slowed", "segment_ms")
+        keys = ("method", "iterations", "qp_solves", "grid", "passes", "duration_history", "slowed", "segment_ms")
         extras = {k: [] for k in keys} | {"fallback": [], "qp_solver": solver}
         for i, path in enumerate(ctx.motion.segments):
             if path.length <= 1e-12:
@@ -760,7 +760,8 @@ class ToppJerk(Planner):
                 try:
                     seg, info = solve_segment(path, lim, ctx.robot, ctx.payload, i + 1, n_grid, solver)
                     row.update(method="scp", iterations=info["iterations"], qp_solves=info["qp_solves"],
-                               grid=info["grid"], duration_history=info["history"], slowed=info["slowed"])
+                               grid=info["grid"], passes=info["passes"], duration_history=info["history"],
+                               slowed=info["slowed"])
                 except SolverError as e:
                     seg, row["method"] = _fallback(path, ctx, i + 1), "ruckig_fallback"
                     notes.append(f"segment {i + 1}: {e}; fell back to ruckig's path-parameter solution")
