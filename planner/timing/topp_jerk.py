@@ -61,6 +61,7 @@ REFINE_RATIO = 1.1   # a second pass splits intervals across which s_dot changes
 REFINE_SHARE = 0.2   # ... when that adds at least 20% to the grid
 REPAIR_TOL = 1e-3    # a pass more, on knots, where the dense check finds a limit exceeded by more
 START_RATIO = 10.0   # trust region of the first QP: x within [x0 / 10, 10 x0] of the guess
+CHECK_TOL = 1e-7     # accepted overshoot of the dense check (the verifier allows 1e-6)
 CHECK_RATE = 2000.0  # [Hz] dense self-check of the rebuilt s(t), besides every piece's ends and middle
 _GAUSS = np.polynomial.legendre.leggauss(6)
 
@@ -592,7 +593,8 @@ def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float, rate: 
 
     Samples: ``rate`` [Hz] uniform, every piece's ends and middle, then the extremes between
     samples: the roots of q_ddot (velocity peaks) and of q_dddot (acceleration peaks) by linear
-    interpolation, and the vertex of the parabola through each local jerk maximum.
+    interpolation, the vertex of the parabola through each local jerk maximum, and both sides of
+    every spline knot of the path.
     """
     br = seg.s_of_t.x
     t = np.unique(np.concatenate([np.linspace(0.0, seg.duration, max(2, int(seg.duration * rate) + 1)),
@@ -614,7 +616,15 @@ def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float, rate: 
         with np.errstate(divide="ignore", invalid="ignore"):
             tv = (t0 + t1) / 2 - d01 / (2 * c2)
         extra.append(tv[np.isfinite(tv) & (tv > t0) & (tv < t2)])
-    te = np.unique(np.concatenate(extra))
+    knots = getattr(seg.path, "s_knots", None)
+    if knots is not None:  # both sides of each spline knot, where the path's third derivative jumps
+        ss = seg.s_of_t(t)
+        kn = np.asarray(knots, float)[1:-1]
+        tk = np.interp(kn, ss, t)
+        sd = seg.s_of_t(tk, 1)
+        tk = np.clip(tk - (seg.s_of_t(tk) - kn) / np.where(sd > 0, sd, np.inf), 0.0, seg.duration)
+        extra += [tk - 1e-9, tk + 1e-9]
+    te = np.unique(np.clip(np.concatenate(extra), 0.0, seg.duration))
     if len(te):
         more = seg.evaluate(te)
         q, qd, qdd, qddd = (np.vstack([u, w]) for u, w in zip((q, qd, qdd, qddd), more))
@@ -698,13 +708,13 @@ def solve_segment(path, limits: Limits, robot, payload: float, segment: int, n_g
         raise SolverError(f"segment {segment}: topp_jerk failed numerically: {e}") from e
     k, slowed = slow_down_factor(ratios), 1.0
     for _ in range(3):  # the dense check sees between grid points; slowing in time is exact
-        if k <= 1.0:
+        if k <= 1.0 + CHECK_TOL:
             break
-        slowed *= k * (1 + 1e-6)
+        slowed *= k * (1 + 1e-5)
         seg = PathSegment(path, time_scaled(s_of_t_quintic(prof, v), slowed))
         ratios = check_ratios(seg, limits, robot, payload)
         k = slow_down_factor(ratios)
-    if k > 1.0:
+    if k > 1.0 + CHECK_TOL:
         raise SolverError(f"segment {segment}: topp_jerk's s(t) still exceeds a limit by {k - 1:.2e} after slowing")
     ratios.pop("bad_s")
     info.update(grid=prof.N + 1, passes=passes, toppra_s=float(start.x[-1]), slowed=slowed, ratios=ratios,
