@@ -24,15 +24,21 @@ so that every limit holds along the phase (all terms scale with x_1 or x_1^1.5).
 interval is as long as the 1-DoF jerk phase at the local path-parameter limits, so that on a
 joint line the grid holds the time-optimal phase exactly.
 
-s(t) is rebuilt exactly as a piecewise quintic: on each interval the Hermite quintic matching
-(s, s_dot, s_ddot) at both ends over the interval's time (the integral of ds / sqrt(x) of the
-quadratic x(s), in closed form); on the end intervals that quintic is the cubic J t^3 / 6 itself.
-A dense self-check of the analytic velocity, acceleration, jerk and torque follows; an overshoot
-between grid points is removed by slowing the segment in time by the factor it needs (exact:
-v / k, a / k^2, j / k^3, torque minus gravity / k^2). If the iteration fails, the segment falls
-back to the ``ruckig`` path-parameter solution. On a joint line without torque bounds the
-path-parameter limits are constant and Ruckig's 1-DoF motion in s is exactly optimal: it is used
-there unless ``exact_joint_lines`` is off.
+s(t) is rebuilt as a piecewise quintic (C2 in time, so the jerk is bounded and the 1 kHz finite
+differences see no step): on each interval the Hermite quintic matching (s, s_dot, s_ddot) at
+both ends over the interval's time (the integral of ds / sqrt(x) of the quadratic x(s), in
+closed form); on the end intervals that quintic is the cubic J t^3 / 6 itself.
+Grids: ``n`` uniform intervals plus the spline knots where they are dense (blends); a second
+pass splits the intervals across which s_dot changes by more than 10% when that adds a fifth
+to the grid (approaches to slow corners). A dense self-check of the analytic velocity,
+acceleration, jerk and torque follows (2 kHz, every piece's ends and middle, both sides of
+every spline knot, the located peaks between samples). Where it finds a limit exceeded by more
+than 0.1%, a repair pass adds the spline knots of those intervals to the grid; what remains is
+removed by slowing the segment in time by the factor it needs (exact: v / k, a / k^2, j / k^3,
+torque minus gravity / k^2). If the iteration fails, the segment falls back to the ``ruckig``
+path-parameter solution. On a joint line without torque bounds the path-parameter limits are
+constant and Ruckig's 1-DoF motion in s is exactly optimal: it is used there unless
+``exact_joint_lines`` is off.
 """
 
 from __future__ import annotations
@@ -105,10 +111,10 @@ class _Rows:
     def __matmul__(self, v: np.ndarray) -> np.ndarray:
         return np.einsum("rk,rk->r", self.vals, v[self.cols])
 
-    def matrix(self, nv: int, scale: np.ndarray | None = None) -> sp.csr_matrix:
-        vals = self.vals if scale is None else self.vals * scale[:, None]
+    def matrix(self, nv: int) -> sp.csr_matrix:
+        """The rows as a sparse (rows, nv) matrix, explicit zeros kept (one pattern per profile)."""
         n = len(self.lo)
-        return sp.csr_matrix((vals.ravel(), self.cols.ravel(), np.arange(0, 4 * n + 1, 4)), shape=(n, nv))
+        return sp.csr_matrix((self.vals.ravel(), self.cols.ravel(), np.arange(0, 4 * n + 1, 4)), shape=(n, nv))
 
 
 class _Profile:
@@ -213,7 +219,6 @@ class _Profile:
                 k = sign * a * (2 / 3) * tau / h + b * tau**4
                 bounds.append(np.where(k > 0, (self.tau_max - c) / k, (self.tau_max + c) / -k))
         return float(np.nanmin(np.where(np.concatenate(bounds) > 0, np.concatenate(bounds), np.nan)))
-
 
     # -- the travel time and its second-order model ------------------------------------------------
     def duration(self, x: np.ndarray) -> float:
