@@ -97,6 +97,9 @@ class Planner:
             traj, message, extras = None, str(e), {"error": type(e).__name__}
             status = Status.INFEASIBLE if isinstance(e, InfeasibleError) else (
                 Status.UNREACHABLE if isinstance(e, UnreachableError) else Status.FAILED)
+        except Exception as e:  # a bug in one planner must not take the other planners' results with it
+            traj, message = None, f"internal error: {type(e).__name__}: {e}"
+            extras, status = {"error": type(e).__name__}, Status.FAILED
         ms = (time.perf_counter() - t0) * 1e3
         return PlanResult(self.name, status, traj, message, ms, self.follows_path, self.claims_jerk, extras)
 

@@ -68,7 +68,7 @@ def rest_to_rest(q0, q1, v_max, a_max, j_max, synchronization=ruckig.Synchroniza
     traj = ruckig.Trajectory(n)
     try:
         result = otg.calculate(inp, traj)
-    except ruckig.RuckigError as e:
+    except (ruckig.RuckigError, ValueError, RuntimeError) as e:  # ValueError: a result code Python does not know
         raise SolverError(f"ruckig failed: {e}") from e
     if result not in (ruckig.Result.Working, ruckig.Result.Finished):
         raise SolverError(f"ruckig failed: {result}")
@@ -193,8 +193,11 @@ class Ruckig(Planner):
         static_torque_check(ctx.robot, path, lim.tau_max, ctx.payload, segment)
         lo, hi, best = 0.0, 1.0, None
         for _ in range(30):
-            mid = 0.5 * (lo + hi) if best is not None or lo > 0 else 0.5 * (lo + hi)
-            seg, _ = _segment(path, lim.scaled(mid))
+            mid = 0.5 * (lo + hi)
+            try:
+                seg, _ = _segment(path, lim.scaled(mid))
+            except SolverError:  # limits so small that Ruckig's duration overflows: stop here
+                break
             if torque_ratio(seg, ctx.robot, lim, ctx.payload) <= 1.0 - 1e-5:
                 lo, best = mid, (seg, mid)
             else:

@@ -44,10 +44,8 @@ constant and Ruckig's 1-DoF motion in s is exactly optimal: it is used there unl
 from __future__ import annotations
 
 import time
-import warnings
 
 import numpy as np
-import qpsolvers
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.interpolate import PPoly
@@ -56,6 +54,7 @@ from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.paths.base import JointLine
 from planner.timing.base import PlanContext, Planner
+from planner.timing.qp import solve_qp
 from planner.timing.toppra_ import parameterize, static_torque_check, torque_coefficients
 from planner.trajectory import PathSegment, Trajectory
 
@@ -328,66 +327,11 @@ def _solve_qp(prof: _Profile, v_lin: np.ndarray, v_k: np.ndarray, floor: float, 
         lb[inner] = np.minimum(1.0 / rho, ub[inner])
         ub[inner] = np.minimum(ub[inner], rho)
     try:
-        return solve_qp(prof.qp_solver, P, q, rows, nv, lb, ub, vs, prof) * dv
+        return solve_qp(prof.qp_solver, P, q, rows.matrix(nv), rows.lo, rows.up, lb, ub, vs, prof) * dv
     except SolverError as e:
         if prof.qp_solver == "osqp" or "INFEASIBLE" in str(e).upper():  # OSQP would not do better
             raise
-        return solve_qp("osqp", P, q, rows, nv, lb, ub, vs, prof) * dv  # stands in for a numerical failure
-
-
-def solve_qp(solver: str, P: sp.csc_matrix, q: np.ndarray, rows: _Rows, nv: int, lb: np.ndarray, ub: np.ndarray,
-             x0: np.ndarray, cache=None) -> np.ndarray:
-    """min 1/2 v'Pv + q'v s.t. rows.lo <= A v <= rows.up, lb <= v <= ub, with PIQP (interior point,
-    through CasADi's ``conic``; its solver object kept on ``cache``) or OSQP (ADMM, through
-    qpsolvers). Back-end failures become SolverError."""
-    A = rows.matrix(nv).tocsc()
-    if solver == "piqp":
-        import casadi as ca
-
-        Hd, Ad = _dm(P), _dm(A)
-        key = (Hd.nnz(), Ad.nnz(), A.shape)
-        try:
-            if cache is None or getattr(cache, "_conic", None) is None or cache._conic[0] != key:
-                S = ca.conic("topp_jerk_qp", "piqp", {"h": Hd.sparsity(), "a": Ad.sparsity()},
-                             {"error_on_fail": False, "verbose": False})
-                if cache is not None:
-                    cache._conic = (key, S)
-            else:
-                S = cache._conic[1]
-            r = S(h=Hd, g=q, a=Ad, lba=rows.lo, uba=rows.up, lbx=lb, ubx=ub, x0=x0)
-        except RuntimeError as e:
-            raise SolverError(f"topp_jerk: PIQP failed: {e}") from e
-        x = np.array(r["x"]).ravel()
-        if not S.stats().get("success", False) or not np.all(np.isfinite(x)):
-            raise SolverError(f"topp_jerk: PIQP returned {S.stats().get('return_status')}")
-        return x
-    if solver != "osqp":
-        raise SolverError(f"topp_jerk: QP solver '{solver}' does not exist. Available: piqp, osqp")
-    eq = rows.lo == rows.up
-    up, lo = ~eq & np.isfinite(rows.up), ~eq & np.isfinite(rows.lo)
-    A = A.tocsr()
-    G = sp.vstack([A[up], -A[lo]]).tocsc()
-    problem = qpsolvers.Problem(P, q, G, np.concatenate([rows.up[up], -rows.lo[lo]]), A[eq].tocsc(), rows.lo[eq],
-                                lb, ub)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            sol = qpsolvers.solve_problem(problem, solver="osqp", initvals=x0, eps_abs=1e-5, eps_rel=1e-5,
-                                          polish=True, max_iter=8000, verbose=False)
-    except Exception as e:  # OSQP raises ValueError / RuntimeError on bad data
-        raise SolverError(f"topp_jerk: OSQP failed: {e}") from e
-    if not sol.found or sol.x is None or not np.all(np.isfinite(sol.x)):
-        raise SolverError(f"topp_jerk: OSQP returned {sol.extras['info'].status if sol.extras else 'no solution'}")
-    return sol.x
-
-
-def _dm(M):
-    """A scipy sparse matrix as a CasADi DM with the same sparsity (explicit zeros kept)."""
-    import casadi as ca
-
-    M = sp.csc_matrix(M)
-    M.sort_indices()
-    return ca.DM(ca.Sparsity(M.shape[0], M.shape[1], M.indptr.tolist(), M.indices.tolist()), M.data.tolist())
+        return solve_qp("osqp", P, q, rows.matrix(nv), rows.lo, rows.up, lb, ub, vs, prof) * dv  # stands in for a numerical failure
 
 
 def _restore(prof: _Profile, v: np.ndarray, tol: float) -> np.ndarray:
