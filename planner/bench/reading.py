@@ -178,12 +178,12 @@ def speed(rows: list[Row]) -> list[str]:
             continue
         word = "ahead" if r.ratio > 1 else "behind"
         out.append(f"Solve time on {g}: ours {ours.value:.1f} ms, {name} {r.value:.1f} ms (median per-path ratio "
-                   f"{r.ratio:.2f}x ours): we are {word} (our time includes the 4 kHz self-check and its re-solves).")
+                   f"{r.ratio:.2f}x ours): we are {word} (our time includes the self-check between grid points and its re-solves).")
     shares = pick(rows, section="solve_time", method="toppra", metric="one_pass_share_median")
     if shares:
         out.append("One toppra pass (parameterize on the planner's grid, no self-check) is a median "
                    + ", ".join(f"{100 * r.value:.0f}% ({r.case})" for r in shares)
-                   + " of our solve time; the rest is the 4 kHz self-check and its re-solves.")
+                   + " of our solve time; the rest is the self-check between grid points and its re-solves.")
     for g in dict.fromkeys(r.case for r in rows if r.metric == "torque_cost_median"):
         costs = {r.method: r.value for r in pick(rows, case=g, metric="torque_cost_median")}
         if "toppra" in costs:
