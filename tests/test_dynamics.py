@@ -99,6 +99,22 @@ def test_payload_argument_matches_pinocchio(payload):
 
 
 @pytest.mark.parametrize("name", MODELS)
+def test_path_torque_coefficients_match_pinocchio(name):
+    """a s_ddot + b s_dot^2 + c equals pin.rnea at q, q' s_dot, q'' s_dot^2 + q' s_ddot (the toppra form)."""
+    robot = load_robot(name)
+    model = pinocchio_model(robot, payload=0.4)
+    data = model.createData()
+    rng = np.random.default_rng(12)
+    q, dq, ddq = random_states(robot, rng, 100)
+    a, b, c = robot.path_torque_coefficients(q, dq, ddq, payload=0.4)
+    for k in range(len(q)):
+        sd, sdd = rng.uniform(0.0, 2.0), rng.uniform(-5.0, 5.0)
+        ref = pin.rnea(model, data, q[k], dq[k] * sd, ddq[k] * sd**2 + dq[k] * sdd)
+        np.testing.assert_allclose(a[k] * sdd + b[k] * sd**2 + c[k], ref, rtol=0, atol=1e-9)
+        np.testing.assert_allclose(c[k], pin.computeGeneralizedGravity(model, data, q[k]), rtol=0, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", MODELS)
 def test_mass_matrix_matches_crba(name):
     """M(q) equals pin.crba (symmetrised from its upper triangle) on 100 random configurations."""
     robot = load_robot(name)

@@ -117,6 +117,13 @@ class SerialRobot:
         self.gravity_fun = ca.Function("gravity_torque", [q, m_pl], [g], ["q", "payload"], ["g"])
         M = ca.horzcat(*[self._rnea(local, q, zeros, ca.DM(np.eye(n)[:, i]), m_pl, ca.DM.zeros(3)) for i in range(n)])
         self.mass_fun = ca.Function("mass_matrix", [q, m_pl], [M], ["q", "payload"], ["M"])
+        # Along a path q(s): tau = a s_ddot + b s_dot^2 + c with a = M q', b = M q'' + C(q, q') q', c = g,
+        # in one Function so that the three recursions share the frame poses.
+        dq, ddq = ca.SX.sym("dq", n), ca.SX.sym("ddq", n)
+        no_g = ca.DM.zeros(3)
+        abc = ca.vertcat(self._rnea(local, q, zeros, dq, m_pl, no_g), self._rnea(local, q, dq, ddq, m_pl, no_g), g)
+        self.path_torque_fun = ca.Function("path_torque_coefficients", [q, dq, ddq, m_pl], [abc],
+                                           ["q", "dq", "ddq", "payload"], ["abc"])
 
     def _rnea(self, local, q, qd, qdd, m_pl, gravity):
         """Craig §6.5: outward velocities and accelerations, inward forces; tau_i = n_i . z_i."""
@@ -178,7 +185,7 @@ class SerialRobot:
         N = columns[0].shape[1]
         size = max(64, 1 << (N - 1).bit_length())
         f = self._mapped(fun, size)
-        padded = [np.pad(c, ((0, 0), (0, size - N)), mode="edge") for c in columns]
+        padded = [np.concatenate([c, np.repeat(c[:, -1:], size - N, axis=1)], axis=1) for c in columns]
         return np.asarray(f(*padded))[:, :N]
 
     # ------------------------------------------------------------------ numeric API
@@ -235,6 +242,25 @@ class SerialRobot:
         if q.ndim == 1:
             return np.asarray(self.gravity_fun(q, m)).ravel()
         return self._call_mapped(self.gravity_fun, q.T, np.full((1, len(q)), m)).T
+
+    def path_torque_coefficients(self, q, dq, ddq, payload: float | None = None):
+        """a, b, c of tau = a s_ddot + b s_dot^2 + c along a path, from q(s), q'(s), q''(s).
+
+        Args:
+            q: Path positions in [rad]. Shape (N, n).
+            dq: First path derivatives q'(s). Same shape.
+            ddq: Second path derivatives q''(s). Same shape.
+            payload: Point mass at the tool in [kg]; default the model's.
+
+        Returns:
+            (a, b, c), each shape (N, n), in [N m] per unit of s_ddot, s_dot^2 and 1.
+        """
+        m = self.payload if payload is None else float(payload)
+        q = np.atleast_2d(np.asarray(q, float))
+        n = self.n_joints
+        out = self._call_mapped(self.path_torque_fun, q.T, np.atleast_2d(np.asarray(dq, float)).T,
+                                np.atleast_2d(np.asarray(ddq, float)).T, np.full((1, len(q)), m)).T
+        return out[:, :n], out[:, n:2 * n], out[:, 2 * n:]
 
     def mass_matrix(self, q, payload: float | None = None) -> np.ndarray:
         """Joint-space inertia matrix M(q). Shape (n, n)."""

@@ -14,6 +14,8 @@ the default ``ParametrizeSpline`` overshoots acceleration ~10% at switch points)
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import toppra
 import toppra.algorithm as algo
@@ -56,18 +58,26 @@ class ToppraPath(toppra.interpolator.AbstractGeometricPath):
 
 
 class CasadiTorqueConstraint(LinearConstraint):
-    """|tau_i(s)| <= tau_max_i with tau = a s_ddot + b s_dot^2 + c from vectorised CasADi RNEA."""
+    """|tau_i(s)| <= tau_max_i with tau = a s_ddot + b s_dot^2 + c from vectorised CasADi RNEA.
 
-    def __init__(self, robot, tau_max: np.ndarray, payload: float):
+    ``coefficients`` (s, a, b, c), when given, are reused if toppra asks for the same grid.
+    """
+
+    def __init__(self, robot, tau_max: np.ndarray, payload: float, coefficients=None):
         super().__init__()
         self.robot = robot
         self.tau_max = np.asarray(tau_max, float)
         self.payload = payload
         self.dof = robot.n_joints
+        self.coefficients = coefficients
         self.set_discretization_type(constraint.DiscretizationType.Interpolation)
 
     def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-        a, b, c = torque_coefficients(self.robot, path.path, gridpoints, self.payload)
+        pre = self.coefficients
+        if pre is not None and len(pre[0]) == len(gridpoints) and np.array_equal(pre[0], gridpoints):
+            a, b, c = pre[1:]
+        else:
+            a, b, c = torque_coefficients(self.robot, path.path, gridpoints, self.payload)
         n = self.dof
         F = np.vstack([np.eye(n), -np.eye(n)])
         g = np.concatenate([self.tau_max, self.tau_max])
@@ -78,12 +88,17 @@ class CasadiTorqueConstraint(LinearConstraint):
 
 def torque_coefficients(robot, path, s: np.ndarray, payload: float):
     """a(s), b(s), c(s) of tau = a s_ddot + b s_dot^2 + c on the grid ``s``; each shape (N, n)."""
-    q, dq, ddq = (path.eval(s, k) for k in range(3))
-    zeros = np.zeros_like(q)
-    g = robot.gravity_torque(q, payload)
-    a = robot.inverse_dynamics(q, zeros, dq, payload) - g
-    b = robot.inverse_dynamics(q, dq, ddq, payload) - g
-    return a, b, g
+    return robot.path_torque_coefficients(*(path.eval(s, k) for k in range(3)), payload)
+
+
+@lru_cache(maxsize=64)
+def _kinematic_constraints(v: tuple, a: tuple) -> tuple:
+    """toppra's joint velocity and acceleration constraints, built once per bound (their constructors format
+    strings for logging, which costs as much as a short solve)."""
+    v, a = np.array(v), np.array(a)
+    return (constraint.JointVelocityConstraint(np.column_stack([-v, v])),
+            constraint.JointAccelerationConstraint(
+                np.column_stack([-a, a]), discretization_scheme=constraint.DiscretizationType.Interpolation))
 
 
 def grid_for(path, n_min: int = 100) -> np.ndarray:
@@ -102,10 +117,14 @@ def grid_for(path, n_min: int = 100) -> np.ndarray:
     return grid
 
 
-def static_torque_check(robot, path, tau_max, payload, segment: int) -> None:
-    """Raise InfeasibleError where gravity alone exceeds a torque bound along the path."""
-    s = np.linspace(0.0, path.length, 501)
-    g = robot.gravity_torque(path.eval(s), payload)
+def static_torque_check(robot, path, tau_max, payload, segment: int, s=None, g=None) -> None:
+    """Raise InfeasibleError where gravity alone exceeds a torque bound along the path.
+
+    Checked at ``s`` (default 501 points) with gravity torques ``g`` there when already known.
+    """
+    s = np.linspace(0.0, path.length, 501) if s is None else np.asarray(s, float)
+    if g is None:
+        g = robot.gravity_torque(path.eval(s), payload)
     ratio = np.abs(g) / tau_max
     k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
     if ratio[k, j] > 1.0:
@@ -117,11 +136,15 @@ def static_torque_check(robot, path, tau_max, payload, segment: int) -> None:
 
 
 def parameterize(path, limits: Limits, robot=None, payload: float = 0.0, gridpoints=None, segment: int = 1,
-                 margin: float = MARGIN) -> tuple[PPoly, dict]:
+                 margin: float = MARGIN, coefficients=None) -> tuple[PPoly, dict]:
     """Time-optimal s(t) along ``path`` at rest at both ends.
 
+    Args:
+        coefficients: Torque coefficients (a, b, c) on ``gridpoints`` (see :func:`torque_coefficients`),
+            when the caller already has them; computed here otherwise.
+
     Returns:
-        s(t) as a piecewise quadratic ``PPoly`` and extras (grid size, sd profile).
+        s(t) as a piecewise quadratic ``PPoly`` and extras (grid size, sd profile, torque coefficients).
 
     Raises:
         InfeasibleError: no parameterisation exists (with the joint and path position when known).
@@ -130,16 +153,12 @@ def parameterize(path, limits: Limits, robot=None, payload: float = 0.0, gridpoi
     if gridpoints is None:
         gridpoints = grid_for(path)
     k = 1.0 - margin
-    v = limits.v_max * k
-    a = limits.a_max * k
-    cons = [
-        constraint.JointVelocityConstraint(np.column_stack([-v, v])),
-        constraint.JointAccelerationConstraint(
-            np.column_stack([-a, a]), discretization_scheme=constraint.DiscretizationType.Interpolation),
-    ]
+    cons = list(_kinematic_constraints(tuple(limits.v_max * k), tuple(limits.a_max * k)))
     if limits.tau_max is not None and robot is not None:
-        static_torque_check(robot, path, limits.tau_max, payload, segment)
-        cons.append(CasadiTorqueConstraint(robot, limits.tau_max * k, payload))
+        if coefficients is None:
+            coefficients = torque_coefficients(robot, path, gridpoints, payload)
+        static_torque_check(robot, path, limits.tau_max, payload, segment, gridpoints, coefficients[2])
+        cons.append(CasadiTorqueConstraint(robot, limits.tau_max * k, payload, (gridpoints, *coefficients)))
     tpath = ToppraPath(path)
     try:
         inst = algo.TOPPRA(cons, tpath, gridpoints=gridpoints, solver_wrapper="seidel")
@@ -151,7 +170,7 @@ def parameterize(path, limits: Limits, robot=None, payload: float = 0.0, gridpoi
         raise InfeasibleError(f"segment {segment}: toppra found no parameterisation ({code.name}): the path cannot be "
                               "followed within the limits")
     sd = np.maximum(sd, 0.0)
-    return s_of_t_const_accel(gridpoints, sd), {"grid": len(gridpoints), "sd": sd}
+    return s_of_t_const_accel(gridpoints, sd), {"grid": len(gridpoints), "sd": sd, "coefficients": coefficients}
 
 
 def s_of_t_const_accel(s: np.ndarray, sd: np.ndarray) -> PPoly:
@@ -171,9 +190,10 @@ def solve_segment(path, limits: Limits, robot, payload: float, grid: np.ndarray,
     Between grid points the constraints are not imposed; on tight curves the limits can be
     exceeded by ~1e-4 there. Each round widens the margin by the overshoot seen.
     """
-    margin = MARGIN
+    margin, coefficients = MARGIN, None
     for _ in range(rounds):
-        s_t, ex = parameterize(path, limits, robot, payload, grid, segment, margin)
+        s_t, ex = parameterize(path, limits, robot, payload, grid, segment, margin, coefficients)
+        coefficients = ex.pop("coefficients")
         seg = PathSegment(path, s_t)
         worst = _worst_ratio(path, grid, ex.pop("sd"), limits, robot, payload)
         if worst <= 1.0:
