@@ -18,6 +18,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from planner.deadline import Timeout, deadline
 from planner.errors import PlannerError, ProblemFileError
 from planner.problem import load_problem, problem_paths
 
@@ -39,10 +40,6 @@ class BatchResult:
         return 0 if all(self.met.values()) else 1
 
 
-class _Timeout(BaseException):
-    """Raised by the alarm; not an ``Exception``, so that a back-end's ``except Exception`` cannot swallow it."""
-
-
 def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: float | None = None,
                plots: bool = True) -> dict:
     """Load, solve and (if ``out``) write one problem file; runs inside a worker.
@@ -61,20 +58,23 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
         def _raise(signum, frame):
             if alarm["armed"]:
                 alarm["fired"] = True
-                raise _Timeout()
+                raise Timeout()
 
         old = signal.signal(signal.SIGALRM, _raise)
         # Repeating: a back-end that turns the alarm's exception into its own error (SWIG's
         # argument conversion in CasADi does) meets the next one; ``fired`` decides the verdict.
         signal.setitimer(signal.ITIMER_REAL, timeout, 0.05)
     try:
-        out_dir = None if out is None else Path(out) / problem.name
-        result = solve(problem, planners, out_dir=out_dir)
-        rows = rows_for(result, problem.expected)
-        if out is not None and not alarm["fired"]:  # a timed-out problem must not look complete to --resume
-            write_problem_outputs(problem, result, rows, Path(out), plots=plots, planners=planners)
-    except BaseException:
+        # Without the alarm (a dask worker's thread), the solver's loops check the deadline themselves.
+        with deadline(None if use_alarm else timeout):
+            out_dir = None if out is None else Path(out) / problem.name
+            result = solve(problem, planners, out_dir=out_dir)
+            rows = rows_for(result, problem.expected)
+            if out is not None and not alarm["fired"]:  # a timed-out problem must not look complete to --resume
+                write_problem_outputs(problem, result, rows, Path(out), plots=plots, planners=planners)
+    except BaseException as e:
         alarm["armed"] = False
+        alarm["fired"] |= isinstance(e, Timeout)
         if not alarm["fired"]:
             raise
     finally:
@@ -196,7 +196,7 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
 def _guarded(path: str, *args) -> dict:
     try:
         return solve_file(path, *args)
-    except _Timeout:  # the alarm struck after solve_file's own handler (while it was switching the alarm off)
+    except Timeout:  # the alarm struck after solve_file's own handler (while it was switching the alarm off)
         return _failure_row(Path(path).stem, "timeout", f"timed out after {args[2]:g} s")
     except PlannerError as e:
         return _failure_row(Path(path).stem, "failed", str(e))

@@ -15,6 +15,8 @@ from pathlib import Path
 
 import numpy as np
 
+from planner import deadline
+
 RESULT_FILE = "result.json"
 
 
@@ -109,6 +111,7 @@ def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plot
         payload = robot.payload if problem.payload is None else problem.payload
         for name, o in result.outcomes.items():
             if o.trajectory is not None:
+                deadline.check()
                 atomic_write(d / f"{name}.csv", trajectory_csv(o.trajectory, robot, payload))
         keys = result.extras.get("key_configurations") or {}
         if keys:
@@ -138,6 +141,7 @@ def _plots(problem, result, rows, robot, limits, payload, d: Path) -> None:
     for name, o in result.outcomes.items():
         if o.trajectory is None:
             continue
+        deadline.check()
         t, q, qd, qdd, qddd = o.trajectory.sample(1e-3)
         tau = robot.inverse_dynamics(q, qd, qdd, payload)
         verdict = "feasible" if o.feasible else "NOT feasible"

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from planner import deadline
 from planner.errors import InfeasibleError, ObstacleError, PathError, UnreachableError
 from planner.problem import Problem, limits_for
 from planner.timing import PLANNERS, PlanContext, Status, get_planner
@@ -163,6 +164,7 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
     ctx = PlanContext(robot, motion, limits, payload, problem.baseline.segment_time, options)
     outcomes = {}
     for name in names:
+        deadline.check()
         planner = get_planner(name)
         if not planner.applies(ctx):
             outcomes[name] = PlannerOutcome(name, Status.NOT_APPLICABLE, "does not apply to this task", None, None,
@@ -171,6 +173,7 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
         res = planner.plan(ctx)
         report = None
         if res.trajectory is not None:
+            deadline.check()
             report = verify(res.trajectory, robot, limits, payload, motion, judge_jerk=res.claims_jerk,
                             judge_path=res.follows_path, dt=dt)
         outcomes[name] = PlannerOutcome(name, res.status, res.message, res.trajectory, report, res.solve_ms,

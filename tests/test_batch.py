@@ -157,13 +157,23 @@ def test_a_dead_worker_in_a_given_pool_leaves_no_problem_unreported(folder, tmp_
     assert all(s <= {"feasible", "unreachable", "error"} and len(s) == 1 for s in st.values())
 
 
-@pytest.mark.parametrize("workers", [0, 2])
+@pytest.mark.parametrize("workers", [0, 2, "dask"])
 def test_too_short_timeout_gives_a_timeout_row(folder, tmp_path, workers):
-    """A problem that needs longer than the per-problem timeout is a timeout row; the batch completes."""
+    """A problem that needs longer than the per-problem timeout is a timeout row; the batch completes.
+
+    In-process and on the local pool the alarm cuts it short; a dask worker runs tasks in threads,
+    where the solver's loops check the deadline instead.
+    """
     shutil.copy(PROBLEMS / "m_line_blend.yaml", folder / "slow.yaml")  # about 15 s with every planner
-    t0 = time.perf_counter()
-    b = run_batch([folder], tmp_path / "out", workers=workers, plots=False, timeout=2.0)
-    assert time.perf_counter() - t0 < 12.0, "the slow problem was not cut short"
+    executor, close = make_executor(2, "local") if workers == "dask" else (None, lambda: None)
+    try:
+        t0 = time.perf_counter()
+        b = run_batch([folder], tmp_path / "out", workers=2 if workers == "dask" else workers, plots=False,
+                      timeout=2.0, executor=executor)
+        elapsed = time.perf_counter() - t0
+    finally:
+        close()
+    assert elapsed < 12.0, "the slow problem was not cut short"
     st = _status(b)
     assert st.pop("m_line_blend") == {"timeout"}
     assert st == {"a": {"feasible"}, "b": {"feasible"}, "c": {"feasible"}, "far": {"unreachable"}}

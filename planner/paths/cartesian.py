@@ -12,6 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner import deadline
 from planner.errors import PathError, PlannerError
 from planner.paths.base import SplinePath
 
@@ -115,6 +116,8 @@ def joint_path(robot, curve: Curve, pitch0: float | None, pitch1: float | None, 
     q_prev = np.asarray(q_start, float)
     ik = robot._ik
     for k, p in enumerate(pts):
+        if k % 64 == 0:
+            deadline.check()
         pitch = None if pitch0 is None else pitch0 + (pitch1 - pitch0) * s[k] / L
         try:
             sols = robot.ik(p, pitch, roll, near=q_prev)

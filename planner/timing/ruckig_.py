@@ -22,6 +22,7 @@ import numpy as np
 import ruckig
 from scipy.interpolate import PPoly
 
+from planner import deadline
 from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.paths.base import JointLine
@@ -122,6 +123,7 @@ def best_path_bounds(path, limits: Limits) -> tuple[tuple[float, float, float], 
     """Search beta in (0, 1] for the shortest 1-DoF Ruckig motion along the path; returns bounds and s(t)."""
     best = None
     for beta in np.geomspace(1e-3, 1.0, 31):
+        deadline.check()
         b = path_bounds(path, limits, beta)
         if min(b) <= 0 or not np.all(np.isfinite(b)):
             continue

@@ -50,6 +50,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.interpolate import PPoly
 
+from planner import deadline
 from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.paths.base import JointLine
@@ -395,6 +396,7 @@ def optimize_profile(prof: _Profile, x0: np.ndarray | None = None, v0: np.ndarra
     history, mu, rho, beta = [prof.duration(v[: N + 1])], 0.1, 4.0, 1.0
     it = 1
     for it in range(2, max_iter + 1):
+        deadline.check()
         cand = prof.project(_solve_qp(prof, v, v, floor, mu, rho, beta))
         solves += 1
         d = cand - v

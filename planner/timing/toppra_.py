@@ -23,6 +23,7 @@ import toppra.constraint as constraint
 from scipy.interpolate import PPoly
 from toppra.constraint.linear_constraint import LinearConstraint, canlinear_colloc_to_interpolate
 
+from planner import deadline
 from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.timing.base import PlanContext, Planner
@@ -243,6 +244,7 @@ class Toppra(Planner):
         for i, path in enumerate(ctx.motion.segments):
             if path.length <= 1e-12:
                 continue
+            deadline.check()
             n = 100 if _is_line(path) else n_grid
             seg, ex = solve_segment(path, ctx.limits, ctx.robot, ctx.payload, grid_for(path, n), i + 1)
             segs.append(seg)
