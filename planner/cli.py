@@ -60,16 +60,25 @@ def main(argv: list[str] | None = None) -> int:
         return 130
 
 
-def _solve(args) -> int:
-    from planner.batch import run_batch, write_summary
+def _problem_files(paths: list[str]) -> list[Path] | None:
+    """The problem files under ``paths``; None (after saying which) if any is missing or there are none."""
     from planner.problem import problem_paths
-    from planner.timing import PLANNERS
 
-    files = problem_paths(args.paths)
+    files = problem_paths(paths)
     missing = [str(f) for f in files if not f.exists()]
     if missing or not files:
-        print(f"planner: error: no such problem file or folder: {', '.join(missing) or ' '.join(args.paths)}",
+        print(f"planner: error: no such problem file or folder: {', '.join(missing) or ' '.join(paths)}",
               file=sys.stderr)
+        return None
+    return files
+
+
+def _solve(args) -> int:
+    from planner.batch import run_batch, write_summary
+    from planner.timing import PLANNERS
+
+    files = _problem_files(args.paths)
+    if files is None:
         return 2
     planners = None
     if args.planners:
@@ -96,13 +105,10 @@ def _solve(args) -> int:
 
 def _validate(args) -> int:
     from planner.errors import ProblemFileError
-    from planner.problem import load_problem, problem_paths
+    from planner.problem import load_problem
 
-    files = problem_paths(args.paths)
-    missing = [str(f) for f in files if not f.exists()]
-    if missing or not files:
-        print(f"planner: error: no such problem file or folder: {', '.join(missing) or ' '.join(args.paths)}",
-              file=sys.stderr)
+    files = _problem_files(args.paths)
+    if files is None:
         return 2
     bad = 0
     for f in files:

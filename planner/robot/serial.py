@@ -17,6 +17,10 @@ import numpy as np
 from planner.robot.spec import SerialSpec
 
 
+BUCKET = 64   # mapped calls take a multiple of this many samples (the rest padded)
+CHUNK = 1024  # samples per mapped call beyond which long inputs are split
+
+
 def _inertia_matrix(inertia) -> np.ndarray:
     if isinstance(inertia, (int, float)):
         return float(inertia) * np.eye(3)
@@ -179,11 +183,15 @@ class SerialRobot:
     def _call_mapped(self, fun: ca.Function, *columns: np.ndarray) -> np.ndarray:
         """Evaluate ``fun`` on N samples (arguments as (k, N) arrays), in mapped calls of bucketed size.
 
-        Sizes are rounded up to a power of two (at least 64) so that a handful of mapped
-        Functions serve every grid, instead of one new map per sample count.
+        Sizes are rounded up to a multiple of ``BUCKET``, so that a few mapped Functions (each
+        ~0.6 ms to create, then cached) serve every grid instead of one new map per sample count,
+        while padding costs less than one bucket; beyond ``CHUNK`` samples the calls are chunked.
         """
         N = columns[0].shape[1]
-        size = max(64, 1 << (N - 1).bit_length())
+        if N > CHUNK:
+            parts = [self._call_mapped(fun, *(c[:, i:i + CHUNK] for c in columns)) for i in range(0, N, CHUNK)]
+            return np.concatenate(parts, axis=1)
+        size = -(-N // BUCKET) * BUCKET
         f = self._mapped(fun, size)
         padded = [np.concatenate([c, np.repeat(c[:, -1:], size - N, axis=1)], axis=1) for c in columns]
         return np.asarray(f(*padded))[:, :N]

@@ -205,8 +205,11 @@ def solve_segment(path, limits: Limits, robot, payload: float, grid: np.ndarray,
 
 
 def _worst_ratio(path, grid: np.ndarray, sd: np.ndarray, limits: Limits, robot, payload: float,
-                 per_interval: int = 4) -> float:
-    """Peak limit ratio at ``per_interval`` points of every grid interval.
+                 per_interval: int = 3) -> float:
+    """Peak limit ratio at ``per_interval`` interior points of every grid interval (evenly spaced).
+
+    The grid points themselves need no check: toppra's Interpolation constraints hold there for the
+    accelerations of both neighbouring intervals.
 
     With constant s_ddot = u_i on interval i, s_dot^2 is linear in s there: x(s) = x_i + 2 u_i (s - s_i),
     so q_dot = q' sqrt(x) and q_ddot = q'' x + q' u_i are exact at any s of the interval.
@@ -214,7 +217,7 @@ def _worst_ratio(path, grid: np.ndarray, sd: np.ndarray, limits: Limits, robot, 
     x = sd**2
     ds = np.diff(grid)
     u = np.diff(x) / (2 * ds)
-    frac = np.arange(per_interval) / per_interval
+    frac = np.arange(1, per_interval + 1) / (per_interval + 1)
     s = (grid[:-1, None] + ds[:, None] * frac).ravel()
     xs = np.maximum((x[:-1, None] + 2 * (u * ds)[:, None] * frac).ravel(), 0.0)
     us = np.repeat(u, per_interval)
