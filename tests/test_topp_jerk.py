@@ -6,7 +6,7 @@ from scipy.integrate import quad
 from scipy.interpolate import PPoly
 
 import planner
-import planner.timing.topp_jerk as tj
+from planner.timing import jerk_profile, jerk_time
 from planner.errors import SolverError
 from planner.limits import Limits
 from planner.paths.motion import free_motion, ik_waypoints, line_motion
@@ -112,7 +112,7 @@ def test_fallback_to_ruckig_when_the_qps_fail(arm, motions, monkeypatch):
     def broken(*args, **kwargs):
         raise SolverError("QP back-end down (test)")
 
-    monkeypatch.setattr(tj, "solve_qp", broken)
+    monkeypatch.setattr(jerk_profile, "solve_qp", broken)
     motion, lim = motions["m_line"]
     one = type(motion)(motion.segments[:1], motion.joint_waypoints[:2], motion.cart_waypoints[:2],
                        motion.waypoint_tol[:2], None, (0, 1))
@@ -149,7 +149,7 @@ def test_interval_times_against_quadrature():
             continue  # the profile (nearly) stops inside the interval
         # s = w^2 removes the near-singularity of 1 / sqrt(x) at a rest end
         ref, _ = quad(lambda w: 2 * w / np.sqrt(xs(w * w)), 0, np.sqrt(h), limit=400, epsabs=1e-15, epsrel=1e-12)
-        got = tj.interval_times(np.array([x0, x1]), np.array([y0, y1]), np.array([h]))[0]
+        got = jerk_time.interval_times(np.array([x0, x1]), np.array([y0, y1]), np.array([h]))[0]
         assert got == pytest.approx(ref, rel=1e-9)
         checked += 1
     assert checked > 100
@@ -160,7 +160,7 @@ def test_time_scaling_is_exact():
     rng = np.random.default_rng(3)
     p = PPoly(rng.normal(size=(6, 4)), np.array([0.0, 0.3, 0.7, 1.2, 2.0]))
     k = 1.37
-    q = tj.time_scaled(p, k)
+    q = jerk_time.time_scaled(p, k)
     t = np.linspace(0, 2.0, 17)
     for nu in range(4):
         assert np.allclose(q(t * k, nu), p(t, nu) / k**nu)
