@@ -213,6 +213,12 @@ def _check_against_robot(problem: Problem, robot, path: Path, lines: dict) -> No
                                "parallel_workspace applies", lines.get(("task", "kind")))
     if is_parallel:
         return
+    if not robot.ik_orients:
+        for name, given in (("tool_pitch", problem.task.tool_pitch is not None), ("tool_roll", problem.task.tool_roll != 0)):
+            if given:
+                raise ProblemFileError(str(path), f"task.{name}", f"robot {robot.name!r} has position-only (numeric) "
+                                       "inverse kinematics, which cannot impose a tool orientation; remove the field",
+                                       lines.get(("task", name)))
     n = robot.n_joints
     for name in ("velocity", "acceleration", "jerk", "torque"):
         v = getattr(problem.limits, name)

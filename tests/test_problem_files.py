@@ -56,6 +56,10 @@ CASES = [
     ("negative payload", "planners:", "payload: -1\nplanners:", 11, "payload", "must be >= 0, got -1"),
     ("unknown key in a list item", "planners:", "obstacles:\n  - cylinder: {center: [0, 0], radius: 0.1, height: 1}\n"
      "planners:", 12, "obstacles[0].cylinder.height", "unknown field; allowed: center, radius"),
+    ("tool pitch on a position-only robot", "robot: lynxmotion\ntask:\n  kind: free",
+     "robot: planar3r\ntask:\n  kind: free\n  tool_pitch: 0.2", 5, "task.tool_pitch",
+     "robot 'planar3r' has position-only (numeric) inverse kinematics, which cannot impose a tool orientation; "
+     "remove the field"),
     ("malformed YAML", "velocity: 2.0", "velocity: 2.0: 3", 9, "",
      "malformed YAML: mapping values are not allowed here"),
     ("malformed YAML, bad indentation", "  acceleration: 7.0", " acceleration: 7.0", 10, "", None),

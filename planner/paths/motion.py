@@ -61,7 +61,7 @@ def ik_waypoints(robot, points: np.ndarray, pitch: float | None, q_start: np.nda
     reach_check(robot, points)
     Q, pitches, notes = [], [], []
     q_prev = q_start
-    has_pitch = getattr(robot.spec, "ik", "") == "lynxmotion"
+    has_pitch = robot.ik_orients
     for i, p in enumerate(np.asarray(points, float)):
         psi = pitch
         try:

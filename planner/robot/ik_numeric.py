@@ -9,7 +9,8 @@ within the joint limits, their mid-point and ``near`` when given.
 
 Only the position is solved for: ``pitch`` and ``roll`` are ignored (a redundant model returns a
 few members of its self-motion family, one per distinct converged start), and
-:meth:`NumericIK.choose_pitch` returns nan. Planar models (for instance ``planar3r``, whose tool
+:meth:`NumericIK.choose_pitch` returns nan; a problem file that sets ``task.tool_pitch`` or
+``task.tool_roll`` for such a robot is rejected when it is loaded. Planar models (for instance ``planar3r``, whose tool
 moves in the plane z = 0) are detected from their Jacobians; targets off that plane raise.
 """
 

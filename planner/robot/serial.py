@@ -276,9 +276,14 @@ class SerialRobot:
         return np.asarray(self.mass_fun(np.asarray(q, float), m))
 
     # ------------------------------------------------------------------ IK
+    @property
+    def ik_orients(self) -> bool:
+        """Whether IK honours a tool pitch and roll (the analytic Lynxmotion IK); numeric IK is position-only."""
+        return self.spec.ik == "lynxmotion"
+
     @cached_property
     def _ik(self):
-        if self.spec.ik == "lynxmotion":
+        if self.ik_orients:
             from planner.robot.ik_lynxmotion import LynxmotionIK
 
             return LynxmotionIK(self)
