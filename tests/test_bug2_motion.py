@@ -15,11 +15,8 @@ import pytest
 
 import planner
 from planner.errors import InfeasibleError, ObstacleError, UnreachableGoalError
-from planner.limits import Limits
 from planner.paths.bug2_motion import bug2_motion
 from planner.solve import build_motion
-from planner.timing import PlanContext, get_planner
-from planner.verify import verify
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 Z = 0.45
@@ -74,22 +71,33 @@ def _problem_motion(name):
     return robot, build_motion(problem, robot), problem
 
 
-@pytest.mark.parametrize("name", ["bug2_pillar", "bug2_arm_side"])
-def test_toppra_and_ruckig_keep_tool_and_arm_clear(name):
-    """Along the toppra and ruckig trajectories the verifier passes (path judged) and, by numpy FK and planar
-    geometry, the tool keeps the clearance and every link capsule stays outside every pillar."""
-    robot, motion, problem = _problem_motion(name)
-    limits = Limits.from_robot(robot)
-    for planner_name in ("toppra", "ruckig"):
-        res = get_planner(planner_name).plan(PlanContext(robot, motion, limits, robot.payload))
-        assert res.trajectory is not None, res.message
-        rep = verify(res.trajectory, robot, limits, robot.payload, motion, judge_jerk=res.claims_jerk,
-                     judge_path=res.follows_path)
-        assert rep.feasible, (planner_name, rep.violations)
-        _, q, *_ = res.trajectory.sample(1e-3)
-        tool, arm_clear = _clearances(robot, q, motion.obstacles)
+PATH_FOLLOWERS = ("toppra", "ruckig", "topp_jerk", "ruckig_online")
+BASELINES = ("lspb", "cubic", "spline")
+
+
+@pytest.mark.parametrize("name", ["bug2_pillar", "bug2_two_pillars", "bug2_arm_side"])
+def test_every_path_follower_keeps_tool_and_arm_clear(name):
+    """Every planner that follows the Bug2 path passes the verifier and, by numpy FK and planar geometry, keeps
+    the tool the clearance away from every pillar and every link capsule outside every pillar. The baselines,
+    which interpolate the key configurations in joint space as the seed does, cut through a pillar with the
+    arm, and the verifier says so."""
+    problem = planner.load_problem(PROBLEMS / f"{name}.yaml")
+    robot = problem.robot_model()
+    result = planner.solve(problem)
+    assert set(result.outcomes) == set(PATH_FOLLOWERS + BASELINES)
+    pillars = result.motion.obstacles
+    for planner_name in PATH_FOLLOWERS:
+        o = result.outcomes[planner_name]
+        assert o.feasible, (planner_name, o.message, o.report and o.report.violations)
+        _, q, *_ = o.trajectory.sample(1e-3)
+        tool, arm_clear = _clearances(robot, q, pillars)
         assert tool.min() >= problem.task.clearance - 1e-6, planner_name
         assert arm_clear.min() >= -1e-9, planner_name
+    for planner_name in BASELINES:
+        o = result.outcomes[planner_name]
+        _, q, *_ = o.trajectory.sample(1e-3)
+        assert _clearances(robot, q, pillars)[1].min() < 0.0, planner_name  # a link inside a pillar
+        assert not o.feasible and any("hits pillar" in v for v in o.report.violations), planner_name
 
 
 def test_auto_turn_avoids_sweeping_the_arm_into_the_pillar(arm):

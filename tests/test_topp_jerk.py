@@ -1,5 +1,7 @@
 """topp_jerk against the verifier, against toppra (lower bound) and ruckig (uniform limits), and closed forms."""
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -10,6 +12,8 @@ from planner.timing import jerk_profile, jerk_time
 from planner.errors import SolverError
 from planner.limits import Limits
 from planner.paths.motion import free_motion, ik_waypoints, line_motion
+from planner.problem import limits_for
+from planner.solve import build_motion
 from planner.timing import PlanContext, Status, get_planner
 from planner.trajectory import PathSegment
 from planner.verify import verify
@@ -17,6 +21,8 @@ from planner.verify import verify
 M = np.array([(0, 0.3, 0.45), (0, 0.8, 0.45), (0, 0.55, 0.6), (0, 0.8, 0.7), (0, 0.3, 0.7)], float)
 TORQUE = [10, 33, 15, 5, 5]  # m_line_torque's bounds in [N m]
 PAYLOAD = 0.9
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+BUG2 = ["bug2_pillar", "bug2_two_pillars", "bug2_arm_side"]  # arcs and lines around pillars, jerk-limited
 
 
 @pytest.fixture(scope="module")
@@ -33,7 +39,14 @@ def motions(arm):
         "m_free": (free_motion(arm, Q, M), Limits.from_robot(arm)),
         "m_line_torque": (line, Limits.from_robot(arm, torque=TORQUE)),
         "m_line_blend": (line_motion(arm, M, 0.0, False, 0.01), Limits.from_robot(arm)),
+        **{name: _problem_motion(name) for name in BUG2},
     }
+
+
+def _problem_motion(name):
+    problem = planner.load_problem(PROBLEMS / f"{name}.yaml")
+    robot = problem.robot_model()
+    return build_motion(problem, robot), limits_for(problem, robot)
 
 
 def _plan(arm, motion, limits, name, **opts):
@@ -45,9 +58,9 @@ def results(arm, motions):
     return {k: {n: _plan(arm, m, lim, n) for n in ("topp_jerk", "toppra", "ruckig")} for k, (m, lim) in motions.items()}
 
 
-@pytest.mark.parametrize("problem", ["m_line", "m_free", "m_line_torque", "m_line_blend"])
+@pytest.mark.parametrize("problem", ["m_line", "m_free", "m_line_torque", "m_line_blend", *BUG2])
 def test_m_problems_verified(arm, motions, results, problem):
-    """On each M problem the 1 kHz verifier (jerk and path judged) finds no violation, the path error is toppra's."""
+    """On each M and Bug2 problem the 1 kHz verifier (jerk and path judged) finds no violation, the path error is toppra's."""
     motion, lim = motions[problem]
     res = results[problem]["topp_jerk"]
     assert res.status == Status.OK and res.follows_path and res.claims_jerk and res.trajectory.jerk_defined
@@ -61,12 +74,12 @@ def test_m_problems_verified(arm, motions, results, problem):
     assert rep.path_error_m == pytest.approx(ref.path_error_m, abs=1e-6)
 
 
-@pytest.mark.parametrize("problem", ["m_line", "m_free", "m_line_torque", "m_line_blend"])
+@pytest.mark.parametrize("problem", ["m_line", "m_free", "m_line_torque", "m_line_blend", *BUG2])
 def test_duration_between_toppra_and_ruckig(results, problem):
     """The duration lies between toppra's (no jerk bound) and ruckig's (uniform limits), below it on curved paths."""
     d = {n: r.trajectory.duration for n, r in results[problem].items()}
     assert d["toppra"] < d["topp_jerk"] <= d["ruckig"] * (1 + 1e-9)
-    if problem != "m_free":  # Cartesian lines and blends: the path's curvature varies along s
+    if problem != "m_free":  # Cartesian lines, blends and arcs: the path's curvature varies along s
         assert d["topp_jerk"] < 0.8 * d["ruckig"]
     else:  # joint lines: q' is constant and the uniform limits are exact
         assert d["topp_jerk"] == pytest.approx(d["ruckig"], rel=1e-9)
