@@ -142,7 +142,7 @@ class Problem(_Frozen):
     obstacles: list[Obstacle] = []
     planners: list[PlannerName] | None = None
     baseline: Baseline = Baseline()
-    expected: Expected | None = None
+    expected: Expected = Expected(status="feasible")  # omitted: the problem is expected to be feasible
     options: dict[str, dict[str, Any]] = {}  # per-planner back-end options, e.g. {toppra: {grid: 800}}
     _source: str = PrivateAttr(default="")
 
@@ -198,8 +198,29 @@ def load_problem(path: str | Path) -> Problem:
                                f"{', '.join(e.available) or '(none)'}", lines.get(("robot",))) from None
     except PlannerError as e:
         raise ProblemFileError(str(path), "robot", f"bad model file: {e}", lines.get(("robot",))) from None
+    _check_task(problem, path, lines)
     _check_against_robot(problem, robot, path, lines)
     return problem
+
+
+def _check_task(problem: Problem, path: Path, lines: dict) -> None:
+    """Contradictions between task fields, known before solving: each names the field that decides it."""
+    task = problem.task
+
+    def fail(name: str, message: str) -> None:
+        raise ProblemFileError(str(path), f"task.{name}", message, lines.get(("task", name)) or lines.get(("task",)))
+
+    if task.kind in ("free", "line", "bug2"):
+        name = "waypoints" if task.joint_waypoints is None else "joint_waypoints"
+        pts = [list(map(float, p)) for p in getattr(task, name)]
+        if all(len(p) == len(pts[0]) and max(abs(a - b) for a, b in zip(p, pts[0])) <= 1e-12 for p in pts[1:]):
+            fail(name, f"every waypoint is {pts[0]}: there is no motion to plan")
+    if task.kind == "free" and not task.stop_at_waypoints:
+        fail("stop_at_waypoints", "free motion rests at every waypoint (joint-space corners are sharp); for a motion "
+             "that does not stop, use kind: line with stop_at_waypoints: false and a blend_tolerance")
+    if task.kind == "line" and not task.stop_at_waypoints and task.blend_tolerance is None:
+        fail("stop_at_waypoints", "false needs task.blend_tolerance (m): without a blend the path turns a sharp "
+             "corner without stopping and the velocity would jump there; set blend_tolerance or stop_at_waypoints: true")
 
 
 def _check_against_robot(problem: Problem, robot, path: Path, lines: dict) -> None:

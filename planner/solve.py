@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -71,7 +71,7 @@ class SolveResult:
 
     def met_expected(self, expected) -> tuple[bool, str]:
         """Whether the result matches a problem's ``expected`` block, and why not."""
-        if expected is None:
+        if expected is None:  # a Problem always has one (default: feasible); None asks for nothing
             return True, ""
         if self.status != expected.status:
             return False, f"expected {expected.status}, got {self.status}: {self.message}"
@@ -111,8 +111,12 @@ def build_motion(problem: Problem, robot):
         Q, _, notes = ik_waypoints(robot, P, task.tool_pitch)
         return free_motion(robot, Q, P, tuple(notes))
     if task.kind == "line":
-        return line_motion(robot, np.array(task.waypoints, float), task.tool_pitch, task.stop_at_waypoints,
-                           task.blend_tolerance)
+        motion = line_motion(robot, np.array(task.waypoints, float), task.tool_pitch, task.stop_at_waypoints,
+                             task.blend_tolerance)
+        if task.stop_at_waypoints and task.blend_tolerance is not None:
+            motion = replace(motion, notes=motion.notes + (
+                "blend_tolerance unused: stop_at_waypoints is true, so the arm rests at every waypoint",))
+        return motion
     if task.kind == "bug2":
         from planner.paths.bug2_motion import bug2_motion
 

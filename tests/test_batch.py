@@ -198,6 +198,17 @@ def test_timeout_inside_a_back_end_is_not_swallowed(tmp_path, write_problem, mon
     assert [(r["problem"], r["status"]) for r in b.rows] == [("p", "timeout")]
 
 
+def test_a_file_without_expected_is_expected_feasible(tmp_path, write_problem):
+    """No expected: block means feasible is expected: an unreachable target is not met and the batch exits 1."""
+    src = tmp_path / "in"
+    write_problem(src, "mine", text=UNREACHABLE.replace("name: far", "name: mine").replace(
+        "expected: {status: unreachable}\n", ""))
+    b = run_batch([src], None, workers=0, plots=False)
+    assert b.met == {"mine": False} and b.exit_code == 1
+    assert b.messages["mine"].startswith("expected feasible, got unreachable: ")
+    assert {r["expected"] for r in b.rows} == {"feasible"}
+
+
 def test_invalid_files_are_reported_and_the_rest_solved(tmp_path, write_problem, bad_problems):
     """run_batch lists each invalid file with its message (exit code 3) and solves the valid ones."""
     src = tmp_path / "in"

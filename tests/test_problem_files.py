@@ -60,6 +60,11 @@ CASES = [
      "robot: planar3r\ntask:\n  kind: free\n  tool_pitch: 0.2", 5, "task.tool_pitch",
      "robot 'planar3r' has position-only (numeric) inverse kinematics, which cannot impose a tool orientation; "
      "remove the field"),
+    ("no stop and no blend", "  kind: free", "  kind: free\n  stop_at_waypoints: false", 5, "task.stop_at_waypoints",
+     "free motion rests at every waypoint (joint-space corners are sharp); for a motion that does not stop, use "
+     "kind: line with stop_at_waypoints: false and a blend_tolerance"),
+    ("every waypoint the same", "[0.5, 0.8, -0.9, 0.2, 0.3]", "[0.0, 0.5, -0.5, 0.0, 0.0]", 5, "task.joint_waypoints",
+     "every waypoint is [0.0, 0.5, -0.5, 0.0, 0.0]: there is no motion to plan"),
     ("malformed YAML", "velocity: 2.0", "velocity: 2.0: 3", 9, "",
      "malformed YAML: mapping values are not allowed here"),
     ("malformed YAML, bad indentation", "  acceleration: 7.0", " acceleration: 7.0", 10, "", None),
@@ -146,8 +151,8 @@ def test_valid_problem_loads_with_defaults(tmp_path, free_problem_text):
 @pytest.mark.parametrize("path", sorted(PROBLEMS.glob("*.yaml")), ids=lambda p: p.name)
 def test_shipped_problems_load(path):
     """Every problems/*.yaml file loads and states what it expects."""
-    p = load_problem(path)
-    assert p.expected is not None
+    load_problem(path)
+    assert "expected" in yaml.safe_load(path.read_text())
 
 
 # --- hypothesis: any document loads or raises ProblemFileError ----------------------------------

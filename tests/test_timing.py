@@ -1,5 +1,7 @@
 """Planners against closed forms, against each other, and through the independent verifier."""
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
@@ -45,9 +47,15 @@ def test_ruckig_jerk_limited_closed_form(arm):
     assert res.trajectory.duration == pytest.approx(2 / 7 + 7 / 50 + 1 / 2, rel=1e-6)
 
 
-def _min_feasible_time(arm, motion, name, lo=0.3, hi=2.0):
+def _min_feasible_time(arm, motion, name, lo=0.3, hi=2.0, iters=40):
+    """The shortest segment time of baseline ``name`` that the verifier passes, by bisection on [lo, hi].
+
+    Free motions do not judge the Cartesian path, so its (costly) deviation is not computed here.
+    """
     lim = Limits.from_robot(arm)
-    for _ in range(40):
+    motion = replace(motion, reference=None)
+    assert verify(_plan(arm, motion, name, T=hi).trajectory, arm, lim, 0.9, motion).feasible, (name, hi)
+    for _ in range(iters):
         mid = 0.5 * (lo + hi)
         rep = verify(_plan(arm, motion, name, T=mid).trajectory, arm, lim, 0.9, motion)
         lo, hi = (lo, mid) if rep.feasible else (mid, hi)
@@ -79,17 +87,23 @@ def _random_free(arm, rng, k=5):
 
 
 def test_toppra_never_slower_than_a_feasible_baseline(arm):
-    """On seeded random 5-waypoint paths, no baseline the verifier passes (even squeezed) beats toppra."""
+    """On seeded random 5-waypoint paths, no baseline the verifier passes, squeezed to its shortest, beats toppra.
+
+    ``lspb`` and ``cubic`` rest at every waypoint, so their shortest is each segment squeezed to its own
+    minimum feasible time (bisected on the verifier's verdict); ``spline`` keeps its velocity across the
+    waypoints, so one segment time for all is bisected.
+    """
     rng = np.random.default_rng(7)
-    lim = Limits.from_robot(arm)
-    for _ in range(5):
+    for _ in range(3):
         m = _random_free(arm, rng)
         t_opt = _plan(arm, m, "toppra").trajectory.duration
-        for T in (2.0, 1.2, 0.9, 0.7):
-            for name in ("lspb", "cubic", "spline"):
-                rep = verify(_plan(arm, m, name, T=T).trajectory, arm, lim, 0.9, m)
-                if rep.feasible:
-                    assert t_opt <= rep.duration_s * (1 + 1e-9), (name, T)
+        Q = m.joint_waypoints
+        for name in ("lspb", "cubic"):
+            best = sum(_min_feasible_time(arm, free_motion(arm, Q[i:i + 2]), name, lo=0.05, hi=10.0, iters=16)
+                       for i in range(len(Q) - 1))
+            assert t_opt <= best, name
+        best = (len(Q) - 1) * _min_feasible_time(arm, m, "spline", lo=0.05, hi=10.0, iters=16)
+        assert t_opt <= best, "spline"
 
 
 def test_toppra_converges_and_passes_the_verifier(arm):
