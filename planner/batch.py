@@ -23,6 +23,9 @@ from planner.errors import PlannerError, ProblemFileError
 from planner.problem import load_problem, problem_paths
 
 
+SCHEDULER_TIMEOUT = 10  # [s] to connect to a dask scheduler
+
+
 @dataclass
 class BatchResult:
     """Rows of every problem, the invalid files, and per-problem verdicts."""
@@ -111,7 +114,11 @@ def make_executor(workers: int, scheduler: str | None = None) -> tuple[Executor 
                                    dashboard_address=":0")
             client = Client(cluster)
         else:
-            cluster, client = None, Client(scheduler)
+            try:
+                cluster, client = None, Client(scheduler, timeout=SCHEDULER_TIMEOUT)
+            except (OSError, TimeoutError) as e:
+                raise PlannerError(f"cannot reach the dask scheduler at {scheduler} within {SCHEDULER_TIMEOUT} s: "
+                                   f"{e}") from None
         executor = client.get_executor(pure=False)
 
         def close():

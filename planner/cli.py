@@ -15,6 +15,30 @@ from pathlib import Path
 from planner.errors import PlannerError
 
 
+def _count(minimum: int):
+    """An argparse type: an integer of at least ``minimum``."""
+    def parse(text: str) -> int:
+        try:
+            n = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+        if n < minimum:
+            raise argparse.ArgumentTypeError(f"must be at least {minimum}, got {n}")
+        return n
+    return parse
+
+
+def _seconds(text: str) -> float:
+    """An argparse type: a positive, finite number of seconds."""
+    try:
+        x = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got {text!r}") from None
+    if not 0 < x < float("inf"):
+        raise argparse.ArgumentTypeError(f"must be a positive number of seconds, got {text}")
+    return x
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="planner", description="Time-optimal, verified trajectories for robot arms.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -23,10 +47,10 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("paths", nargs="+", metavar="PATH", help="problem files or folders")
     s.add_argument("--out", default="results", help="output folder (default: results/)")
     s.add_argument("--planners", help="comma-separated planner names, overriding the problems' lists")
-    s.add_argument("--workers", type=int, default=min(2, os.cpu_count() or 1),
+    s.add_argument("--workers", type=_count(0), default=min(2, os.cpu_count() or 1),
                    help="local worker processes (0: in this process; default: up to 2)")
     s.add_argument("--scheduler", help="dask scheduler address, or 'local' for a LocalCluster")
-    s.add_argument("--timeout", type=float, help="per-problem time limit in seconds")
+    s.add_argument("--timeout", type=_seconds, help="per-problem time limit in seconds")
     s.add_argument("--resume", action="store_true", help="skip problems whose outputs are complete")
     s.add_argument("--no-plots", action="store_true", help="skip the figures")
 
@@ -39,7 +63,7 @@ def _parser() -> argparse.ArgumentParser:
     w = sub.add_parser("workspace", help="sample and plot a serial arm's reachable workspace")
     w.add_argument("robot", help="model name or path")
     w.add_argument("--seed-ranges", action="store_true", help="the seed's +-90 deg plot ranges (its Figure 2)")
-    w.add_argument("--samples", type=int, default=15, help="samples per joint")
+    w.add_argument("--samples", type=_count(2), default=15, help="samples per joint (at least 2)")
     w.add_argument("--out", default="results/workspace", help="output folder")
 
     b = sub.add_parser("bench", help="benchmarks: write results/benchmarks.md and .csv")
@@ -66,9 +90,11 @@ def _problem_files(paths: list[str]) -> list[Path] | None:
 
     files = problem_paths(paths)
     missing = [str(f) for f in files if not f.exists()]
-    if missing or not files:
-        print(f"planner: error: no such problem file or folder: {', '.join(missing) or ' '.join(paths)}",
-              file=sys.stderr)
+    if missing:
+        print(f"planner: error: no such problem file or folder: {', '.join(missing)}", file=sys.stderr)
+        return None
+    if not files:
+        print(f"planner: error: no problem files (*.yaml, *.yml) in {' '.join(paths)}", file=sys.stderr)
         return None
     return files
 
@@ -79,6 +105,9 @@ def _solve(args) -> int:
 
     files = _problem_files(args.paths)
     if files is None:
+        return 2
+    if Path(args.out).exists() and not Path(args.out).is_dir():
+        print(f"planner: error: --out {args.out} is a file, not a folder", file=sys.stderr)
         return 2
     planners = None
     if args.planners:

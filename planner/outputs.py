@@ -8,6 +8,7 @@
 from __future__ import annotations
 
 import hashlib
+import io
 import json
 import os
 import tempfile
@@ -59,9 +60,10 @@ def trajectory_csv(trajectory, robot, payload: float, dt: float = 1e-3) -> str:
     tau = robot.inverse_dynamics(q, qd, qdd, payload)
     n = q.shape[1]
     header = ["t"] + [f"{p}{j + 1}" for p in ("q", "qd", "qdd", "tau") for j in range(n)]
-    data = np.column_stack([t, q, qd, qdd, tau])
-    lines = [",".join(header)] + [",".join(f"{x:.9g}" for x in row) for row in data]
-    return "\n".join(lines) + "\n"
+    data = np.column_stack([t, q, qd, qdd, tau]) + 0.0  # + 0.0: no "-0" in the file
+    buf = io.StringIO()
+    np.savetxt(buf, data, fmt="%.9g", delimiter=",", header=",".join(header), comments="")
+    return buf.getvalue()
 
 
 def key_configurations_csv(keys: dict, robot) -> str:

@@ -75,15 +75,23 @@ def test_unmet_expectation_exits_1(tmp_path, write_problem, capsys):
     ["validate"],
     ["validate", "{tmp}/missing.yaml"],
     ["validate", "{tmp}/empty"],
+    ["solve", "{good}", "--workers", "-1"],
+    ["solve", "{good}", "--timeout", "-1"],
+    ["solve", "{good}", "--timeout", "0"],
+    ["solve", "{good}", "--timeout", "nan"],
+    ["solve", "{good}", "--out", "{good}"],
+    ["workspace", "lynxmotion", "--samples", "0", "--out", "{tmp}/out"],
+    ["workspace", "rrr3", "--out", "{tmp}/out"],
 ], ids=["unknown command", "no command", "solve without paths", "unknown flag", "bad flag value", "unknown planner",
         "missing path", "one path missing", "empty folder", "report without summary", "validate without paths",
-        "validate missing path", "validate empty folder"])
+        "validate missing path", "validate empty folder", "negative workers", "negative timeout", "zero timeout",
+        "NaN timeout", "out is a file", "workspace without samples", "workspace of a parallel robot"])
 def test_usage_errors_exit_2(tmp_path, write_problem, capsys, monkeypatch, argv):
     """Usage errors exit 2 with a message on stderr, without a traceback and without solving anything."""
     good = write_problem(tmp_path, "good")
     (tmp_path / "empty").mkdir()
     argv = [a.format(good=good, tmp=tmp_path) for a in argv]
-    if argv[:1] == ["solve"]:
+    if argv[:1] == ["solve"] and "--out" not in argv:
         argv += ["--out", str(tmp_path / "out")]
     monkeypatch.chdir(tmp_path)  # the default --out is results/: nothing may appear there either
     assert run(argv) == 2

@@ -49,6 +49,24 @@ def test_fk_zero_pose():
     np.testing.assert_allclose(T[3], [0, 0, 0, 1], atol=0)
 
 
+@pytest.mark.parametrize("q, p", [
+    ([0, np.pi / 2, 0, 0, 0], [-0.2, 0.0, 1.2]),      # the arm straight up, the last link pointing back along -x
+    ([np.pi / 2, 0, np.pi / 2, 0, 0], [0.0, 0.3, 0.7]),  # turned to +y, elbow folded up, last link pointing back
+])
+def test_fk_hand_derived_poses(q, p):
+    """Poses worked out by hand from the seed's link lengths (0.2 base, 0.5, 0.5, 0.2 wrist): they pin the signs
+    of the DH twists, which the numpy product (reading the same rows) cannot."""
+    np.testing.assert_allclose(load_robot("lynxmotion").fk(q)[:3, 3], p, atol=1e-12)
+
+
+def test_wrong_number_of_joints_is_a_clear_error():
+    """A configuration of the wrong length is a ValueError naming the joint count, not a CasADi assertion."""
+    robot = load_robot("lynxmotion")
+    for call in (robot.fk, robot.jacobian, robot.gravity_torque, robot.tool_positions):
+        with pytest.raises(ValueError, match=r"has 5 joints: expected shape \(5,\) or \(N, 5\), got \(3,\)"):
+            call([0.0, 0.0, 0.0])
+
+
 @pytest.mark.parametrize("name", MODELS)
 def test_fk_matches_numpy_dh(name):
     """CasADi FK equals a numpy modified-DH product at 1000 random configurations to 1e-12."""

@@ -197,6 +197,14 @@ class SerialRobot:
         return np.asarray(f(*padded))[:, :N]
 
     # ------------------------------------------------------------------ numeric API
+    def _joints(self, q) -> np.ndarray:
+        """``q`` as floats, its last axis checked to hold one value per joint."""
+        q = np.asarray(q, float)
+        if q.ndim == 0 or q.shape[-1] != self.n_joints:
+            raise ValueError(f"robot {self.name!r} has {self.n_joints} joints: expected shape ({self.n_joints},) or "
+                             f"(N, {self.n_joints}), got {q.shape}")
+        return q
+
     def fk(self, q) -> np.ndarray:
         """Tool frame in the base frame.
 
@@ -206,22 +214,22 @@ class SerialRobot:
         Returns:
             Homogeneous transform. Shape (4, 4).
         """
-        return np.asarray(self.fk_fun(np.asarray(q, float)))
+        return np.asarray(self.fk_fun(self._joints(q)))
 
     def tool_positions(self, Q) -> np.ndarray:
         """Tool points for many configurations. Q: shape (N, n) in [rad]; returns (N, 3) in [m]."""
-        Q = np.atleast_2d(np.asarray(Q, float))
+        Q = np.atleast_2d(self._joints(Q))
         return self._call_mapped(self.tool_fun, Q.T).T
 
     def chain_points(self, Q) -> np.ndarray:
         """Base origin, frame origins and tool point. Q: (N, n); returns (N, n + 2, 3) in [m]."""
-        Q = np.atleast_2d(np.asarray(Q, float))
+        Q = np.atleast_2d(self._joints(Q))
         out = self._call_mapped(self.points_fun, Q.T).T
         return out.reshape(len(Q), self.n_joints + 2, 3)
 
     def jacobian(self, q) -> np.ndarray:
         """Geometric Jacobian of the tool point, linear rows first. Shape (6, n)."""
-        return np.asarray(self.jacobian_fun(np.asarray(q, float)))
+        return np.asarray(self.jacobian_fun(self._joints(q)))
 
     def inverse_dynamics(self, q, qd, qdd, payload: float | None = None) -> np.ndarray:
         """Joint torques by recursive Newton-Euler, gravity and payload included.
@@ -236,7 +244,7 @@ class SerialRobot:
             Torques in [N m], shape (n,) or (N, n).
         """
         m = self.payload if payload is None else float(payload)
-        q = np.asarray(q, float)
+        q = self._joints(q)
         if q.ndim == 1:
             return np.asarray(self.id_fun(q, np.asarray(qd, float), np.asarray(qdd, float), m)).ravel()
         N = len(q)
@@ -246,7 +254,7 @@ class SerialRobot:
     def gravity_torque(self, q, payload: float | None = None) -> np.ndarray:
         """Static torques holding q against gravity in [N m]. q: (n,) or (N, n)."""
         m = self.payload if payload is None else float(payload)
-        q = np.asarray(q, float)
+        q = self._joints(q)
         if q.ndim == 1:
             return np.asarray(self.gravity_fun(q, m)).ravel()
         return self._call_mapped(self.gravity_fun, q.T, np.full((1, len(q)), m)).T
@@ -264,7 +272,7 @@ class SerialRobot:
             (a, b, c), each shape (N, n), in [N m] per unit of s_ddot, s_dot^2 and 1.
         """
         m = self.payload if payload is None else float(payload)
-        q = np.atleast_2d(np.asarray(q, float))
+        q = np.atleast_2d(self._joints(q))
         n = self.n_joints
         out = self._call_mapped(self.path_torque_fun, q.T, np.atleast_2d(np.asarray(dq, float)).T,
                                 np.atleast_2d(np.asarray(ddq, float)).T, np.full((1, len(q)), m)).T
@@ -273,7 +281,7 @@ class SerialRobot:
     def mass_matrix(self, q, payload: float | None = None) -> np.ndarray:
         """Joint-space inertia matrix M(q). Shape (n, n)."""
         m = self.payload if payload is None else float(payload)
-        return np.asarray(self.mass_fun(np.asarray(q, float), m))
+        return np.asarray(self.mass_fun(self._joints(q), m))
 
     # ------------------------------------------------------------------ IK
     @property

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from planner.errors import ModelFileError, UnknownNameError
+from planner.errors import ModelFileError, PlannerError
 
 
 @dataclass(frozen=True)
@@ -141,7 +141,8 @@ def run_workspace(robot_name: str, seed_ranges: bool = False, out_dir: Path | No
         (1-based), sample count, the extent in [m] and the written file names under ``files``.
 
     Raises:
-        UnknownNameError: no such model, or the model is not a serial arm.
+        UnknownNameError: no such model.
+        PlannerError: the model is not a serial arm.
         ModelFileError: a malformed model file, or ``seed_ranges`` missing from it.
     """
     from planner.robot import available_models, load_robot
@@ -149,7 +150,9 @@ def run_workspace(robot_name: str, seed_ranges: bool = False, out_dir: Path | No
     robot = load_robot(robot_name)
     if getattr(robot, "kind", None) != "serial":
         serial = [m for m in available_models() if getattr(load_robot(m), "kind", None) == "serial"]
-        raise UnknownNameError("serial robot", robot_name, serial)
+        raise PlannerError(f"robot {robot_name!r} is a {getattr(robot, 'kind', 'non-serial')} robot: the workspace "
+                           f"command samples serial arms ({', '.join(serial)}); for a 3-RRR robot use a problem of "
+                           "kind parallel_workspace")
     ws = sample_workspace(robot, samples_per_joint, seed_ranges)
     summary = {
         "robot": ws.robot,

@@ -46,7 +46,7 @@ def solve_qp(solver: str, P: sp.csc_matrix, q: np.ndarray, A: sp.csc_matrix, lo:
             raise SolverError(f"QP solver PIQP returned {S.stats().get('return_status')}")
         return x
     if solver != "osqp":
-        raise SolverError(f"QP solver QP solver '{solver}' does not exist. Available: piqp, osqp")
+        raise SolverError(f"QP solver '{solver}' does not exist. Available: piqp, osqp")
     eq = lo == up
     has_up, has_lo = ~eq & np.isfinite(up), ~eq & np.isfinite(lo)
     A = A.tocsr()
