@@ -10,10 +10,17 @@ import math
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, model_validator
+from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, model_validator
 
 from planner.errors import PlannerError, ProblemFileError, UnknownNameError
 from planner.yamlio import load_yaml, validate
+
+
+def _not_bool(x: Any) -> Any:
+    """YAML's true/false would pass as 1/0: a number field must be given a number."""
+    if isinstance(x, bool):
+        raise ValueError(f"expected a number, got {str(x).lower()}")
+    return x
 
 
 def _finite(x: float) -> float:
@@ -34,11 +41,21 @@ def _nonneg(x: float) -> float:
     return x
 
 
-Finite = Annotated[float, AfterValidator(_finite)]
+Finite = Annotated[float, BeforeValidator(_not_bool), AfterValidator(_finite)]
+Count = Annotated[int, BeforeValidator(_not_bool)]
 Positive = Annotated[Finite, AfterValidator(_positive)]
 NonNeg = Annotated[Finite, AfterValidator(_nonneg)]
-Vec2 = Annotated[list[Finite], Field(min_length=2, max_length=2)]
-Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+def _length(n: int, what: str):
+    """A before-validator: a list must hold ``n`` items (``what`` says which)."""
+    def check(x: Any) -> Any:
+        if isinstance(x, (list, tuple)) and len(x) != n:
+            raise ValueError(f"expected {n} values {what}, got {len(x)}")
+        return x
+    return BeforeValidator(check)
+
+
+Vec2 = Annotated[list[Finite], _length(2, "[x, y]")]
+Vec3 = Annotated[list[Finite], _length(3, "[x, y, z] in m")]
 PerJoint = Positive | Annotated[list[Positive], Field(min_length=1)]
 
 
@@ -51,6 +68,12 @@ def _known_planner(name: str) -> str:
 
 
 PlannerName = Annotated[str, AfterValidator(_known_planner)]
+
+
+def _some_planner(x: Any) -> Any:
+    if isinstance(x, list) and not x:
+        raise ValueError("the list is empty: name at least one planner, or omit the field for every planner that applies")
+    return x
 
 TASK_KINDS = ("free", "line", "bug2", "workspace", "parallel_workspace", "dynamics")
 
@@ -73,9 +96,9 @@ class Task(_Frozen):
     turn: Literal["auto", "left", "right"] = "auto"  # bug2: boundary-following direction
     sensing_range: Positive | None = None          # [m] bug2 online mode
     seed_ranges: bool = False                      # workspace: the seed's +-90 deg plot ranges
-    samples_per_joint: Annotated[int, Field(ge=2, le=60)] = 15  # workspace
+    samples_per_joint: Annotated[Count, Field(ge=2, le=60)] = 15  # workspace
     orientation: Finite = 0.0                      # [rad] parallel_workspace: platform angle a
-    grid: Annotated[int, Field(ge=2, le=2000)] = 25  # parallel_workspace: points per side
+    grid: Annotated[Count, Field(ge=2, le=2000)] = 25  # parallel_workspace: points per side
     center: Vec2 | None = None                     # [mm] parallel_workspace: configuration pose
     q: Finite | list[Finite] | None = None         # [rad] dynamics: joint positions
     qd: Finite | list[Finite] | None = None        # [rad/s] dynamics
@@ -131,6 +154,40 @@ class Expected(_Frozen):
     message: str | None = None            # a substring the message must contain
 
 
+# Options: each omitted value is the planner's own default (named in its comment).
+class ToppraOptions(_Frozen):
+    grid: Annotated[Count, Field(ge=2)] | None = None  # uniform intervals on a Cartesian segment (400; knots added)
+
+
+class ToppJerkOptions(_Frozen):
+    grid: Annotated[Count, Field(ge=2)] | None = None  # uniform grid intervals per segment (100)
+    qp_solver: Literal["piqp", "osqp"] | None = None   # (piqp)
+    exact_joint_lines: bool | None = None              # Ruckig's exact optimum on joint lines w/o torque (true)
+
+
+class LspbOptions(_Frozen):
+    accel_factor: Annotated[Finite, Field(ge=1.0)] | None = None  # blend acceleration / minimum (baseline's)
+    accel: Positive | None = None                                 # [rad/s^2] the blend acceleration itself
+
+
+class RuckigOnlineOptions(_Frozen):
+    dt: Positive | None = None  # [s] control period (1 ms)
+
+
+class Options(_Frozen):
+    """Per-planner back-end options; each omitted value is the planner's default."""
+
+    toppra: ToppraOptions | None = None
+    topp_jerk: ToppJerkOptions | None = None
+    lspb: LspbOptions | None = None
+    ruckig_online: RuckigOnlineOptions | None = None
+
+    def for_planners(self) -> dict[str, dict]:
+        """The options given, as ``{planner: {option: value}}`` (defaults left to the planners)."""
+        return {name: getattr(self, name).model_dump(exclude_none=True)
+                for name in type(self).model_fields if getattr(self, name) is not None}
+
+
 class Problem(_Frozen):
     """A validated problem file."""
 
@@ -140,10 +197,10 @@ class Problem(_Frozen):
     limits: LimitsSpec = LimitsSpec()
     payload: NonNeg | None = None  # [kg] at the tool point; default: the model's
     obstacles: list[Obstacle] = []
-    planners: list[PlannerName] | None = None
+    planners: Annotated[list[PlannerName], BeforeValidator(_some_planner)] | None = None  # omitted: every one that applies
     baseline: Baseline = Baseline()
     expected: Expected = Expected(status="feasible")  # omitted: the problem is expected to be feasible
-    options: dict[str, dict[str, Any]] = {}  # per-planner back-end options, e.g. {toppra: {grid: 800}}
+    options: Options = Options()  # per-planner back-end options, e.g. {toppra: {grid: 800}}
     _source: str = PrivateAttr(default="")
 
     @property

@@ -161,7 +161,7 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
     limits = limits_for(problem, robot)
     payload = robot.payload if problem.payload is None else problem.payload
     names = planners or problem.planners or default_planners(problem, robot)
-    options = {name: dict(opts) for name, opts in problem.options.items()}
+    options = problem.options.for_planners()
     options.setdefault("lspb", {}).setdefault("accel_factor", problem.baseline.accel_factor)
     if problem.task.sensing_range is not None:
         options.setdefault("ruckig_online", {})["sensing_range"] = problem.task.sensing_range
