@@ -21,12 +21,18 @@ def _targets(arm, n, seed):
 
 def test_ik_round_trip_every_branch(arm):
     """1000 random reachable targets: every returned branch reproduces the target by FK to 1e-9 m,
-    keeps the pitch, and lies within the joint limits."""
+    keeps the pitch and the roll (q5), and lies within the joint limits; the configuration the target was
+    made from is one of the branches (completeness)."""
     worst = 0.0
-    for p, psi, roll in _targets(arm, 1000, 0):
+    rng = np.random.default_rng(0)
+    Q = rng.uniform(arm.q_min, arm.q_max, size=(1000, 5))  # as _targets(arm, 1000, 0) draws them
+    for (p, psi, roll), q_true in zip(_targets(arm, 1000, 0), Q):
         sols = arm.ik(p, psi, roll)
         assert sols, p
+        gap = min(float(np.max(np.abs((q - q_true + np.pi) % (2 * np.pi) - np.pi))) for q in sols)
+        assert gap < 1e-6, (q_true, sols)
         for q in sols:
+            assert q[4] == pytest.approx(roll, abs=1e-12)
             T = arm.fk(q)
             worst = max(worst, float(np.linalg.norm(T[:3, 3] - p)))
             assert np.all(q >= arm.q_min - 1e-12) and np.all(q <= arm.q_max + 1e-12)
@@ -78,6 +84,23 @@ def test_nearest_branch_and_base_axis(arm):
     assert all(np.isclose(q[0], 0.7) or np.isclose(abs(q[0] - 0.7), np.pi) for q in q_axis)
     for q in q_axis:
         assert np.linalg.norm(arm.fk(q)[:3, 3] - [0, 0, 1.1]) < 1e-9
+
+
+def test_omitted_pitch_is_one_pitch_for_the_whole_line_task(arm):
+    """The M by straight lines without a tool pitch: one pitch serves every line, so psi = q2 + q3 + q4 is the
+    same at every point of the joint path and at every waypoint (no wrist swing), and the notes say which."""
+    from planner.paths.motion import line_motion
+
+    M = np.array([(0, 0.3, 0.45), (0, 0.8, 0.45), (0, 0.55, 0.6), (0, 0.8, 0.7), (0, 0.3, 0.7)], float)
+    motion = line_motion(arm, M, None)
+    psi = np.concatenate([seg.eval(np.linspace(0, seg.length, 200))[:, 1:4].sum(axis=1) for seg in motion.segments])
+    psi_w = motion.joint_waypoints[:, 1:4].sum(axis=1)
+    assert np.ptp(np.cos(psi)) < 1e-9 and np.ptp(np.sin(psi)) < 1e-9
+    assert np.ptp(np.cos(psi_w)) < 1e-9 and np.ptp(np.sin(psi_w)) < 1e-9
+    (note,) = [n for n in motion.notes if n.startswith("tool pitch chosen")]
+    assert note.startswith(f"tool pitch chosen {np.arctan2(np.sin(psi[0]), np.cos(psi[0])):.4f} rad along every line")
+    for q, p in zip(motion.joint_waypoints, M):
+        assert np.linalg.norm(arm.fk(q)[:3, 3] - p) < 1e-9
 
 
 def test_chosen_pitch_is_valid_and_reported(arm):

@@ -62,6 +62,15 @@ def ik_waypoints(robot, points: np.ndarray, pitch: float | None, q_start: np.nda
     Q, pitches, notes = [], [], []
     q_prev = q_start
     has_pitch = robot.ik_orients
+    if has_pitch and pitch is None:  # one pitch for the whole task, so the wrist does not swing between points
+        common = robot.choose_common_pitch(points)
+        if common is not None:
+            pitch, q_first = common
+            q_prev = q_first if q_prev is None else q_prev
+            notes.append(f"tool pitch chosen {pitch:.4f} rad for every waypoint (the one that keeps all of them "
+                         "farthest from the joint limits and the reach boundary)")
+        else:
+            notes.append("no single tool pitch reaches every waypoint: chosen point by point")
     for i, p in enumerate(np.asarray(points, float)):
         psi = pitch
         try:
@@ -122,7 +131,18 @@ def line_motion(robot, points: np.ndarray, pitch: float | None, stop_at_waypoint
         PathError: a sharp corner without rest or blend; a branch jump or singularity on a line.
     """
     P = _dedupe(np.asarray(points, float))
-    Qw, pitches, notes = ik_waypoints(robot, P, pitch)
+    notes, q_first = [], None
+    if pitch is None and robot.ik_orients:  # one pitch and one branch that serve every point of every line
+        reach_check(robot, P)
+        dense = np.vstack([a + (b - a) * np.linspace(0, 1, max(2, int(np.ceil(np.linalg.norm(b - a) / 0.01)) + 1))[:, None]
+                           for a, b in zip(P[:-1], P[1:])])
+        common = robot.choose_common_pitch(dense)
+        if common is not None:
+            pitch, q_first = common
+            notes.append(f"tool pitch chosen {pitch:.4f} rad along every line (the one that keeps the whole path "
+                         "farthest from the joint limits and the reach boundary)")
+    Qw, pitches, more = ik_waypoints(robot, P, pitch, q_start=q_first)
+    notes += more
     if stop_at_waypoints or len(P) <= 2:
         segs = []
         for i in range(len(P) - 1):

@@ -112,33 +112,74 @@ class LynxmotionIK:
         ok = real & self._within(np.nan_to_num(sols))
         return [BRANCHES[b] for b in range(4) if ok[b]]
 
-    def choose_pitch(self, position, near=None, n: int = 721) -> float:
-        """The pitch psi maximising min(joint-limit margin, reach margin) over the valid branches.
+    def _branches_over_pitch(self, position, psis: np.ndarray, q1_front: float) -> np.ndarray:
+        """:meth:`_branches` at many pitches at once: shape (n, 4, 5), NaN where a branch is not real."""
+        x, y, z = position
+        rho = float(np.hypot(x, y))
+        psis = np.asarray(psis, float)
+        out = np.full((len(psis), 4, 5), np.nan)
+        for b, (sign_r, q1) in enumerate([(1.0, q1_front), (1.0, q1_front), (-1.0, q1_front + np.pi), (-1.0, q1_front + np.pi)]):
+            rw = sign_r * rho + self.L3 * np.sin(psis)
+            zw = z - self.d1 - self.L3 * np.cos(psis)
+            c3 = (rw**2 + zw**2 - self.L1**2 - self.L2**2) / (2 * self.L1 * self.L2)
+            real = np.abs(c3) <= 1 + 1e-12
+            c3 = np.clip(c3, -1.0, 1.0)
+            s3 = np.sqrt(1 - c3 * c3) * (-1.0 if (b % 2 == 0) == (sign_r > 0) else 1.0)
+            q3 = np.arctan2(s3, c3)
+            q2 = np.arctan2(zw, rw) - np.arctan2(self.L2 * s3, self.L1 + self.L2 * c3)
+            rows = np.stack([np.full_like(psis, q1), q2, q3, psis - q2 - q3, np.zeros_like(psis)], axis=-1)
+            out[real, b] = _wrap(rows[real])
+        return out
 
-        The joint margin is the distance to the nearest limit normalised by the joint's range;
-        the reach margin is 1 - |c3| of the two-link wrist solution.
+    def pitch_scores(self, position, near=None, n: int = 721) -> tuple[np.ndarray, np.ndarray]:
+        """``n`` pitches psi in [-pi, pi] and, per pitch and branch (shape (n, 4)), the score
+        min(joint-limit margin, reach margin), -inf where the branch is not real or leaves the limits.
+
+        The joint margin is the distance to the nearest limit of q2..q4 normalised by the joint's
+        range; the reach margin is (1 - |c3|) / 2 of the two-link wrist solution.
         """
         position = np.asarray(position, float)
-        q1 = self._q1(position, near)
-        best, best_score = None, -np.inf
-        for psi in np.linspace(-np.pi, np.pi, n):
-            sols = self._branches(position, psi, 0.0, q1)
-            for q in sols:
-                if np.isnan(q[0]) or not self._within(q):
-                    continue
-                span = self.q_max - self.q_min
-                joint_margin = float(np.min(np.minimum(q - self.q_min, self.q_max - q)[1:4] / span[1:4]))
-                c3 = np.cos(q[2])
-                score = min(joint_margin, 0.5 * (1 - abs(c3)))
-                if score > best_score:
-                    best, best_score = psi, score
-        if best is None:
+        psis = np.linspace(-np.pi, np.pi, n)
+        Q = self._branches_over_pitch(position, psis, self._q1(position, near))
+        span = self.q_max - self.q_min
+        joint = np.min(np.minimum(Q - self.q_min, self.q_max - Q)[..., 1:4] / span[1:4], axis=-1)
+        score = np.minimum(joint, 0.5 * (1 - np.abs(np.cos(Q[..., 2]))))
+        ok = ~np.isnan(Q[..., 0]) & self._within(np.nan_to_num(Q))
+        return psis, np.where(ok, score, -np.inf)
+
+    def choose_pitch(self, position, near=None, n: int = 721) -> float:
+        """The pitch psi whose best branch has the best :meth:`pitch_scores` score at ``position``."""
+        psis, scores = self.pitch_scores(position, near, n)
+        best = scores.max(axis=1)
+        if not np.isfinite(best).any():
+            position = np.asarray(position, float)
             dist = float(np.linalg.norm(position - np.array([0, 0, self.d1])))
             raise UnreachableError(
                 f"point {_fmt(position)}: no tool pitch gives an IK solution within the joint limits",
                 point=position, distance=dist, reach=self.reach,
             )
-        return float(best)
+        return float(psis[int(np.argmax(best))])
+
+    def choose_common_pitch(self, points, n: int = 361) -> tuple[float, np.ndarray] | None:
+        """One pitch and one branch for every point: the pair whose worst score over the points is best, the
+        front branches (facing the points) preferred to reaching over the base.
+
+        Returns:
+            The pitch in [rad] and the branch's configuration at the first point, or None if no pitch keeps
+            one branch within the limits at every point.
+        """
+        points = np.atleast_2d(np.asarray(points, float))
+        worst = None
+        for p in points:
+            psis, s = self.pitch_scores(p, n=n)
+            worst = s if worst is None else np.minimum(worst, s)
+        for branches in ((0, 1), (2, 3)):
+            w = worst[:, branches]
+            if np.isfinite(w).any():
+                k, b = np.unravel_index(int(np.argmax(w)), w.shape)
+                psi = float(psis[k])
+                return psi, self._branches(points[0], psi, 0.0, self._q1(points[0], None))[branches[b]].copy()
+        return None
 
     def singularity_measure(self, Q) -> np.ndarray:
         """Smallest singular value of the position Jacobian at fixed pitch, per configuration.

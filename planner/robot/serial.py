@@ -326,3 +326,11 @@ class SerialRobot:
     def choose_pitch(self, position) -> float:
         """Tool pitch that keeps IK farthest from joint limits and the reach boundary [rad]."""
         return self._ik.choose_pitch(np.asarray(position, float))
+
+    def choose_common_pitch(self, points) -> tuple[float, np.ndarray] | None:
+        """One tool pitch and IK branch for every point (k, 3): the pair that keeps the worst of them farthest
+        from the joint limits and the reach boundary. Returns the pitch [rad] and the branch's configuration
+        at the first point, or None if no pair reaches them all (or IK is position-only)."""
+        if not self.ik_orients:
+            return None
+        return self._ik.choose_common_pitch(np.asarray(points, float))
