@@ -117,7 +117,8 @@ def test_toppra_converges_and_passes_the_verifier(arm):
         ds.append(res.trajectory.duration)
     steps = np.diff(ds)
     assert np.all(steps <= 1e-9) and abs(steps[-1]) < abs(steps[0])
-    assert (ds[0] - ds[-1]) / ds[-1] < 3e-3  # the default grid is within 0.3% of the finest
+    assert abs(steps[-1]) / ds[-1] < 5e-4  # converged in the sense: the last doubling changes < 0.05%
+    assert (ds[0] - ds[-1]) / ds[-1] < 3e-3  # the default grid is within 0.3% of the converged duration
 
 
 def test_torque_limited_toppra_is_feasible_and_slower(arm):

@@ -36,12 +36,16 @@ def test_squeezed_cubic_is_flagged(arm):
 
 def test_torque_below_static_gravity_is_flagged(arm):
     """A shoulder bound below the static gravity torque: the verifier names joint 2; toppra refuses with s."""
-    q = np.array([0.0, 0.0, 0.0, np.pi / 2, 0.0])  # the arm stretched horizontally
+    q = np.array([0.0, 0.0, 0.0, np.pi / 2, 0.0])  # the arm stretched horizontally, the last link folded back
     g = arm.gravity_torque(q, 0.9)
+    # By hand (lever arms about joints 2, 3, 4 along x): link 2, 2 kg at 0.25 m; link 3, 2 kg at 0.75 m; link 4,
+    # 1 kg 0.1 m back from the wrist at 1.0 m; the 0.9 kg pint 0.2 m back. g2 = 9.81 (0.5 + 1.5 + 0.9 + 0.72).
+    np.testing.assert_allclose(g, [0.0, 35.5122, 11.4777, -2.7468, 0.0], atol=1e-9)
     lim = Limits.from_robot(arm, torque=np.maximum(np.abs(g) * 0.5, 1.0))
     hold = Trajectory((cubic_segment(q, q, 1.0),))
     rep = verify(hold, arm, lim, 0.9)
-    assert not rep.feasible and any("torque on joint 2" in v for v in rep.violations)
+    assert not rep.feasible and rep.max_torque_ratio == pytest.approx(2.0, rel=1e-12)
+    assert "torque on joint 2 at t = 0.000 s: |35.51| N m exceeds 17.76 N m (ratio 2.0000)" in rep.violations
     q2 = q.copy()
     q2[0] = 0.5
     m = free_motion(arm, np.array([q, q2]))
