@@ -36,6 +36,9 @@ def load_yaml(path: Path, error: Callable[..., Exception]) -> tuple[Any, dict[tu
         mark = getattr(e, "problem_mark", None)
         line = mark.line + 1 if mark is not None else None
         problem = getattr(e, "problem", None) or str(e).splitlines()[0]
+        context, start = getattr(e, "context", None), getattr(e, "context_mark", None)
+        if context and start is not None and start.line + 1 != line:  # e.g. an unclosed [ opened lines before
+            problem += f" ({context} opened on line {start.line + 1})"
         raise error(str(path), "", f"malformed YAML: {problem}", line) from e
     except RecursionError:
         raise error(str(path), "", "malformed YAML: nested too deeply", None) from None
@@ -67,6 +70,8 @@ def line_of(lines: dict[tuple, int], loc: tuple) -> int | None:
 def validate(model: type[BaseModel], data: Any, path: Path, lines: dict[tuple, int],
              error: Callable[..., Exception], context: dict | None = None) -> Any:
     """Validate ``data`` against a pydantic model, turning the first error into ``error``."""
+    if data is None:
+        raise error(str(path), "", "the file is empty", 1)
     if not isinstance(data, dict):
         raise error(str(path), "", f"expected a mapping at the top level, got {type(data).__name__}", 1)
     try:

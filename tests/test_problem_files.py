@@ -112,7 +112,7 @@ def test_invalid_field_value_names_the_alternatives(tmp_path, free_problem_text)
 
 
 @pytest.mark.parametrize("text, message", [
-    ("", "expected a mapping at the top level"),
+    ("", "the file is empty"),
     ("- 1\n- 2\n", "expected a mapping at the top level, got list"),
     ("just a string\n", "expected a mapping at the top level, got str"),
     ("a: 1\n---\nb: 2\n", "malformed YAML"),
