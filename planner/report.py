@@ -96,7 +96,7 @@ def to_markdown(rows: list[dict]) -> str:
             r = group[0]
             out += [f"- {r['planner']}: **{r['status']}** — {r.get('message', '')}", ""]
             continue
-        if group[0].get("problem_message"):
+        if group[0].get("problem_message") and any(r["feasible"] for r in group):  # else: the bullets below say it
             out += [f"{group[0]['problem_message']}", ""]
         out.append("| planner | verdict | duration [s] | speed-up | v | a | j | τ | path err [mm] | clearance tool / arm [mm] | solve [ms] |")
         out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
