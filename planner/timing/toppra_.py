@@ -71,6 +71,7 @@ class CasadiTorqueConstraint(LinearConstraint):
         self.payload = payload
         self.dof = robot.n_joints
         self.coefficients = coefficients
+        self.identical = True  # one F, g for every grid point: |tau| <= tau_max
         self.set_discretization_type(constraint.DiscretizationType.Interpolation)
 
     def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
@@ -82,9 +83,7 @@ class CasadiTorqueConstraint(LinearConstraint):
         n = self.dof
         F = np.vstack([np.eye(n), -np.eye(n)])
         g = np.concatenate([self.tau_max, self.tau_max])
-        F_vec = np.repeat(F[None], len(gridpoints), axis=0)
-        g_vec = np.repeat(g[None], len(gridpoints), axis=0)
-        return canlinear_colloc_to_interpolate(a, b, c, F_vec, g_vec, None, None, gridpoints)
+        return canlinear_colloc_to_interpolate(a, b, c, F, g, None, None, gridpoints, identical=True)
 
 
 def torque_coefficients(robot, path, s: np.ndarray, payload: float):
