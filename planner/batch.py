@@ -13,7 +13,7 @@ import threading
 import time
 import traceback
 from collections.abc import Callable, Iterable
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, wait, FIRST_COMPLETED
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,7 +21,6 @@ from pathlib import Path
 from planner.deadline import Timeout, deadline
 from planner.errors import PlannerError, ProblemFileError
 from planner.problem import load_problem, problem_paths
-
 
 SCHEDULER_TIMEOUT = 10  # [s] to connect to a dask scheduler
 

@@ -121,7 +121,7 @@ def _solve(args) -> int:
         batch = run_batch(files, args.out, planners, args.workers, args.scheduler, args.timeout, args.resume,
                           plots=not args.no_plots, progress=progress)
     write_summary(batch, args.out, plots=not args.no_plots)
-    for path, msg in batch.invalid:
+    for _, msg in batch.invalid:
         print(msg, file=sys.stderr)
     for name, why in batch.messages.items():
         if not batch.met.get(name, True):

@@ -72,7 +72,8 @@ PlannerName = Annotated[str, AfterValidator(_known_planner)]
 
 def _some_planner(x: Any) -> Any:
     if isinstance(x, list) and not x:
-        raise ValueError("the list is empty: name at least one planner, or omit the field for every planner that applies")
+        raise ValueError("the list is empty: name at least one planner, or omit the field for every planner "
+                         "that applies")
     return x
 
 TASK_KINDS = ("free", "line", "bug2", "workspace", "parallel_workspace", "dynamics")
@@ -197,7 +198,7 @@ class Problem(_Frozen):
     limits: LimitsSpec = LimitsSpec()
     payload: NonNeg | None = None  # [kg] at the tool point; default: the model's
     obstacles: list[Obstacle] = []
-    planners: Annotated[list[PlannerName], BeforeValidator(_some_planner)] | None = None  # omitted: every one that applies
+    planners: Annotated[list[PlannerName], BeforeValidator(_some_planner)] | None = None  # omitted: all that apply
     baseline: Baseline = Baseline()
     expected: Expected = Expected(status="feasible")  # omitted: the problem is expected to be feasible
     options: Options = Options()  # per-planner back-end options, e.g. {toppra: {grid: 800}}
@@ -277,7 +278,8 @@ def _check_task(problem: Problem, path: Path, lines: dict) -> None:
              "that does not stop, use kind: line with stop_at_waypoints: false and a blend_tolerance")
     if task.kind == "line" and not task.stop_at_waypoints and task.blend_tolerance is None:
         fail("stop_at_waypoints", "false needs task.blend_tolerance (m): without a blend the path turns a sharp "
-             "corner without stopping and the velocity would jump there; set blend_tolerance or stop_at_waypoints: true")
+             "corner without stopping and the velocity would jump there; set blend_tolerance or "
+             "stop_at_waypoints: true")
 
 
 def _check_against_robot(problem: Problem, robot, path: Path, lines: dict) -> None:
@@ -292,21 +294,23 @@ def _check_against_robot(problem: Problem, robot, path: Path, lines: dict) -> No
     if is_parallel:
         return
     if not robot.ik_orients:
-        for name, given in (("tool_pitch", problem.task.tool_pitch is not None), ("tool_roll", problem.task.tool_roll != 0)):
-            if given:
-                raise ProblemFileError(str(path), f"task.{name}", f"robot {robot.name!r} has position-only (numeric) "
-                                       "inverse kinematics, which cannot impose a tool orientation; remove the field",
-                                       lines.get(("task", name)))
+        given = {"tool_pitch": problem.task.tool_pitch is not None, "tool_roll": problem.task.tool_roll != 0}
+        for name in (k for k, v in given.items() if v):
+            raise ProblemFileError(str(path), f"task.{name}", f"robot {robot.name!r} has position-only (numeric) "
+                                   "inverse kinematics, which cannot impose a tool orientation; remove the field",
+                                   lines.get(("task", name)))
     n = robot.n_joints
     for name in ("velocity", "acceleration", "jerk", "torque"):
         v = getattr(problem.limits, name)
         if isinstance(v, list) and len(v) != n:
-            raise ProblemFileError(str(path), f"limits.{name}", f"expected 1 or {n} values (one per joint), got {len(v)}",
+            raise ProblemFileError(str(path), f"limits.{name}",
+                                   f"expected 1 or {n} values (one per joint), got {len(v)}",
                                    lines.get(("limits", name)))
     if problem.task.joint_waypoints is not None:
         for i, q in enumerate(problem.task.joint_waypoints):
             if len(q) != n:
-                raise ProblemFileError(str(path), f"task.joint_waypoints[{i}]", f"expected {n} joint values, got {len(q)}",
+                raise ProblemFileError(str(path), f"task.joint_waypoints[{i}]",
+                                       f"expected {n} joint values, got {len(q)}",
                                        lines.get(("task", "joint_waypoints", i)))
     for name in ("q", "qd", "qdd"):
         v = getattr(problem.task, name)

@@ -44,7 +44,8 @@ def rows_for(result, expected=None) -> list[dict]:
         if r is not None:
             row.update(
                 max_vel_ratio=r.max_vel_ratio, max_acc_ratio=r.max_acc_ratio, max_jerk_ratio=r.max_jerk_ratio,
-                max_torque_ratio=r.max_torque_ratio, path_error_m=r.path_error_m, min_clearance_m=r.min_clearance_tool_m,
+                max_torque_ratio=r.max_torque_ratio, path_error_m=r.path_error_m,
+                min_clearance_m=r.min_clearance_tool_m,
                 min_clearance_arm_m=r.min_clearance_arm_m, clearance_link=r.clearance_link,
                 waypoint_error_m=r.waypoint_error_m, joint_margin_rad=r.joint_margin_rad,
                 peak_torque_Nm=max(r.sizing.peak_torque),
@@ -98,7 +99,8 @@ def to_markdown(rows: list[dict]) -> str:
             continue
         if group[0].get("problem_message") and any(r["feasible"] for r in group):  # else: the bullets below say it
             out += [f"{group[0]['problem_message']}", ""]
-        out.append("| planner | verdict | duration [s] | speed-up | v | a | j | τ | path err [mm] | clearance tool / arm [mm] | solve [ms] |")
+        out.append("| planner | verdict | duration [s] | speed-up | v | a | j | τ | path err [mm] | "
+                   "clearance tool / arm [mm] | solve [ms] |")
         out.append("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
         for r in group:
             clear = ""
@@ -106,7 +108,8 @@ def to_markdown(rows: list[dict]) -> str:
                 clear = f"{r['min_clearance_m'] * 1e3:.1f} / {r['min_clearance_arm_m'] * 1e3:.1f}"
             verdict = "✅ feasible" if r["feasible"] else f"❌ {r['status']}"
             out.append(
-                f"| {r['planner']} | {verdict} | {_fmt(r.get('duration_s'), '.3f')} | {_fmt(r.get('speedup'), '.2f')} | "
+                f"| {r['planner']} | {verdict} | {_fmt(r.get('duration_s'), '.3f')} | "
+                f"{_fmt(r.get('speedup'), '.2f')} | "
                 f"{_fmt(r.get('max_vel_ratio'), '.3f')} | {_fmt(r.get('max_acc_ratio'), '.3f')} | "
                 f"{_fmt(r.get('max_jerk_ratio'), '.3g')} | {_fmt(r.get('max_torque_ratio'), '.3f')} | "
                 f"{_fmt(None if r.get('path_error_m') is None else r['path_error_m'] * 1e3, '.3g')} | {clear} | "

@@ -144,7 +144,8 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
             path_err = float(d.max())
             if judge_path and path_err > path_tol:
                 k = int(np.argmax(d))
-                viol.append(f"path deviation {path_err * 1e3:.2f} mm at t = {t[k]:.3f} s exceeds {path_tol * 1e3:.2f} mm")
+                viol.append(f"path deviation {path_err * 1e3:.2f} mm at t = {t[k]:.3f} s exceeds "
+                            f"{path_tol * 1e3:.2f} mm")
         if motion.obstacles:
             clear_tool, clear_arm, clear_link, cviol = _clearance(robot, q, t, motion)
             viol.extend(cviol)

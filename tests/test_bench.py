@@ -14,8 +14,16 @@ from planner.bench.aggregate import aggregate
 from planner.bench.cases import Case, random_case, random_waypoints, torque_bounds, with_torque
 from planner.bench.convergence import convergence_rows
 from planner.bench.machine import PACKAGES, cpu_model, machine_info, package_versions
-from planner.bench.methods import (FIXED, FIXED_TORQUE, README, README_TORQUE, knots, methods_for, pinocchio_model,
-                                   run_method)
+from planner.bench.methods import (
+    FIXED,
+    FIXED_TORQUE,
+    README,
+    README_TORQUE,
+    knots,
+    methods_for,
+    pinocchio_model,
+    run_method,
+)
 from planner.bench.micro import ruckig_us_per_calc
 from planner.bench.quality import case_rows, run_case
 from planner.bench.reading import reading

@@ -143,7 +143,7 @@ def test_overlapping_pillars_never_entered():
         centre = m1 + rng.uniform(0.4, 0.6) * D * u + rng.uniform(-0.3, 0.3) * n
         circles = [(centre + rng.uniform(-0.4, 0.4, 2), rng.uniform(0.15, 0.4)) for _ in range(rng.integers(2, 5))]
         c = rng.uniform(0, 0.05)
-        for turn, path in plan_both(m1, m1 + D * u, circles, c).items():
+        for path in plan_both(m1, m1 + D * u, circles, c).values():
             if isinstance(path, Exception):
                 raise path
             assert _clear(path, circles, c) >= -1e-9

@@ -141,7 +141,7 @@ def test_seed_figure_poses_reachable(robot, pose):
     modes = robot.ik_modes(*pose)
     assert len(modes) == 8
     elbows = [ref_elbows(t) for _, t in modes]
-    for (signs, theta), M in zip(modes, elbows):
+    for (_, theta), _M in zip(modes, elbows):
         assert max(link_errors(*pose, theta)) < 1e-9
         assert robot.singularity(*pose, theta).distance > 0.1
     for i in range(3):                               # each leg's two elbows are distinct points
@@ -189,7 +189,7 @@ def test_type2_distal_links_concurrent(robot):
     M_ref = CENTROID + (RP + L) * w
     assert np.allclose(np.linalg.norm(M_ref - PB, axis=1), S)
     hits = 0
-    for signs, theta in robot.ik_modes(*CENTROID, a):
+    for _, theta in robot.ik_modes(*CENTROID, a):
         sing = robot.singularity(*CENTROID, a, theta)
         if np.allclose(ref_elbows(theta), M_ref, atol=1e-6):
             hits += 1

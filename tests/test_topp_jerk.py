@@ -8,13 +8,12 @@ from scipy.integrate import quad
 from scipy.interpolate import PPoly
 
 import planner
-from planner.timing import jerk_profile, jerk_time
 from planner.errors import SolverError
 from planner.limits import Limits
 from planner.paths.motion import free_motion, ik_waypoints, line_motion
 from planner.problem import limits_for
 from planner.solve import build_motion
-from planner.timing import PlanContext, Status, get_planner
+from planner.timing import PlanContext, Status, get_planner, jerk_profile, jerk_time
 from planner.trajectory import PathSegment
 from planner.verify import verify
 
@@ -60,7 +59,8 @@ def results(arm, motions):
 
 @pytest.mark.parametrize("problem", ["m_line", "m_free", "m_line_torque", "m_line_blend", *BUG2])
 def test_m_problems_verified(arm, motions, results, problem):
-    """On each M and Bug2 problem the 1 kHz verifier (jerk and path judged) finds no violation, the path error is toppra's."""
+    """On each M and Bug2 problem the 1 kHz verifier (jerk and path judged) finds no violation; the path error
+    is toppra's."""
     motion, lim = motions[problem]
     res = results[problem]["topp_jerk"]
     assert res.status == Status.OK and res.follows_path and res.claims_jerk and res.trajectory.jerk_defined

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 
@@ -166,7 +166,7 @@ class ToppraOutputSegment:
         return q, qd, qdd, qddd
 
 
-@lru_cache(maxsize=None)
+@cache
 def _pinocchio_rnea(model_file: str, payload: float):
     """``inv_dyn(q, qd, qdd)`` by ``pin.rnea`` on a Pinocchio model of the model file (cached per file)."""
     import pinocchio as pin

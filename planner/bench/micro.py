@@ -57,8 +57,8 @@ def end_to_end(problem_file: Path, repeats: int) -> list[Row]:
     own), ``plan_ms`` per planner, ``verify_ms`` (the rest of ``solve``), ``outputs_ms`` and
     ``total_ms``; each with its share of the total.
     """
-    from planner.problem import load_problem
     from planner.outputs import write_problem_outputs
+    from planner.problem import load_problem
     from planner.report import rows_for
     from planner.solve import build_motion, solve
 

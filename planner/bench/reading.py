@@ -178,7 +178,8 @@ def speed(rows: list[Row]) -> list[str]:
             continue
         word = "ahead" if r.ratio > 1 else "behind"
         out.append(f"Solve time on {g}: ours {ours.value:.1f} ms, {name} {r.value:.1f} ms (median per-path ratio "
-                   f"{r.ratio:.2f}x ours): we are {word} (our time includes the self-check between grid points and its re-solves).")
+                   f"{r.ratio:.2f}x ours): we are {word} (our time includes the self-check between grid points "
+                   "and its re-solves).")
     shares = pick(rows, section="solve_time", method="toppra", metric="one_pass_share_median")
     if shares:
         out.append("One toppra pass (parameterize on the planner's grid, no self-check) is a median "

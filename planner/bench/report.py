@@ -44,7 +44,8 @@ def to_markdown(rows: list[Row], header: dict) -> str:
         "## 2. Solve time", _solve_tables(rows),
         "## 3. Batch scaling", _batch_table(rows),
         "## 4. Convergence against the grid size",
-        "Our `solve_segment` (what the `toppra` planner runs per segment, its self-check between grid points included) on "
+        "Our `solve_segment` (what the `toppra` planner runs per segment, its self-check between grid points "
+        "included) on "
         "`grid_for(path, N)`: N uniform intervals merged with the spline's knots (grid points below). Duration as "
         "a gap to the converged optimum; time as a ratio to N = 400, the planner's default for spline paths.",
         _convergence_tables(rows),

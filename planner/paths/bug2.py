@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal, Union
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -132,7 +132,7 @@ class Arc:
         return [tangent, -radial / self.radius, -tangent / self.radius**2][order - 1]
 
 
-Primitive = Union[Line, Arc]
+Primitive = Line | Arc
 
 
 @dataclass(frozen=True, eq=False)

@@ -75,7 +75,7 @@ class Curve:
     def sample(self, ds: float) -> tuple[np.ndarray, np.ndarray]:
         """Points (N, 3) in [m] and their arc lengths s (N,), every primitive's ends included."""
         pts, ss, s0 = [], [], 0.0
-        for k, prim in enumerate(self.primitives):
+        for prim in self.primitives:
             L = prim.length
             if L <= 0:
                 continue

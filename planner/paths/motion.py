@@ -134,8 +134,8 @@ def line_motion(robot, points: np.ndarray, pitch: float | None, stop_at_waypoint
     notes, q_first = [], None
     if pitch is None and robot.ik_orients:  # one pitch and one branch that serve every point of every line
         reach_check(robot, P)
-        dense = np.vstack([a + (b - a) * np.linspace(0, 1, max(2, int(np.ceil(np.linalg.norm(b - a) / 0.01)) + 1))[:, None]
-                           for a, b in zip(P[:-1], P[1:])])
+        steps = [max(2, int(np.ceil(np.linalg.norm(b - a) / 0.01)) + 1) for a, b in zip(P[:-1], P[1:])]
+        dense = np.vstack([a + (b - a) * np.linspace(0, 1, k)[:, None] for a, b, k in zip(P[:-1], P[1:], steps)])
         common = robot.choose_common_pitch(dense)
         if common is not None:
             pitch, q_first = common

@@ -13,6 +13,7 @@ import numpy as np
 
 from planner.paths.bug2 import Arc, Bug2Path, Line
 
+
 def _ang(v) -> float:
     return math.atan2(float(v[1]), float(v[0]))
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from functools import lru_cache
+from functools import cache
 from pathlib import Path
 
 from planner.errors import ModelFileError, UnknownNameError
@@ -47,7 +47,7 @@ def load_robot(name_or_path: str | os.PathLike, relative_to: Path | None = None)
     return _load(resolve_model_path(name_or_path, relative_to).resolve())
 
 
-@lru_cache(maxsize=None)
+@cache
 def _load(path: Path):
     from planner.robot.spec import Parallel3RRRSpec, SerialSpec
 

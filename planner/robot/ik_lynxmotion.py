@@ -40,12 +40,18 @@ class LynxmotionIK:
         self.reach = self.L1 + self.L2 + self.L3
         self.q_min, self.q_max = robot.q_min, robot.q_max
 
+    @staticmethod
+    def _sides(q1_front: float) -> list[tuple[float, float]]:
+        """(sign of the horizontal reach, q1) of the four branches: front twice (elbow up, down), back twice."""
+        back = q1_front + np.pi
+        return [(1.0, q1_front), (1.0, q1_front), (-1.0, back), (-1.0, back)]
+
     def _branches(self, position, psi, roll, q1_front):
         """All four branches as (4, 5) with a mask of the geometrically real ones."""
         x, y, z = position
         rho = float(np.hypot(x, y))
         out = np.full((4, 5), np.nan)
-        for b, (sign_r, q1) in enumerate([(1.0, q1_front), (1.0, q1_front), (-1.0, q1_front + np.pi), (-1.0, q1_front + np.pi)]):
+        for b, (sign_r, q1) in enumerate(self._sides(q1_front)):
             r = sign_r * rho
             rw = r + self.L3 * np.sin(psi)
             zw = z - self.d1 - self.L3 * np.cos(psi)
@@ -118,7 +124,7 @@ class LynxmotionIK:
         rho = float(np.hypot(x, y))
         psis = np.asarray(psis, float)
         out = np.full((len(psis), 4, 5), np.nan)
-        for b, (sign_r, q1) in enumerate([(1.0, q1_front), (1.0, q1_front), (-1.0, q1_front + np.pi), (-1.0, q1_front + np.pi)]):
+        for b, (sign_r, q1) in enumerate(self._sides(q1_front)):
             rw = sign_r * rho + self.L3 * np.sin(psis)
             zw = z - self.d1 - self.L3 * np.cos(psis)
             c3 = (rw**2 + zw**2 - self.L1**2 - self.L2**2) / (2 * self.L1 * self.L2)

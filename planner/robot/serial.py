@@ -16,7 +16,6 @@ import numpy as np
 
 from planner.robot.spec import SerialSpec
 
-
 BUCKET = 64   # mapped calls take a multiple of this many samples (the rest padded)
 CHUNK = 1024  # samples per mapped call beyond which long inputs are split
 

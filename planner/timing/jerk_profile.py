@@ -305,7 +305,8 @@ def _solve_qp(prof: JerkProfile, v_lin: np.ndarray, v_k: np.ndarray, floor: floa
     except SolverError as e:
         if prof.qp_solver == "osqp" or "INFEASIBLE" in str(e).upper():  # OSQP would not do better
             raise
-        return solve_qp("osqp", P, q, rows.matrix(nv), rows.lo, rows.up, lb, ub, vs, prof) * dv  # stands in for a numerical failure
+        # OSQP stands in for a numerical failure
+        return solve_qp("osqp", P, q, rows.matrix(nv), rows.lo, rows.up, lb, ub, vs, prof) * dv
 
 
 def _restore(prof: JerkProfile, v: np.ndarray, tol: float) -> np.ndarray:
@@ -368,7 +369,7 @@ def optimize_profile(prof: JerkProfile, x0: np.ndarray | None = None, v0: np.nda
                 raise
     history, mu, rho, beta = [prof.duration(v[: N + 1])], 0.1, 4.0, 1.0
     it = 1
-    for it in range(2, max_iter + 1):
+    for it in range(2, max_iter + 1):  # noqa: B007 - the count is returned
         deadline.check()
         cand = prof.project(_solve_qp(prof, v, v, floor, mu, rho, beta))
         solves += 1

@@ -1,8 +1,9 @@
 """``ruckig_online``: Bug2 run online by a jerk-limited Ruckig controller that never stops on the way.
 
-:class:`RuckigOnline` (on :class:`planner.timing.online.OnlineController`) drives the tool along Bug2 as a robot would that sees a pillar only when it
-comes within its sensing range. Design (Ruckig on the path parameter, one 1-DoF controller at
-1 kHz, the joint state by the chain rule q_dot = q' s_dot, q_ddot = q'' s_dot^2 + q' s_ddot):
+:class:`RuckigOnline` (on :class:`planner.timing.online.OnlineController`) drives the tool along
+Bug2 as a robot would that sees a pillar only when it comes within its sensing range. Design
+(Ruckig on the path parameter, one 1-DoF controller at 1 kHz, the joint state by the chain rule
+q_dot = q' s_dot, q_ddot = q'' s_dot^2 + q' s_ddot):
 
 1. *m-line*: the joint path of the straight line from the tool to m2 (dense IK, branch
    continuity); Ruckig on its arc length s towards (L, 0, 0) under uniform bounds
@@ -308,11 +309,13 @@ class _OnlineBug2:
                 rho /= 2
         else:
             raise InfeasibleError(f"ruckig_online: cannot round detour {k + 1} (pillars "
-                                  f"{list(self.bug2.detours[k].pillars)}) from where it is sensed: " + "; ".join(reasons))
+                                  f"{list(self.bug2.detours[k].pillars)}) from where it is sensed: "
+                                  + "; ".join(reasons))
         path, curve, s_in, s_out, v_c, b = plan
         pillars = ", ".join(str(i) for i in self.bug2.detours[k].pillars)
+        why = f" ({'; '.join(reasons)})" if reasons else ""
         self.events.append(f"detour {k + 1}: pillar {pillars} sensed at {sd:.3f} m/s, replanned onto fillets "
-                           f"{rho * 1e3:.1f} mm, round at {v_c:.3f} m/s" + (f" ({'; '.join(reasons)})" if reasons else ""))
+                           f"{rho * 1e3:.1f} mm, round at {v_c:.3f} m/s{why}")
         self.extras["fillet_radius_m"].append(rho)
         self.extras["cruise_speed"].append(v_c)
         self.extras["splice_offset_rad"].append(path.offset)

@@ -26,4 +26,5 @@ class Spline(Planner):
         t = np.arange(len(Q)) * T
         cs = CubicSpline(t, Q, axis=0, bc_type="clamped")
         poly = PPoly(cs.c, cs.x)
-        return Trajectory((JointPolySegment(poly),), jerk_defined=True), f"{T:g} s per segment, C2 through the via points", {}
+        message = f"{T:g} s per segment, C2 through the via points"
+        return Trajectory((JointPolySegment(poly),), jerk_defined=True), message, {}

@@ -33,8 +33,18 @@ from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.paths.base import JointLine
 from planner.timing.base import PlanContext, Planner
-from planner.timing.jerk_profile import (MARGIN, N_GRID, REFINE_RATIO, JerkProfile, jerk_grid, optimize_profile,
-                                         refine_grid, repair_grid, restrict, start_profile)
+from planner.timing.jerk_profile import (
+    MARGIN,
+    N_GRID,
+    REFINE_RATIO,
+    JerkProfile,
+    jerk_grid,
+    optimize_profile,
+    refine_grid,
+    repair_grid,
+    restrict,
+    start_profile,
+)
 from planner.timing.jerk_time import s_of_t_quintic, time_scaled
 from planner.timing.toppra_ import parameterize, static_torque_check
 from planner.trajectory import PathSegment, Trajectory
