@@ -8,14 +8,8 @@ import numpy as np
 import pytest
 
 from planner.errors import ObstacleError, UnreachableGoalError
-from planner.paths.bug2 import (
-    Arc,
-    Line,
-    line_circle_intersection,
-    min_distance_to_circles,
-    plan_both,
-    plan_bug2,
-)
+from planner.paths.bug2 import plan_both, plan_bug2
+from planner.paths.bug2_geometry import Arc, Line, line_circle_intersection, min_distance_to_circles
 
 TURNS = ("left", "right")
 

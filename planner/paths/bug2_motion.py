@@ -23,7 +23,8 @@ import numpy as np
 
 from planner.errors import InfeasibleError, PathError, PlannerError
 from planner.paths.base import SplinePath
-from planner.paths.bug2 import TURNS, Arc, Bug2Path, Circle, plan_both, plan_bug2
+from planner.paths.bug2 import TURNS, plan_both, plan_bug2
+from planner.paths.bug2_geometry import Arc, Bug2Path, Circle
 from planner.paths.cartesian import Arc3, Curve, Line3, joint_path
 from planner.paths.motion import Motion, ik_waypoints
 from planner.verify import link_names, segment_circle_clearance

@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from planner.paths.bug2 import Arc, Bug2Path, Line
+from planner.paths.bug2_geometry import Arc, Bug2Path, Line
 
 
 def _ang(v) -> float:

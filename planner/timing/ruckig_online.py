@@ -43,7 +43,7 @@ import numpy as np
 
 from planner.errors import InfeasibleError, PathError, PlannerError, SolverError
 from planner.limits import Limits
-from planner.paths.bug2 import Bug2Path, Line, min_distance_to_circles
+from planner.paths.bug2_geometry import Bug2Path, Line, min_distance_to_circles
 from planner.paths.bug2_motion import lift
 from planner.paths.cartesian import Curve, joint_path
 from planner.paths.rounding import SmoothedCurve, rounded_detour
