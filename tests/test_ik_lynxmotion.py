@@ -103,6 +103,17 @@ def test_omitted_pitch_is_one_pitch_for_the_whole_line_task(arm):
         assert np.linalg.norm(arm.fk(q)[:3, 3] - p) < 1e-9
 
 
+def test_pitch_search_form_matches_the_scalar_branches(arm):
+    """The pitch search's vectorised branches equal the scalar IK branches (roll 0) at random targets and pitches."""
+    ik = arm._ik
+    rng = np.random.default_rng(5)
+    for p, _, _ in _targets(arm, 50, 3):
+        psis = rng.uniform(-np.pi, np.pi, 7)
+        q1 = ik._q1(p, None)
+        np.testing.assert_allclose(ik._branches_over_pitch(p, psis, q1),
+                                   np.stack([ik._branches(p, psi, 0.0, q1) for psi in psis]), rtol=0, atol=1e-12)
+
+
 def test_chosen_pitch_is_valid_and_reported(arm):
     """Without a pitch, IK picks one with a solution inside the limits, away from them."""
     p = np.array([0.0, 0.55, 0.6])

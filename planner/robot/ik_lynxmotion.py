@@ -119,7 +119,12 @@ class LynxmotionIK:
         return [BRANCHES[b] for b in range(4) if ok[b]]
 
     def _branches_over_pitch(self, position, psis: np.ndarray, q1_front: float) -> np.ndarray:
-        """:meth:`_branches` at many pitches at once: shape (n, 4, 5), NaN where a branch is not real."""
+        """:meth:`_branches` at many pitches at once (roll 0): shape (n, 4, 5), NaN where a branch is not real.
+
+        The same formulas, vectorised over psi for the pitch search. :meth:`_branches` stays scalar: it
+        runs once per IK sample along every path, where numpy on one-element arrays doubled the cost
+        (m_line's joint paths: 94 ms scalar, 179 ms through this form).
+        """
         x, y, z = position
         rho = float(np.hypot(x, y))
         psis = np.asarray(psis, float)

@@ -76,7 +76,7 @@ class CasadiTorqueConstraint(LinearConstraint):
 
     def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
         pre = self.coefficients
-        if pre is not None and len(pre[0]) == len(gridpoints) and np.array_equal(pre[0], gridpoints):
+        if pre is not None and np.array_equal(pre[0], gridpoints):
             a, b, c = pre[1:]
         else:
             a, b, c = torque_coefficients(self.robot, path.path, gridpoints, self.payload)
