@@ -41,11 +41,7 @@ def _nonneg(x: float) -> float:
     return x
 
 
-Finite = Annotated[float, BeforeValidator(_not_bool), AfterValidator(_finite)]
-Count = Annotated[int, BeforeValidator(_not_bool)]
-Positive = Annotated[Finite, AfterValidator(_positive)]
-NonNeg = Annotated[Finite, AfterValidator(_nonneg)]
-def _length(n: int, what: str):
+def _length(n: int, what: str) -> BeforeValidator:
     """A before-validator: a list must hold ``n`` items (``what`` says which)."""
     def check(x: Any) -> Any:
         if isinstance(x, (list, tuple)) and len(x) != n:
@@ -54,6 +50,10 @@ def _length(n: int, what: str):
     return BeforeValidator(check)
 
 
+Finite = Annotated[float, BeforeValidator(_not_bool), AfterValidator(_finite)]
+Count = Annotated[int, BeforeValidator(_not_bool)]
+Positive = Annotated[Finite, AfterValidator(_positive)]
+NonNeg = Annotated[Finite, AfterValidator(_nonneg)]
 Vec2 = Annotated[list[Finite], _length(2, "[x, y]")]
 Vec3 = Annotated[list[Finite], _length(3, "[x, y, z] in m")]
 PerJoint = Positive | Annotated[list[Positive], Field(min_length=1)]
@@ -71,6 +71,7 @@ PlannerName = Annotated[str, AfterValidator(_known_planner)]
 
 
 def _some_planner(x: Any) -> Any:
+    """An empty planner list is a mistake, not a request for every planner."""
     if isinstance(x, list) and not x:
         raise ValueError("the list is empty: name at least one planner, or omit the field for every planner "
                          "that applies")
@@ -295,10 +296,11 @@ def _check_against_robot(problem: Problem, robot, path: Path, lines: dict) -> No
         return
     if not robot.ik_orients:
         given = {"tool_pitch": problem.task.tool_pitch is not None, "tool_roll": problem.task.tool_roll != 0}
-        for name in (k for k, v in given.items() if v):
-            raise ProblemFileError(str(path), f"task.{name}", f"robot {robot.name!r} has position-only (numeric) "
-                                   "inverse kinematics, which cannot impose a tool orientation; remove the field",
-                                   lines.get(("task", name)))
+        orientation = [name for name, set_ in given.items() if set_]
+        if orientation:
+            raise ProblemFileError(str(path), f"task.{orientation[0]}", f"robot {robot.name!r} has position-only "
+                                   "(numeric) inverse kinematics, which cannot impose a tool orientation; remove the "
+                                   "field", lines.get(("task", orientation[0])))
     n = robot.n_joints
     for name in ("velocity", "acceleration", "jerk", "torque"):
         v = getattr(problem.limits, name)
