@@ -35,6 +35,11 @@ _PLANNER_COLOURS = {
 _SPARE_COLOURS = ("tab:olive", "tab:cyan", "tab:gray", "#1b9e77", "#d95f02", "#7570b3")
 
 
+def _speedup_text(x: float) -> str:
+    """A speed-up for a label: one decimal, two significant digits below 0.1 (0.03, not 0.0)."""
+    return f"{x:.1f}" if x >= 0.095 else f"{x:.2g}"
+
+
 def planner_colour(name: str) -> str:
     """The colour a planner has in every figure (known planners fixed, others by a stable hash)."""
     return _PLANNER_COLOURS.get(name, _SPARE_COLOURS[zlib.crc32(name.encode()) % len(_SPARE_COLOURS)])
@@ -404,7 +409,7 @@ def plot_comparison(rows: Sequence[Mapping], path: Path | str, title: str = "") 
             ax.barh(y, d, color="white", edgecolor=colour, hatch="///", height=0.65, lw=1.2)
         label = f"{d:.3g} s"
         if feasible and base_s is not None and not r.get("baseline") and d > 0:
-            label += f"   ×{base_s / d:.1f}"
+            label += f"   ×{_speedup_text(base_s / d)}"
         if not feasible:
             status = str(r.get("status") or "ok")
             label += "   " + _short("failed verification" if status == "ok" else status)
@@ -461,7 +466,7 @@ def plot_overview(table: Sequence[Mapping], path: Path | str) -> Path:
             else:
                 ax.bar(x, s, width * 0.92, color="white", edgecolor=colour, hatch="///", lw=1.0)
             if n_p * n_k <= 60:
-                ax.text(x, s + 0.01 * top, f"{s:.1f}", ha="center", va="bottom", fontsize=7)
+                ax.text(x, s + 0.01 * top, _speedup_text(s), ha="center", va="bottom", fontsize=7)
     ax.axhline(1.0, color="0.3", ls="--", lw=1.0)
     ax.set_xticks(range(len(problems)), problems, rotation=25 if len(problems) > 4 else 0,
                   ha="right" if len(problems) > 4 else "center")
