@@ -122,6 +122,8 @@ def _solve(args) -> int:
         batch = run_batch(files, args.out, planners, args.workers, args.scheduler, args.timeout, args.resume,
                           plots=not args.no_plots, progress=progress)
     write_summary(batch, args.out, plots=not args.no_plots)
+    if sys.stdout.isatty():
+        _print_table(batch.rows)
     for _, msg in batch.invalid:
         print(msg, file=sys.stderr)
     for name, why in batch.messages.items():
@@ -175,6 +177,29 @@ def _bench(args) -> int:
     path = run_bench(Path(args.out), quick=args.quick)
     print(f"wrote {path}")
     return 0
+
+
+def _print_table(rows: list[dict]) -> None:
+    """Per problem on a terminal: its status, the fastest feasible planner and its speed-up over the baseline."""
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="fastest feasible trajectory per problem")
+    for col, justify in (("problem", "left"), ("status", "left"), ("as expected", "left"), ("fastest", "left"),
+                         ("duration [s]", "right"), ("speed-up", "right")):
+        table.add_column(col, justify=justify)
+    problems: dict[str, list[dict]] = {}
+    for r in rows:
+        problems.setdefault(r["problem"], []).append(r)
+    for name, group in problems.items():
+        timed = [r for r in group if r.get("feasible") and r.get("duration_s") is not None]
+        best = min(timed, key=lambda r: r["duration_s"]) if timed else None
+        status = "feasible" if timed else group[0]["status"] if len(group) == 1 else "infeasible"
+        met = all(r.get("met_expected", True) for r in group)
+        table.add_row(name, status, "yes" if met else "[bold red]no[/]", best["planner"] if best else "",
+                      f"{best['duration_s']:.3f}" if best else "",
+                      f"×{best['speedup']:.2f}" if best and best.get("speedup") else "")
+    Console().print(table)
 
 
 _COMMANDS = {"solve": _solve, "validate": _validate, "report": _report, "workspace": _workspace, "bench": _bench}
