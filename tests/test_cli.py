@@ -249,3 +249,18 @@ def test_resume_resolves_a_problem_whose_outputs_are_incomplete(tmp_path, write_
     assert solve([src], out, "--resume") == 0
     assert "a: feasible ok" in capsys.readouterr().out
     assert (out / "a" / "result.json").exists()
+
+
+def test_terminal_table_names_the_fastest_feasible_planner(tmp_path, write_problem, capsys):
+    """The end-of-solve table (shown on a terminal) gives each problem's fastest feasible planner and speed-up."""
+    from planner.batch import run_batch
+    from planner.cli import _print_table
+
+    write_problem(tmp_path / "in", "p")
+    batch = run_batch([tmp_path / "in"], None, workers=0, plots=False)
+    (toppra,) = [r for r in batch.rows if r["planner"] == "toppra"]
+    capsys.readouterr()
+    _print_table(batch.rows)
+    line = next(ln for ln in capsys.readouterr().out.splitlines() if ln.strip("│ ").startswith("p "))
+    assert "feasible" in line and "toppra" in line and f"{toppra['duration_s']:.3f}" in line
+    assert f"×{toppra['speedup']:.2f}" in line
