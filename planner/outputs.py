@@ -19,6 +19,7 @@ import numpy as np
 from planner import deadline
 
 RESULT_FILE = "result.json"
+SAMPLE_DT = 1e-3  # [s] the trajectory CSVs' and figures' sampling step (the verifier's default rate)
 
 
 def atomic_write(path: Path, data: str | bytes) -> None:
@@ -54,10 +55,16 @@ def completed_rows(problem_dir: Path, source: str | Path, planners: list[str] | 
     return data.get("rows")
 
 
-def trajectory_csv(trajectory, robot, payload: float, dt: float = 1e-3) -> str:
-    """The trajectory sampled every ``dt`` with inverse-dynamics torques, as CSV text."""
-    t, q, qd, qdd, _ = trajectory.sample(dt)
-    tau = robot.inverse_dynamics(q, qd, qdd, payload)
+def trajectory_csv(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, tau: np.ndarray) -> str:
+    """A sampled trajectory as CSV text, header ``t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun``.
+
+    Args:
+        t: Sample times in [s]. Shape (N,).
+        q: Joint positions in [rad]. Shape (N, n).
+        qd: Joint velocities in [rad/s]. Shape (N, n).
+        qdd: Joint accelerations in [rad/s^2]. Shape (N, n).
+        tau: Joint torques in [N m] (inverse dynamics of the samples). Shape (N, n).
+    """
     n = q.shape[1]
     header = ["t"] + [f"{p}{j + 1}" for p in ("q", "qd", "qdd", "tau") for j in range(n)]
     data = np.column_stack([t, q, qd, qdd, tau]) + 0.0  # + 0.0: no "-0" in the file
@@ -111,15 +118,18 @@ def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plot
 
         limits = limits_for(problem, robot)
         payload = robot.payload if problem.payload is None else problem.payload
+        samples = {}  # planner -> (t, q, qd, qdd, qddd, tau) at 1 ms, for its CSV and its figure
         for name, o in result.outcomes.items():
             if o.trajectory is not None:
                 deadline.check()
-                atomic_write(d / f"{name}.csv", trajectory_csv(o.trajectory, robot, payload))
+                t, q, qd, qdd, qddd = o.trajectory.sample(SAMPLE_DT)
+                samples[name] = (t, q, qd, qdd, qddd, robot.inverse_dynamics(q, qd, qdd, payload))
+                atomic_write(d / f"{name}.csv", trajectory_csv(t, q, qd, qdd, samples[name][5]))
         keys = result.extras.get("key_configurations") or {}
         if keys:
             atomic_write(d / "key_configurations.csv", key_configurations_csv(keys, robot))
         if plots:
-            _plots(problem, result, rows, robot, limits, payload, d)
+            _plots(problem, result, rows, robot, limits, samples, d)
     data = {
         "problem": problem.name, "source": problem.source,
         "source_hash": file_hash(problem.source) if problem.source else None,
@@ -136,16 +146,13 @@ def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plot
     return d
 
 
-def _plots(problem, result, rows, robot, limits, payload, d: Path) -> None:
+def _plots(problem, result, rows, robot, limits, samples: dict, d: Path) -> None:
     from planner.plot.trajectory import plot_comparison, plot_joints, plot_tool_path
 
     paths = {}
-    for name, o in result.outcomes.items():
-        if o.trajectory is None:
-            continue
+    for name, (t, q, qd, qdd, qddd, tau) in samples.items():
+        o = result.outcomes[name]
         deadline.check()
-        t, q, qd, qdd, qddd = o.trajectory.sample(1e-3)
-        tau = robot.inverse_dynamics(q, qd, qdd, payload)
         verdict = "feasible" if o.feasible else "NOT feasible"
         plot_joints(t, q, qd, qdd, qddd, tau, limits, d / f"{name}.png",
                     title=f"{problem.name} — {name} ({o.trajectory.duration:.3f} s, {verdict})")

@@ -27,6 +27,7 @@ from scipy.spatial import cKDTree
 from planner.limits import Limits
 
 DPI = 110
+ENVELOPE_BUCKETS = 2000  # curves longer than twice this are drawn as their min/max envelope
 BASELINE_GREY = "#9a9a9a"
 _PLANNER_COLOURS = {
     "toppra": "tab:blue", "ruckig": "tab:orange", "topp_jerk": "tab:green", "ruckig_online": "tab:red",
@@ -57,6 +58,21 @@ def _save(fig: Figure, path: Path | str, rect: tuple | None = None) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=DPI)
     return path
+
+
+def _envelope(t: np.ndarray, y: np.ndarray, buckets: int = ENVELOPE_BUCKETS) -> tuple[np.ndarray, np.ndarray]:
+    """A long curve thinned for drawing: the minimum and maximum of each of ``buckets`` runs of samples.
+
+    At a figure's width (about 1000 pixels) this draws the same picture, peaks included, from a
+    few thousand points instead of one per millisecond (a 300 s trajectory has 300 001).
+    """
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    if len(t) <= 2 * buckets:
+        return t, y
+    start = np.linspace(0, len(t), buckets + 1).astype(int)[:-1]
+    end = np.append(start[1:], len(t)) - 1
+    lo, hi = np.minimum.reduceat(y, start), np.maximum.reduceat(y, start)
+    return np.column_stack([t[start], t[end]]).ravel(), np.column_stack([lo, hi]).ravel()
 
 
 def _finite(*arrays) -> np.ndarray:
@@ -138,7 +154,7 @@ def plot_joints(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, q
             continue
         data = np.asarray(data, float)
         for j in range(n):
-            ax.plot(t, data[:, j], color=colours[j], lw=1.2, label=f"q{j + 1}")
+            ax.plot(*_envelope(t, data[:, j]), color=colours[j], lw=1.2, label=f"q{j + 1}")
         if lim is not None:
             _joint_limit_lines(ax, -np.asarray(lim, float), lim, colours)
     _position_limits(axes[0], q, limits, colours)
