@@ -100,6 +100,20 @@ def test_every_path_follower_keeps_tool_and_arm_clear(name):
         assert not o.feasible and any("hits pillar" in v for v in o.report.violations), planner_name
 
 
+def test_omitted_pitch_takes_the_first_candidate_that_clears(arm):
+    """bug2_pillar without a tool pitch: IK keeps the pint upright (pitch 0, the first candidate), the note says so,
+    and along the joint paths psi = q2 + q3 + q4 stays 0 and the whole arm stays clear (numpy FK)."""
+    problem = planner.load_problem(PROBLEMS / "bug2_pillar.yaml")
+    m1, m2 = np.array(problem.task.waypoints)
+    pillars = [(tuple(o.cylinder.center), o.cylinder.radius) for o in problem.obstacles]
+    motion = bug2_motion(arm, m1, m2, pillars, clearance=problem.task.clearance, pitch=None)
+    assert motion.notes[0].startswith("tool pitch 0 rad chosen, the first candidate whose whole arm clears")
+    Q = np.vstack([seg.q_knots for seg in motion.segments])
+    psi = Q[:, 1:4].sum(axis=1)
+    assert np.max(np.abs(np.sin(psi))) < 1e-9 and np.min(np.cos(psi)) > 0
+    assert _clearances(arm, Q, motion.obstacles)[1].min() >= 0.0
+
+
 def test_auto_turn_avoids_sweeping_the_arm_into_the_pillar(arm):
     """Where the fixed left turn would sweep the forearm through the pillar (numpy FK along its joint paths),
     auto takes the right turn, whose whole arm stays clear, and the notes say so."""

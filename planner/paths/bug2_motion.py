@@ -33,6 +33,9 @@ REST_TOL = 1e-6      # [m] m1 and m2 must be reached this closely
 _ARM_TOL = 1e-9      # [m] a link this close to a pillar still counts as clear
 _TOOL_TOL = 1e-6     # [m] the tool may come this much inside its margin (IK and spline error)
 _REF_DS = 5e-4       # [m] spacing of the reference polyline
+PITCH_CANDIDATES = (0.0, 0.2618, -0.2618, 0.5236, -0.5236, 0.7854, -0.7854)
+"""Tool pitches [rad] tried, in order, when a Bug2 task gives none: upright (the seed's pint), then
+15, 30 and 45 degrees either way."""
 
 _LYNXMOTION_LINKS = {"base": "base column", "link 1": "turret", "link 2": "upper arm", "link 3": "forearm",
                      "link 4": "wrist link", "link 5": "tool"}
@@ -91,8 +94,8 @@ def bug2_motion(robot, start, goal, circles: Sequence[Circle], clearance: float 
             clear of the pillars by their own capsule radii (models/*.yaml ``radius``).
         turn: "left", "right" (forced; its arm clearance is reported, the verifier judges) or
             "auto" (the direction whose whole arm stays clear, the shorter if both).
-        pitch: Tool pitch in [rad] (Lynxmotion psi = q2 + q3 + q4), held along the path; None lets IK
-            choose it at every rest point, interpolated linearly in between.
+        pitch: Tool pitch in [rad] (Lynxmotion psi = q2 + q3 + q4), held along the path. None: the first
+            of :data:`PITCH_CANDIDATES` whose whole arm clears (upright first; the note says which).
         roll: Tool roll in [rad].
         ds: IK sampling step along the path in [m].
 
@@ -127,6 +130,40 @@ def bug2_motion(robot, start, goal, circles: Sequence[Circle], clearance: float 
     else:
         plans = {turn: plan_bug2(start[:2], goal[:2], pillars, clearance, turn)}
 
+    if pitch is None and robot.ik_orients:
+        return _search_pitch(robot, plans, z, pillars, clearance, turn, roll, ds)
+    chosen, notes, built = _take_turn(robot, plans, z, pillars, clearance, turn, pitch, roll, ds)
+    return _motion(robot, chosen, z, pillars, clearance, pitch, roll, built, notes)
+
+
+def _search_pitch(robot, plans, z: float, pillars, clearance: float, turn: str, roll: float, ds: float) -> Motion:
+    """Bug2 with the first of :data:`PITCH_CANDIDATES` that IK reaches and whose whole arm clears.
+
+    With a forced turn and no candidate clear, the first one IK reaches is taken (the verifier judges);
+    with neither, the first candidate's error is raised.
+    """
+    first_error, fallback = None, None
+    for k, psi in enumerate(PITCH_CANDIDATES):
+        try:
+            chosen, notes, built = _take_turn(robot, plans, z, pillars, clearance, turn, psi, roll, ds)
+        except PlannerError as e:
+            first_error = first_error or e
+            continue
+        if chosen.clearance.holds:
+            tried = ", ".join(f"{p:.4g}" for p in PITCH_CANDIDATES[:k])
+            why = f" ({tried} rad: the arm would not clear or IK fails)" if tried else ""
+            notes = [f"tool pitch {psi:.4g} rad chosen, the first candidate whose whole arm clears{why}", *notes]
+            return _motion(robot, chosen, z, pillars, clearance, psi, roll, built, notes)
+        fallback = fallback or (psi, chosen, notes, built)
+    if fallback is None:
+        raise first_error
+    psi, chosen, notes, built = fallback
+    notes = [f"tool pitch {psi:.4g} rad: no candidate keeps the whole arm clear on the forced turn", *notes]
+    return _motion(robot, chosen, z, pillars, clearance, psi, roll, built, notes)
+
+
+def _take_turn(robot, plans, z: float, pillars, clearance: float, turn: str, pitch, roll: float, ds: float):
+    """Joint paths of each turn's Bug2 path at ``pitch``, and the turn taken: (chosen, notes, built)."""
     built: dict[str, _Candidate] = {}
     failed: dict[str, PlannerError] = {}
     for name, path in plans.items():
@@ -147,7 +184,7 @@ def bug2_motion(robot, start, goal, circles: Sequence[Circle], clearance: float 
         c = chosen.clearance
         verdict = "clear" if c.holds else "NOT clear (the verifier will judge)"
         notes.append(f"turn {turn} (forced): whole arm {verdict}: {_describe(robot, c)}")
-    return _motion(robot, chosen, z, pillars, clearance, pitch, roll, built, notes)
+    return chosen, notes, built
 
 
 def lift(prim, z: float):
