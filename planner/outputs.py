@@ -123,8 +123,9 @@ def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plot
             if o.trajectory is not None:
                 deadline.check()
                 t, q, qd, qdd, qddd = o.trajectory.sample(SAMPLE_DT)
-                samples[name] = (t, q, qd, qdd, qddd, robot.inverse_dynamics(q, qd, qdd, payload))
-                atomic_write(d / f"{name}.csv", trajectory_csv(t, q, qd, qdd, samples[name][5]))
+                tau = robot.inverse_dynamics(q, qd, qdd, payload)
+                samples[name] = (t, q, qd, qdd, qddd, tau)
+                atomic_write(d / f"{name}.csv", trajectory_csv(t, q, qd, qdd, tau))
         keys = result.extras.get("key_configurations") or {}
         if keys:
             atomic_write(d / "key_configurations.csv", key_configurations_csv(keys, robot))

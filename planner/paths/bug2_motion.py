@@ -33,7 +33,7 @@ REST_TOL = 1e-6      # [m] m1 and m2 must be reached this closely
 _ARM_TOL = 1e-9      # [m] a link this close to a pillar still counts as clear
 _TOOL_TOL = 1e-6     # [m] the tool may come this much inside its margin (IK and spline error)
 _REF_DS = 5e-4       # [m] spacing of the reference polyline
-PITCH_CANDIDATES = (0.0, 0.2618, -0.2618, 0.5236, -0.5236, 0.7854, -0.7854)
+PITCH_CANDIDATES = tuple(float(np.radians(d)) for d in (0, 15, -15, 30, -30, 45, -45))
 """Tool pitches [rad] tried, in order, when a Bug2 task gives none: upright (the seed's pint), then
 15, 30 and 45 degrees either way."""
 
