@@ -12,7 +12,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.interpolate import PPoly
+
+from planner.ppoly import PPoly
 
 
 @dataclass(frozen=True)
@@ -20,7 +21,7 @@ class JointPolySegment:
     """Joint positions as a piecewise polynomial of time.
 
     Attributes:
-        poly: ``scipy.interpolate.PPoly`` with breakpoints from 0 to ``duration`` in [s] and values
+        poly: a :class:`~planner.ppoly.PPoly` with breakpoints from 0 to ``duration`` in [s] and values
             of shape (n,) in [rad].
     """
 

@@ -11,7 +11,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.interpolate import CubicSpline
+
+from planner.ppoly import cubic_spline
 
 
 class GeometricPath:
@@ -76,7 +77,7 @@ class SplinePath(GeometricPath):
     q_knots: np.ndarray
 
     def __post_init__(self):
-        object.__setattr__(self, "_spline", CubicSpline(self.s_knots, self.q_knots, axis=0, bc_type="not-a-knot"))
+        object.__setattr__(self, "_spline", cubic_spline(self.s_knots, self.q_knots, "not-a-knot"))
 
     @property
     def length(self) -> float:

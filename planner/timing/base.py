@@ -8,10 +8,10 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.interpolate import PPoly
 
 from planner.errors import PlannerError
 from planner.limits import Limits
+from planner.ppoly import PPoly
 from planner.trajectory import Trajectory
 
 

@@ -6,8 +6,8 @@ q(t) = q0 + Delta (3 (t/T)^2 - 2 (t/T)^3); peak speed 1.5 |Delta| / T, peak acce
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import PPoly
 
+from planner.ppoly import PPoly
 from planner.timing.base import PlanContext, Planner
 from planner.trajectory import JointPolySegment, Trajectory
 

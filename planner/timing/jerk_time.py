@@ -11,9 +11,9 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.interpolate import PPoly
 
 from planner.errors import SolverError
+from planner.ppoly import PPoly
 
 if TYPE_CHECKING:
     from planner.timing.jerk_profile import JerkProfile

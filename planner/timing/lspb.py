@@ -10,9 +10,9 @@ Delta. All joints share the segment time T (synchronised). The default blend acc
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import PPoly
 
 from planner.errors import PlannerError
+from planner.ppoly import PPoly
 from planner.timing.base import PlanContext, Planner, merge_ppolys
 from planner.trajectory import JointPolySegment, Trajectory
 

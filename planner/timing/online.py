@@ -11,10 +11,10 @@ from __future__ import annotations
 
 import numpy as np
 import ruckig
-from scipy.interpolate import PPoly
 
 from planner.errors import SolverError
 from planner.limits import Limits
+from planner.ppoly import PPoly
 from planner.timing.ruckig_ import UNLIMITED_JERK
 
 DT = 1e-3          # [s] control period

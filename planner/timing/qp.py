@@ -10,7 +10,6 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-import qpsolvers
 import scipy.sparse as sp
 
 from planner.errors import SolverError
@@ -47,6 +46,8 @@ def solve_qp(solver: str, P: sp.csc_matrix, q: np.ndarray, A: sp.csc_matrix, lo:
         return x
     if solver != "osqp":
         raise SolverError(f"QP solver '{solver}' does not exist. Available: piqp, osqp")
+    import qpsolvers  # OSQP through qpsolvers loads jinja2 and every solver adapter: only when asked for
+
     eq = lo == up
     has_up, has_lo = ~eq & np.isfinite(up), ~eq & np.isfinite(lo)
     A = A.tocsr()

@@ -20,12 +20,12 @@ import weakref
 
 import numpy as np
 import ruckig
-from scipy.interpolate import PPoly
 
 from planner import deadline
 from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.paths.base import JointLine
+from planner.ppoly import PPoly
 from planner.timing.base import PlanContext, Planner, merge_ppolys
 from planner.trajectory import JointPolySegment, PathSegment, Trajectory
 

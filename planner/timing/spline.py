@@ -8,8 +8,8 @@ first and last point (clamped end conditions).
 from __future__ import annotations
 
 import numpy as np
-from scipy.interpolate import CubicSpline, PPoly
 
+from planner.ppoly import cubic_spline
 from planner.timing.base import PlanContext, Planner
 from planner.trajectory import JointPolySegment, Trajectory
 
@@ -24,7 +24,6 @@ class Spline(Planner):
         T = ctx.segment_time
         Q = ctx.motion.joint_waypoints
         t = np.arange(len(Q)) * T
-        cs = CubicSpline(t, Q, axis=0, bc_type="clamped")
-        poly = PPoly(cs.c, cs.x)
+        poly = cubic_spline(t, Q, "clamped")
         message = f"{T:g} s per segment, C2 through the via points"
         return Trajectory((JointPolySegment(poly),), jerk_defined=True), message, {}

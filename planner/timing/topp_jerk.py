@@ -27,11 +27,11 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from scipy.interpolate import PPoly
 
 from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.paths.base import JointLine
+from planner.ppoly import PPoly
 from planner.timing.base import PlanContext, Planner
 from planner.timing.jerk_profile import (
     MARGIN,

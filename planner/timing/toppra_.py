@@ -17,17 +17,20 @@ from __future__ import annotations
 from functools import lru_cache
 
 import numpy as np
-import toppra
-import toppra.algorithm as algo
-import toppra.constraint as constraint
-from scipy.interpolate import PPoly
-from toppra.constraint.linear_constraint import LinearConstraint, canlinear_colloc_to_interpolate
 
 from planner import deadline
+from planner.deferred import deferred
 from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
+from planner.ppoly import PPoly
 from planner.timing.base import PlanContext, Planner
 from planner.trajectory import PathSegment, Trajectory
+
+with deferred("matplotlib", "matplotlib.pyplot", "scipy.interpolate"):  # toppra: its own plots, splines
+    import toppra
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+    from toppra.constraint.linear_constraint import LinearConstraint, canlinear_colloc_to_interpolate
 
 toppra.setup_logging("CRITICAL")
 

@@ -1,0 +1,107 @@
+"""Piecewise polynomials and cubic splines in plain numpy.
+
+The subset of ``scipy.interpolate`` the planners use — ``PPoly(c, x)`` evaluated with
+derivatives, and ``CubicSpline`` with not-a-knot or clamped ends — with the same coefficient
+layout and the same results, so that a solve does not load ``scipy.interpolate`` (it alone costs
+about half a second of start-up, most of it in ``scipy.special``).
+
+The spline's end conditions follow de Boor, "A Practical Guide to Splines" (2001), ch. IV:
+the slopes at the knots solve a tridiagonal system (LAPACK's banded solver, as SciPy does).
+"""
+
+from __future__ import annotations
+
+from math import factorial
+
+import numpy as np
+
+
+class PPoly:
+    """A piecewise polynomial in the power basis, as ``scipy.interpolate.PPoly``.
+
+    On interval i, ``x[i] <= t < x[i+1]`` (the last one closed), the value is
+    ``sum_j c[j, i] * (t - x[i]) ** (k - 1 - j)``; outside ``[x[0], x[-1]]`` the end pieces extend.
+
+    Attributes:
+        c: Coefficients, highest power first. Shape (k, m, ...) for m intervals.
+        x: Breakpoints, increasing. Shape (m + 1,).
+    """
+
+    def __init__(self, c, x):
+        self.c = np.asarray(c, float)
+        self.x = np.ascontiguousarray(x, float)
+        if self.c.ndim < 2 or self.c.shape[1] != len(self.x) - 1:
+            raise ValueError(f"expected coefficients of shape (k, {len(self.x) - 1}, ...), got {self.c.shape}")
+
+    def __call__(self, t, nu: int = 0) -> np.ndarray:
+        """The ``nu``-th derivative at ``t``; shape ``t.shape + c.shape[2:]``."""
+        t = np.asarray(t, float)
+        shape = t.shape + self.c.shape[2:]
+        k = self.c.shape[0]
+        if nu >= k:
+            return np.zeros(shape)
+        flat = t.ravel()
+        i = np.clip(np.searchsorted(self.x, flat, side="right") - 1, 0, len(self.x) - 2)
+        dt = (flat - self.x[i]).reshape((-1,) + (1,) * (self.c.ndim - 2))
+        powers = np.arange(k - 1, nu - 1, -1)
+        scale = np.array([factorial(p) // factorial(p - nu) for p in powers], float)
+        ci = self.c[: k - nu, i]
+        y = ci[0] * scale[0]
+        for j in range(1, k - nu):
+            y = y * dt + ci[j] * scale[j]
+        return y.reshape(shape)
+
+
+def cubic_spline(x, y, bc_type: str = "not-a-knot") -> PPoly:
+    """The C2 cubic spline through ``y[i]`` at ``x[i]``, as ``scipy.interpolate.CubicSpline(x, y, axis=0)``.
+
+    Args:
+        x: Knots, strictly increasing. Shape (m + 1,), m >= 1.
+        y: Values at the knots. Shape (m + 1,) or (m + 1, n).
+        bc_type: ``"not-a-knot"`` (third derivative continuous at the second and second-last knot)
+            or ``"clamped"`` (zero first derivative at both ends).
+    """
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    vector = y.ndim > 1
+    Y = y.reshape(len(x), -1)
+    dx = np.diff(x)
+    slope = np.diff(Y, axis=0) / dx[:, None]
+    m = len(dx)
+    if bc_type == "clamped":
+        d = _slopes(dx, slope, x, clamped=True)
+    elif bc_type != "not-a-knot":
+        raise ValueError(f"bc_type must be 'not-a-knot' or 'clamped', got {bc_type!r}")
+    elif m == 1:
+        d = np.vstack([slope, slope])
+    elif m == 2:  # not-a-knot on three points: the one parabola through them
+        A = np.array([[1.0, 1.0, 0.0], [dx[1], 2 * (dx[0] + dx[1]), dx[0]], [0.0, 1.0, 1.0]])
+        b = np.vstack([2 * slope[0], 3 * (dx[0] * slope[1] + dx[1] * slope[0]), 2 * slope[1]])
+        d = np.linalg.solve(A, b)
+    else:
+        d = _slopes(dx, slope, x, clamped=False)
+    t = (d[:-1] + d[1:] - 2 * slope) / dx[:, None]
+    c = np.stack([t / dx[:, None], (slope - d[:-1]) / dx[:, None] - t, d[:-1], Y[:-1]])
+    return PPoly(c if vector else c[:, :, 0], x)
+
+
+def _slopes(dx: np.ndarray, slope: np.ndarray, x: np.ndarray, clamped: bool) -> np.ndarray:
+    """The first derivatives at the knots: a tridiagonal system, in LAPACK's banded layout."""
+    from scipy.linalg import solve_banded  # loaded with scipy.sparse.linalg anyway; far lighter than interpolate
+
+    n = len(dx) + 1
+    A = np.zeros((3, n))  # rows: upper diagonal (shifted right), diagonal, lower diagonal (shifted left)
+    r = np.zeros((n, slope.shape[1]))
+    A[1, 1:-1] = 2 * (dx[:-1] + dx[1:])
+    A[0, 2:] = dx[:-1]
+    A[2, :-2] = dx[1:]
+    r[1:-1] = 3 * (dx[1:, None] * slope[:-1] + dx[:-1, None] * slope[1:])
+    if clamped:
+        A[1, 0] = A[1, -1] = 1.0
+    else:
+        d0, d1 = x[2] - x[0], x[-1] - x[-3]
+        A[1, 0], A[0, 1] = dx[1], d0
+        r[0] = ((dx[0] + 2 * d0) * dx[1] * slope[0] + dx[0] ** 2 * slope[1]) / d0
+        A[1, -1], A[2, -2] = dx[-2], d1
+        r[-1] = (dx[-1] ** 2 * slope[-2] + (2 * d1 + dx[-1]) * dx[-2] * slope[-1]) / d1
+    return solve_banded((1, 1), A, r, overwrite_ab=True, overwrite_b=True, check_finite=False)

@@ -1,0 +1,44 @@
+"""planner.ppoly against scipy.interpolate (the reference it replaces on the start-up path)."""
+
+import numpy as np
+import pytest
+from scipy.interpolate import CubicSpline
+from scipy.interpolate import PPoly as ScipyPPoly
+
+from planner.ppoly import PPoly, cubic_spline
+
+
+@pytest.mark.parametrize("shape", [(6, 5), (4, 7, 3)])
+def test_ppoly_matches_scipy_with_derivatives_and_extrapolation(shape):
+    """Values and derivatives 0..6 agree with scipy's PPoly inside, at and beyond the breakpoints."""
+    rng = np.random.default_rng(1)
+    c = rng.normal(size=shape)
+    x = np.sort(rng.uniform(0.0, 3.0, shape[1] + 1))
+    t = np.concatenate([np.linspace(x[0] - 1, x[-1] + 1, 301), x])
+    ours, ref = PPoly(c, x), ScipyPPoly(c, x)
+    for nu in range(7):
+        np.testing.assert_allclose(ours(t, nu), ref(t, nu), rtol=1e-12, atol=1e-12)
+    assert ours(1.0).shape == ref(1.0).shape
+
+
+@pytest.mark.parametrize("bc", ["not-a-knot", "clamped"])
+@pytest.mark.parametrize("m", [1, 2, 3, 5, 400])
+def test_cubic_spline_matches_scipy(bc, m):
+    """Not-a-knot and clamped splines equal scipy's CubicSpline(axis=0) on uneven knots, derivatives 0..3."""
+    rng = np.random.default_rng(m)
+    x = np.cumsum(rng.uniform(1e-3, 1.0, m + 1))
+    y = rng.normal(size=(m + 1, 6))
+    ours, ref = cubic_spline(x, y, bc), CubicSpline(x, y, axis=0, bc_type=bc)
+    t = np.linspace(x[0] - 0.2, x[-1] + 0.2, 997)
+    for nu in range(4):
+        scale = max(1.0, float(np.abs(ref(t, nu)).max()))
+        np.testing.assert_allclose(ours(t, nu), ref(t, nu), rtol=0, atol=1e-10 * scale)
+    np.testing.assert_allclose(cubic_spline(x, y[:, 0], bc)(t), ref(t)[:, 0], atol=1e-10)
+
+
+def test_bad_inputs_are_refused():
+    """A coefficient array that does not fit the breakpoints, or an unknown end condition, is an error."""
+    with pytest.raises(ValueError):
+        PPoly(np.ones((3, 2)), [0.0, 1.0])
+    with pytest.raises(ValueError):
+        cubic_spline([0.0, 1.0, 2.0], [0.0, 1.0, 0.0], "natural")
