@@ -149,7 +149,21 @@ def _segment(path, limits: Limits):
         j = limits.j_max if limits.j_max is not None else UNLIMITED_JERK
         return JointPolySegment(rest_to_rest(path.q0, path.q1, limits.v_max, limits.a_max, j)), None
     bounds, s_t = best_path_bounds(path, limits)
+    pieces = _pieces_segment(path, limits)
+    if pieces is not None and pieces[0].x[-1] < s_t.x[-1]:
+        return PathSegment(path, pieces[0]), pieces[1]
     return PathSegment(path, s_t), bounds
+
+
+def _pieces_segment(path, limits: Limits):
+    """s(t) along the path cut into pieces with their own limits (:mod:`planner.timing.ruckig_pieces`), or None."""
+    from planner.timing.ruckig_pieces import piecewise_s_of_t
+
+    j = limits.j_max if limits.j_max is not None else np.full_like(limits.v_max, UNLIMITED_JERK)
+    try:
+        return piecewise_s_of_t(path, limits, j)
+    except (InfeasibleError, SolverError):
+        return None
 
 
 def torque_ratio(segment, robot, limits: Limits, payload: float, rate: float = 2000.0) -> float:

@@ -1,0 +1,191 @@
+"""Ruckig along a path cut into pieces, each with its own path-parameter limits.
+
+Uniform limits on s (``ruckig_.path_bounds``) are set by the worst point of the whole path: on
+a blended Cartesian path the 1 cm blends have millimetre curvature radii, and the straight lines
+are then crawled at the blends' speed. Here the path is cut where its pointwise speed scale
+``w(s) = min_j min(v_j / |q_j'|, sqrt(a_j / |q_j''|), cbrt(j_j / |q_j'''|))`` changes by more than a
+factor, every piece gets the uniform bounds of its own points (the same closed forms, so the
+joint limits hold along it), and the pieces are joined state to state at zero path acceleration
+with junction speeds from a forward–backward pass: the distance a jerk-limited velocity change
+v0 -> v1 at rest acceleration needs is (v0 + v1) / 2 * T, T = |dv| / A + A / J (or 2 sqrt(|dv| / J)
+when A is not reached). Ruckig (Berscheid & Kroeger, RSS 2021) then times each piece from its
+start state to its target state (target velocities are a Ruckig input); s(t) is their chain.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import ruckig
+
+from planner import deadline
+from planner.errors import InfeasibleError, SolverError
+from planner.limits import Limits
+from planner.ppoly import PPoly
+
+N_POINTS = 4001  # grid on which the path's derivatives bound the limits
+RATIO = 0.8      # a piece ends where its speed scale leaves [RATIO, 1/RATIO] of its running extremes
+MIN_POINTS = 1   # grid intervals per piece at least
+BETAS = np.linspace(0.5, 0.995, 12)  # shares of each piece's speed scale tried
+FIT = 1e-5       # share of a piece's length left over by its speed change (Ruckig's tolerance)
+
+
+def path_derivatives(path, n: int = N_POINTS) -> tuple[np.ndarray, ...]:
+    """s on a uniform grid and |q'|, |q''|, |q'''| there; shapes (n,) and (n, dof)."""
+    s = np.linspace(0.0, path.length, n)
+    return (s, *(np.abs(path.eval(s, k)) for k in (1, 2, 3)))
+
+
+def cut_pieces(d1: np.ndarray, d2: np.ndarray, d3: np.ndarray, limits: Limits, j_max: np.ndarray) -> list[int]:
+    """Grid indices where pieces start and end (first 0, last n - 1), by the speed scale w(s)."""
+    w = speed_scale(d1, d2, d3, limits, j_max)
+    cuts, lo, hi = [0], w[0], w[0]
+    for k in range(1, len(w)):
+        lo, hi = min(lo, w[k]), max(hi, w[k])
+        if lo < RATIO * hi and k - cuts[-1] >= MIN_POINTS:
+            # the shared point belongs to both pieces: on a fall, cut before the low point
+            cut = k - 1 if w[k] < w[k - 1] and k - 1 > cuts[-1] else k
+            cuts.append(cut)
+            lo, hi = min(w[cut], w[k]), max(w[cut], w[k])
+    if len(w) - 1 - cuts[-1] < MIN_POINTS and len(cuts) > 1:
+        cuts.pop()
+    cuts.append(len(w) - 1)
+    return cuts
+
+
+def speed_scale(d1, d2, d3, limits: Limits, j_max: np.ndarray) -> np.ndarray:
+    """w(s): the path speed at which velocity, centripetal acceleration or jerk alone use a joint's whole limit."""
+    with np.errstate(divide="ignore"):
+        w = np.minimum.reduce([limits.v_max / d1, np.sqrt(limits.a_max / d2), np.cbrt(j_max / d3)])
+    return np.minimum(np.min(w, axis=1), 1e12)
+
+
+def piece_bounds(d1, d2, d3, limits: Limits, j_max: np.ndarray, beta: float) -> tuple[float, float, float]:
+    """Uniform (s_dot, s_ddot, s_dddot) bounds on the points of one piece, s_dot a share ``beta`` < 1 of the
+    piece's lowest speed scale.
+
+    With |q_dot| <= |q'| s_dot, |q_ddot| <= |q''| s_dot^2 + |q'| s_ddot and
+    |q_dddot| <= |q'''| s_dot^3 + 3 |q''| s_dot s_ddot + |q'| s_dddot (the triangle inequality), s_ddot takes
+    the acceleration left, at most half of what the jerk leaves, and s_dddot the rest of the jerk.
+    """
+    tiny = 1e-12
+    sd = beta * float(np.min(speed_scale(d1, d2, d3, limits, j_max)))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        sdd_a = np.where(d1 > tiny, (limits.a_max - d2 * sd**2) / d1, np.inf)
+        rem_j = j_max - d3 * sd**3
+        sdd_j = np.where(d2 > tiny, rem_j / (3 * d2 * sd), np.inf)
+        sdd = float(min(np.min(sdd_a), 0.5 * np.min(sdd_j)))
+        sddd = float(np.min(np.where(d1 > tiny, (rem_j - 3 * d2 * sd * sdd) / d1, np.inf)))
+    return sd, sdd, sddd
+
+
+def change_distance(v0: float, v1: float, a: float, j: float) -> float:
+    """Path length a jerk-limited speed change v0 -> v1 needs, starting and ending at zero acceleration."""
+    dv = abs(v1 - v0)
+    T = dv / a + a / j if dv >= a * a / j else 2 * math.sqrt(dv / j)
+    return 0.5 * (v0 + v1) * T
+
+
+def _fastest(v_from: float, length: float, a: float, j: float, cap: float) -> float:
+    """The highest speed <= cap reachable from (or brakeable to) ``v_from`` within ``length``."""
+    length *= 1.0 - FIT
+    if cap <= v_from or change_distance(v_from, cap, a, j) <= length:
+        return cap
+    lo, hi = v_from, cap
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if change_distance(v_from, mid, a, j) <= length else (lo, mid)
+    return lo
+
+
+def junction_speeds(lengths: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """Speeds at the piece ends: rest at both ends, at most both neighbours' s_dot bound, and every
+    piece long enough for its speed change (forward, then backward pass)."""
+    n = len(lengths)
+    v = np.zeros(n + 1)
+    cap = np.zeros(n + 1)
+    cap[1:-1] = np.minimum(bounds[:-1, 0], bounds[1:, 0])
+    for i in range(n):
+        v[i + 1] = _fastest(v[i], lengths[i], bounds[i, 1], bounds[i, 2], cap[i + 1])
+    for i in range(n - 1, -1, -1):
+        v[i] = min(v[i], _fastest(v[i + 1], lengths[i], bounds[i, 1], bounds[i, 2], v[i]))
+    return v
+
+
+def state_to_state(p0: float, v0: float, p1: float, v1: float, bounds) -> tuple[PPoly, float]:
+    """Ruckig's time-optimal 1-DoF motion (p0, v0, 0) -> (p1, v1, 0) under ``bounds`` (v, a, j);
+    the cubic PPoly s(t) and its lowest speed."""
+    from planner.timing.ruckig_ import profile_ppoly
+
+    otg, inp, traj = ruckig.Ruckig(1), ruckig.InputParameter(1), ruckig.Trajectory(1)
+    inp.current_position, inp.current_velocity, inp.current_acceleration = [p0], [v0], [0.0]
+    inp.target_position, inp.target_velocity, inp.target_acceleration = [p1], [v1], [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [bounds[0]], [bounds[1]], [bounds[2]]
+    try:
+        result = otg.calculate(inp, traj)
+    except (ruckig.RuckigError, ValueError, RuntimeError) as e:
+        raise SolverError(f"ruckig failed: {e}") from e
+    if result not in (ruckig.Result.Working, ruckig.Result.Finished):
+        raise SolverError(f"ruckig failed: {result}")
+    p = profile_ppoly(traj.profiles[0][0])
+    jerk, acc, vel = p.c[0] * 6, p.c[1] * 2, p.c[2]
+    h = np.diff(p.x)
+    ends = vel + acc * h + jerk * h * h / 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_star = np.where(jerk != 0, -acc / jerk, -1.0)
+    inside = (t_star > 0) & (t_star < h)
+    v_star = np.where(inside, vel + acc * t_star + jerk * t_star**2 / 2, np.inf)
+    return p, float(min(vel.min(), ends.min(), v_star.min()))
+
+
+def chain(pieces: list[PPoly]) -> PPoly:
+    """The pieces' s(t) laid end to end in time, as one cubic PPoly."""
+    x, c, t0 = [0.0], [], 0.0
+    for p in pieces:
+        x.extend(t0 + p.x[1:])
+        c.append(p.c)
+        t0 += p.x[-1]
+    return PPoly(np.hstack(c), np.array(x))
+
+
+def _plan_pieces(s, ends, derivs, limits: Limits, j_max, beta: float) -> PPoly | None:
+    d1, d2, d3 = derivs
+    bounds = np.array([piece_bounds(d1[a:b + 1], d2[a:b + 1], d3[a:b + 1], limits, j_max, beta)
+                       for a, b in zip(ends[:-1], ends[1:])])
+    if np.any(bounds <= 0) or not np.all(np.isfinite(bounds)):
+        return None
+    lengths = np.diff(s[ends])
+    v = junction_speeds(lengths, bounds)
+    for _ in range(8):
+        parts, bad = [], []
+        for i in range(len(lengths)):
+            p, v_low = state_to_state(s[ends[i]], v[i], s[ends[i + 1]], v[i + 1], bounds[i])
+            parts.append(p)
+            if v_low < -1e-9 * max(1.0, v.max()):  # would run backwards out of its piece
+                bad.append(i)
+        if not bad:
+            return chain(parts)
+        for i in bad:  # slow the faster end of a piece whose change does not fit
+            k = i if v[i] > v[i + 1] else i + 1
+            v[k] *= 0.8
+    return None
+
+
+def piecewise_s_of_t(path, limits: Limits, j_max: np.ndarray) -> tuple[PPoly, dict]:
+    """Shortest s(t) over the velocity shares ``BETAS``, with pieces cut by :func:`cut_pieces`.
+
+    Raises:
+        InfeasibleError: no share gives every piece positive bounds.
+    """
+    s, *derivs = path_derivatives(path)
+    ends = cut_pieces(*derivs, limits, j_max)
+    best, best_beta = None, None
+    for beta in BETAS:
+        deadline.check()
+        s_t = _plan_pieces(s, ends, derivs, limits, j_max, float(beta))
+        if s_t is not None and (best is None or s_t.x[-1] < best.x[-1]):
+            best, best_beta = s_t, float(beta)
+    if best is None:
+        raise InfeasibleError("ruckig: no piecewise path-parameter limits satisfy the joint limits along the path")
+    return best, {"pieces": len(ends) - 1, "beta": best_beta}

@@ -1,0 +1,61 @@
+"""Ruckig on a path cut into pieces with their own limits (planner.timing.ruckig_pieces)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import planner
+from planner.timing.ruckig_pieces import change_distance, junction_speeds, state_to_state
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+
+
+def _s_curve_distance(v0: float, v1: float, a: float, j: float, n: int = 200001) -> float:
+    """Distance of the jerk-limited speed change v0 -> v1 (rest acceleration at both ends), integrated numerically."""
+    dv = abs(v1 - v0)
+    sign = 1.0 if v1 >= v0 else -1.0
+    ap = min(a, np.sqrt(dv * j))  # peak acceleration
+    t1, t2 = ap / j, max(0.0, dv / ap - ap / j)
+    T = 2 * t1 + t2
+    t = np.linspace(0.0, T, n)
+    acc = sign * np.where(t < t1, j * t, np.where(t < t1 + t2, ap, j * (T - t)))
+    vel = v0 + np.concatenate([[0.0], np.cumsum(0.5 * (acc[1:] + acc[:-1]) * np.diff(t))])
+    assert abs(vel[-1] - v1) < 1e-6
+    return float(np.sum(0.5 * (vel[1:] + vel[:-1]) * np.diff(t)))
+
+
+@pytest.mark.parametrize("v0, v1, a, j", [(0.0, 1.0, 2.0, 10.0), (0.3, 0.1, 2.0, 10.0), (0.2, 0.25, 2.0, 10.0),
+                                          (1.0, 0.0, 0.5, 50.0)])
+def test_change_distance_matches_the_integrated_s_curve(v0, v1, a, j):
+    """The closed-form distance of a speed change equals the numerically integrated S-curve."""
+    assert change_distance(v0, v1, a, j) == pytest.approx(_s_curve_distance(v0, v1, a, j), rel=1e-6)
+
+
+def test_junction_speeds_fit_every_piece():
+    """After the forward-backward pass every piece is long enough for its speed change and both ends rest."""
+    rng = np.random.default_rng(3)
+    lengths = rng.uniform(0.001, 0.3, 12)
+    bounds = np.column_stack([rng.uniform(0.05, 1.0, 12), rng.uniform(0.5, 3.0, 12), rng.uniform(5.0, 30.0, 12)])
+    v = junction_speeds(lengths, bounds)
+    assert v[0] == 0.0 and v[-1] == 0.0
+    assert np.all(v[1:-1] <= np.minimum(bounds[:-1, 0], bounds[1:, 0]) + 1e-15)
+    for i in range(12):
+        assert change_distance(v[i], v[i + 1], bounds[i, 1], bounds[i, 2]) <= lengths[i] * (1 + 1e-9)
+        s_t, v_low = state_to_state(0.0, v[i], lengths[i], v[i + 1], bounds[i])
+        assert v_low >= -1e-9
+        assert s_t(s_t.x[-1]) == pytest.approx(lengths[i], abs=1e-9)
+        assert s_t(s_t.x[-1], 1) == pytest.approx(v[i + 1], abs=1e-9)
+        t = np.linspace(0.0, s_t.x[-1], 2001)
+        assert np.all(np.abs(s_t(t, 1)) <= bounds[i, 0] * (1 + 1e-9))
+        assert np.all(np.abs(s_t(t, 2)) <= bounds[i, 1] * (1 + 1e-9))
+
+
+def test_blended_m_line_within_1_5_of_topp_jerk_and_verified():
+    """On the blended M, ruckig with pieces is verified feasible at 1 kHz (jerk judged) and within 1.5x topp_jerk."""
+    problem = planner.load_problem(PROBLEMS / "m_line_blend.yaml")
+    result = planner.solve(problem, planners=["ruckig", "topp_jerk"])
+    ruck, jerk = result.outcomes["ruckig"], result.outcomes["topp_jerk"]
+    assert ruck.feasible and jerk.feasible, ruck.report.violations
+    assert ruck.report.jerk_judged and ruck.report.path_judged
+    assert ruck.duration_s <= 1.5 * jerk.duration_s
