@@ -123,11 +123,22 @@ def _most_specific(errors: list[dict]) -> tuple[dict, tuple]:
 def _strip_union_tags(loc: tuple) -> tuple:
     """Drop pydantic's union-member tags (like ``list[float]`` or ``float``) from a location."""
     out = []
+    models = _model_names(BaseModel)
     for x in loc:
-        if isinstance(x, str) and (x.startswith(("list[", "tuple[", "dict[")) or x in ("float", "int", "str", "bool")):
+        if isinstance(x, str) and (x.startswith(("list[", "tuple[", "dict[")) or x in ("float", "int", "str", "bool")
+                                   or x in models):
             continue
         out.append(x)
     return tuple(out)
+
+
+def _model_names(cls: type) -> set[str]:
+    """Names of every pydantic model class: a union member that is a model is tagged with its class name."""
+    out: set[str] = set()
+    for sub in cls.__subclasses__():
+        out.add(sub.__name__)
+        out |= _model_names(sub)
+    return out
 
 
 def _allowed_keys(model: type[BaseModel], loc: tuple) -> list[str]:

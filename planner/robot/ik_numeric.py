@@ -66,10 +66,8 @@ class NumericIK:
         self._step = self._build_step(damping, max_step, self._block)
         self._step_maps: dict[int, ca.Function] = {}
 
-        rows = [list(r) + [0.0] * (4 - len(r)) for r in robot.spec.dh]
-        alpha0, a0, d0, _ = rows[0]
-        self.base = np.array([a0, -np.sin(alpha0) * d0, np.cos(alpha0) * d0])
-        self.reach = float(sum(np.hypot(a, d) for _, a, d, _ in rows[1:]) + np.linalg.norm(robot.tool))
+        self.base = np.asarray(robot.base_point, float)
+        self.reach = float(robot.reach)
 
         J = np.hstack([robot.jacobian(q)[:3] for q in self._starts])
         u, s, _ = np.linalg.svd(J)

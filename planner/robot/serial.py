@@ -1,96 +1,180 @@
-"""Serial arms: CasADi forward kinematics, Jacobian and Newton-Euler dynamics from a model file.
+"""Serial arms: CasADi forward kinematics, Jacobian and Newton-Euler dynamics of a :class:`Chain`.
 
-Kinematics follow the proximal (modified) Denavit-Hartenberg convention of Craig,
-*Introduction to Robotics*, 4th ed., §3.4 (eq. 3.6); inverse dynamics is the recursive
-Newton-Euler algorithm of the same book, §6.5 (eq. 6.45-6.53), with gravity entered as a base
-acceleration and the payload as a point mass at the tool point. Every ``casadi.Function`` is
-built once per robot; ``*_map`` members evaluate whole grids (columns are samples).
+Every model source (DH rows of either convention, a URDF) compiles to one
+:class:`~planner.robot.chain.Chain`; this module builds from it the tool frame, the geometric
+Jacobian and the recursive Newton-Euler algorithm of Craig, *Introduction to Robotics*, 4th ed.,
+§6.5 (eq. 6.45-6.53), generalised to any joint axis and to prismatic joints (eq. 6.47, 6.49),
+with gravity entered as a base acceleration and the payload as a rigid body on the tool frame.
+Every ``casadi.Function`` is built once per robot; ``*_map`` members evaluate whole grids
+(columns are samples).
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import cached_property
 
 import casadi as ca
 import numpy as np
 
+from planner.robot.chain import Chain, Payload, chain_from_dh, transform, xyz_rpy
 from planner.robot.spec import SerialSpec
 
 BUCKET = 64   # mapped calls take a multiple of this many samples (the rest padded)
 CHUNK = 1024  # samples per mapped call beyond which long inputs are split
+N_PAYLOAD = 10  # [m, com (3), inertia (6)]: the payload argument of the dynamics Functions
 
 
-def _inertia_matrix(inertia) -> np.ndarray:
-    if isinstance(inertia, (int, float)):
-        return float(inertia) * np.eye(3)
-    ixx, iyy, izz, ixy, ixz, iyz = inertia
-    return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+@dataclass(frozen=True)
+class ArmData:
+    """A serial arm as its source compiled it: the chain and every per-joint number (shapes (n,)).
+
+    ``a_max`` is None only for a bare URDF, whose acceleration limits the problem must give.
+    """
+
+    name: str
+    chain: Chain
+    q_min: np.ndarray
+    q_max: np.ndarray
+    v_max: np.ndarray
+    a_max: np.ndarray | None
+    j_max: np.ndarray | None
+    tau_max: np.ndarray | None
+    home: np.ndarray
+    payload: float | Payload
+    gravity: np.ndarray
+    radii: np.ndarray
+    tool_pose: np.ndarray
+    ik: str = "numeric"
+    seed_ranges: object = None
 
 
-def _dh_transform(alpha, a, d, theta):
-    """Craig eq. 3.6: RotX(alpha) TransX(a) RotZ(theta) TransZ(d), symbolic in theta."""
-    ct, st = ca.cos(theta), ca.sin(theta)
-    ca_, sa = np.cos(alpha), np.sin(alpha)
-    if abs(ca_) < 1e-15:
-        ca_ = 0.0
-    if abs(sa) < 1e-15:
-        sa = 0.0
-    R = ca.vertcat(
-        ca.horzcat(ct, -st, 0),
-        ca.horzcat(st * ca_, ct * ca_, -sa),
-        ca.horzcat(st * sa, ct * sa, ca_),
-    )
-    p = ca.vertcat(a, -sa * d, ca_ * d)
-    return R, p
+def tool_pose_of(tool) -> np.ndarray:
+    """A file's ``tool``: a point [x, y, z] or a pose {xyz, rpy}, as a transform. Shape (4, 4)."""
+    if isinstance(tool, (list, tuple)):
+        return transform(p=np.asarray(tool, float))
+    return xyz_rpy(tool.xyz, tool.rpy)
+
+
+def payload_of(value) -> float | Payload:
+    """A file's ``payload``: a mass stays a float; a mapping becomes a :class:`Payload`."""
+    return float(value) if isinstance(value, (int, float)) else Payload.of(value)
+
+
+def _per_joint(value, n: int) -> np.ndarray | None:
+    return None if value is None else np.broadcast_to(np.asarray(value, float), (n,)).copy()
+
+
+def arm_from_dh(spec: SerialSpec) -> ArmData:
+    """Compile a DH model file."""
+    n = len(spec.dh)
+    lim = spec.limits
+    tool = tool_pose_of(spec.tool)
+    chain = chain_from_dh(spec.dh, spec.links, tool, spec.convention, spec.joint_types)
+    q_min, q_max = np.array(lim.position_lower, float), np.array(lim.position_upper, float)
+    home = 0.5 * (q_min + q_max) if spec.home is None else np.array(spec.home, float)
+    return ArmData(spec.name, chain, q_min, q_max, _per_joint(lim.velocity, n), _per_joint(lim.acceleration, n),
+                   _per_joint(lim.jerk, n), _per_joint(lim.torque, n), home, payload_of(spec.payload),
+                   np.array(spec.gravity, float), np.array([link.radius for link in spec.links], float), tool,
+                   spec.ik, spec.seed_ranges)
+
+
+def _rotation(axis: np.ndarray, q):
+    """Rotation by q about a unit axis (Rodrigues), symbolic; exact for the coordinate axes. Shape (3, 3)."""
+    c, s = ca.cos(q), ca.sin(q)
+    for k in range(3):
+        if abs(abs(axis[k]) - 1.0) < 1e-15:
+            sg = float(np.sign(axis[k]))
+            i, j = (k + 1) % 3, (k + 2) % 3
+            R = ca.SX.eye(3)
+            R[i, i], R[j, j], R[j, i], R[i, j] = c, c, sg * s, -sg * s
+            return R
+    K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
+    return ca.DM.eye(3) + s * ca.DM(K) + (1 - c) * ca.DM(K @ K)
+
+
+def _columns(v: np.ndarray, N: int) -> np.ndarray:
+    """``v`` (k,) repeated as N columns. Shape (k, N)."""
+    return np.repeat(np.asarray(v, float)[:, None], N, axis=1)
+
+
+def _clean_small(v: np.ndarray) -> np.ndarray:
+    v = np.asarray(v, float).copy()
+    v[np.abs(v) < 1e-15] = 0.0
+    return v
 
 
 class SerialRobot:
-    """A serial arm with revolute joints, modelled symbolically in CasADi.
+    """A serial arm modelled symbolically in CasADi from its :class:`~planner.robot.chain.Chain`.
+
+    Satisfies :class:`~planner.robot.interface.SerialArm` (the IK through ``ik``).
 
     Attributes:
         name: Model name.
-        spec: The validated model file.
+        spec: The validated model file (None for a bare URDF).
+        source: The file the model was read from.
+        chain: The compiled chain (joint origins, axes, merged bodies, tool frame).
         n_joints: Number of joints n.
-        q_min, q_max: Joint position limits in [rad]. Shape (n,).
-        v_max, a_max: Velocity and acceleration limits in [rad/s], [rad/s^2]. Shape (n,).
+        joint_types: "revolute", "continuous" or "prismatic" per joint.
+        q_min, q_max: Joint position limits in [rad] (prismatic [m]). Shape (n,).
+        v_max, a_max: Velocity and acceleration limits in [rad/s], [rad/s^2]. Shape (n,); a_max is
+            None for a bare URDF (the problem's ``limits.acceleration`` supplies it).
         j_max: Jerk limit in [rad/s^3], shape (n,), or None.
         tau_max: Torque limit in [N m], shape (n,), or None.
-        payload: Default payload in [kg] at the tool point.
+        home: Rest posture and default IK seed in [rad], shape (n,); default mid-range.
+        payload: Default payload: a mass in [kg] at the tool point, or a :class:`Payload`.
+        gravity: Gravity in the base frame in [m/s^2]. Shape (3,).
+        tool_pose: Tool frame in the last link's frame, as the file gives it. Shape (4, 4).
+        tool: Its origin, the tool point, in [m]. Shape (3,).
+        radii: Capsule radius of each link in [m] (clearance checks). Shape (n,).
+        base_point: Origin of joint 1's frame in the base frame in [m]. Shape (3,).
+        reach: Upper bound on the tool's distance from ``base_point`` in [m].
     """
 
     kind = "serial"
 
-    def __init__(self, spec: SerialSpec, source: str = ""):
-        self.spec = spec
-        self.name = spec.name
+    def __init__(self, spec: SerialSpec | ArmData, source: str = "", model_spec=None):
+        data = arm_from_dh(spec) if isinstance(spec, SerialSpec) else spec
+        self.spec = spec if isinstance(spec, SerialSpec) else model_spec
+        self.name = data.name
         self.source = source
-        n = len(spec.dh)
+        self.chain = data.chain
+        n = self.chain.n
         self.n_joints = n
-        lim = spec.limits
-        self.q_min = np.array(lim.position_lower, float)
-        self.q_max = np.array(lim.position_upper, float)
-        self.v_max = np.broadcast_to(np.asarray(lim.velocity, float), (n,)).copy()
-        self.a_max = np.broadcast_to(np.asarray(lim.acceleration, float), (n,)).copy()
-        self.j_max = None if lim.jerk is None else np.broadcast_to(np.asarray(lim.jerk, float), (n,)).copy()
-        self.tau_max = None if lim.torque is None else np.broadcast_to(np.asarray(lim.torque, float), (n,)).copy()
-        self.payload = float(spec.payload)
-        self.gravity = np.array(spec.gravity, float)
-        self.tool = np.array(spec.tool, float)
-        self.radii = np.array([link.radius for link in spec.links], float)
+        self.joint_types = tuple(j.kind for j in self.chain.joints)
+        self.q_min, self.q_max = data.q_min, data.q_max
+        self.v_max, self.a_max, self.j_max, self.tau_max = data.v_max, data.a_max, data.j_max, data.tau_max
+        self.home = data.home
+        self.payload = data.payload
+        self.gravity = data.gravity
+        self.tool_pose = data.tool_pose
+        self.tool = data.tool_pose[:3, 3].copy()
+        self.radii = data.radii
+        self.seed_ranges = data.seed_ranges
+        self._ik_kind = data.ik
+        self.base_point = self.chain.joints[0].origin[:3, 3].copy()
+        self.reach = self.chain.reach(self.q_min, self.q_max)
         self._build()
 
     def __repr__(self) -> str:
         return f"SerialRobot({self.name!r}, n_joints={self.n_joints})"
 
     # ------------------------------------------------------------------ symbolic model
+    def _local(self, q) -> list:
+        """(R, p) of frame i in frame i - 1 for every joint, symbolic in q."""
+        out = []
+        for i, j in enumerate(self.chain.joints):
+            Ro, po = ca.DM(j.origin[:3, :3]), ca.DM(j.origin[:3, 3])
+            if j.prismatic:
+                out.append((Ro, po + Ro @ ca.DM(_clean_small(j.axis)) * q[i]))
+            else:
+                out.append((Ro @ _rotation(j.axis, q[i]), po))
+        return out
+
     def _build(self) -> None:
         n = self.n_joints
         q = ca.SX.sym("q", n)
-        qd = ca.SX.sym("qd", n)
-        qdd = ca.SX.sym("qdd", n)
-        m_pl = ca.SX.sym("payload")
-        rows = [list(r) + [0.0] * (4 - len(r)) for r in self.spec.dh]
-        local = [_dh_transform(al, a, d, q[i] + off) for i, (al, a, d, off) in enumerate(rows)]
+        local = self._local(q)
 
         # Poses of every frame in the base frame.
         R0, p0 = ca.SX.eye(3), ca.SX.zeros(3)
@@ -100,66 +184,109 @@ class SerialRobot:
             R0 = R0 @ R
             Rs.append(R0)
             ps.append(p0)
-        tool = ps[-1] + Rs[-1] @ self.tool
-        T = ca.vertcat(ca.horzcat(Rs[-1], tool), ca.DM([[0, 0, 0, 1]]))
+        Tt = self.chain.tool
+        tool = ps[-1] + Rs[-1] @ ca.DM(Tt[:3, 3])
+        Rt = Rs[-1] @ ca.DM(Tt[:3, :3])
+        T = ca.vertcat(ca.horzcat(Rt, tool), ca.DM([[0, 0, 0, 1]]))
         self.fk_fun = ca.Function("fk", [q], [T], ["q"], ["T"])
         self.tool_fun = ca.Function("tool_position", [q], [tool], ["q"], ["p"])
-        # Chain points: base origin, every frame origin, the tool point (for capsules).
+        # Chain points: base origin, every joint frame's origin, the tool point (for capsules).
         points = ca.horzcat(ca.SX.zeros(3), *ps, tool)
         self.points_fun = ca.Function("chain_points", [q], [ca.vec(points)], ["q"], ["points"])
 
-        # Geometric Jacobian of the tool point: linear rows from z_i x (p_tool - p_i), angular z_i.
-        Jv = ca.horzcat(*[ca.cross(Rs[i][:, 2], tool - ps[i]) for i in range(n)])
-        Jw = ca.horzcat(*[Rs[i][:, 2] for i in range(n)])
-        self.jacobian_fun = ca.Function("jacobian", [q], [ca.vertcat(Jv, Jw)], ["q"], ["J"])
+        # Geometric Jacobian of the tool frame: revolute [a x (p_tool - p_i); a], prismatic [a; 0].
+        cols = []
+        for i, j in enumerate(self.chain.joints):
+            a = Rs[i] @ ca.DM(_clean_small(j.axis))
+            cols.append(ca.vertcat(a, ca.SX.zeros(3)) if j.prismatic else ca.vertcat(ca.cross(a, tool - ps[i]), a))
+        self.jacobian_fun = ca.Function("jacobian", [q], [ca.horzcat(*cols)], ["q"], ["J"])
 
-        tau = self._rnea(local, q, qd, qdd, m_pl, ca.DM(self.gravity))
-        self.id_fun = ca.Function("inverse_dynamics", [q, qd, qdd, m_pl], [tau], ["q", "qd", "qdd", "payload"], ["tau"])
+        self._q, self._local_sx = q, local
+        for key, fun in self._dynamics(point=True).items():
+            setattr(self, key, fun)
+
+    def _dynamics(self, point: bool) -> dict[str, ca.Function]:
+        """The dynamics Functions; their ``payload`` argument is a mass [kg] at the tool point if ``point``,
+        else the 10-vector [m, com (3), inertia (6)] in the tool frame (130 more operations on a 5-joint arm)."""
+        n = self.n_joints
+        q, local = self._q, self._local_sx
+        qd = ca.SX.sym("qd", n)
+        qdd = ca.SX.sym("qdd", n)
+        pl = ca.SX.sym("payload", 1 if point else N_PAYLOAD)
+        body = ca.vertcat(pl, ca.DM.zeros(N_PAYLOAD - 1)) if point else pl
+        sfx = "" if point else "_body"
+        g0 = ca.DM(self.gravity)
+        out = {}
+        tau = self._rnea(local, qd, qdd, body, g0)
+        out["id_fun"] = ca.Function("inverse_dynamics" + sfx, [q, qd, qdd, pl], [tau],
+                                    ["q", "qd", "qdd", "payload"], ["tau"])
         zeros = ca.DM.zeros(n)
-        g = self._rnea(local, q, zeros, zeros, m_pl, ca.DM(self.gravity))
-        self.gravity_fun = ca.Function("gravity_torque", [q, m_pl], [g], ["q", "payload"], ["g"])
-        M = ca.horzcat(*[self._rnea(local, q, zeros, ca.DM(np.eye(n)[:, i]), m_pl, ca.DM.zeros(3)) for i in range(n)])
-        self.mass_fun = ca.Function("mass_matrix", [q, m_pl], [M], ["q", "payload"], ["M"])
+        g = self._rnea(local, zeros, zeros, body, g0)
+        out["gravity_fun"] = ca.Function("gravity_torque" + sfx, [q, pl], [g], ["q", "payload"], ["g"])
+        M = ca.horzcat(*[self._rnea(local, zeros, ca.DM(np.eye(n)[:, i]), body, ca.DM.zeros(3)) for i in range(n)])
+        out["mass_fun"] = ca.Function("mass_matrix" + sfx, [q, pl], [M], ["q", "payload"], ["M"])
         # Along a path q(s): tau = a s_ddot + b s_dot^2 + c with a = M q', b = M q'' + C(q, q') q', c = g,
         # in one Function so that the three recursions share the frame poses.
         dq, ddq = ca.SX.sym("dq", n), ca.SX.sym("ddq", n)
         no_g = ca.DM.zeros(3)
-        abc = ca.vertcat(self._rnea(local, q, zeros, dq, m_pl, no_g), self._rnea(local, q, dq, ddq, m_pl, no_g), g)
-        self.path_torque_fun = ca.Function("path_torque_coefficients", [q, dq, ddq, m_pl], [abc],
-                                           ["q", "dq", "ddq", "payload"], ["abc"])
+        abc = ca.vertcat(self._rnea(local, zeros, dq, body, no_g), self._rnea(local, dq, ddq, body, no_g), g)
+        out["path_torque_fun"] = ca.Function("path_torque_coefficients" + sfx, [q, dq, ddq, pl], [abc],
+                                             ["q", "dq", "ddq", "payload"], ["abc"])
+        return out
 
-    def _rnea(self, local, q, qd, qdd, m_pl, gravity):
-        """Craig §6.5: outward velocities and accelerations, inward forces; tau_i = n_i . z_i."""
+    @cached_property
+    def _body_dynamics(self) -> dict[str, ca.Function]:
+        return self._dynamics(point=False)
+
+    def _dyn(self, key: str, payload) -> tuple[ca.Function, np.ndarray]:
+        """The Function ``key`` for ``payload`` (None: the model's) and its payload argument."""
+        p = Payload.of(self.payload if payload is None else payload)
+        if not p.com.any() and not p.inertia.any():
+            return getattr(self, key), np.array([p.mass])
+        return self._body_dynamics[key], p.vector()
+
+    def _payload_body(self, pl):
+        """Payload mass, centre of mass and inertia about it in frame n, from its tool-frame 10-vector."""
+        Tt = self.chain.tool
+        Rt = ca.DM(Tt[:3, :3])
+        I = ca.vertcat(ca.horzcat(pl[4], pl[7], pl[8]), ca.horzcat(pl[7], pl[5], pl[9]),
+                       ca.horzcat(pl[8], pl[9], pl[6]))
+        return pl[0], ca.DM(Tt[:3, 3]) + Rt @ pl[1:4], Rt @ I @ Rt.T
+
+    def _rnea(self, local, qd, qdd, pl, gravity):
+        """Craig §6.5: outward velocities and accelerations, inward forces; tau_i = n_i . a_i (prismatic f_i . a_i)."""
         n = self.n_joints
-        z = ca.DM([0, 0, 1])
+        joints, bodies = self.chain.joints, self.chain.bodies
         w = ca.SX.zeros(3)
         dw = ca.SX.zeros(3)
         dv = -gravity  # a fictitious upward base acceleration stands in for gravity
-        F, N, dvs, ws, dws = [], [], [], [], []
+        F, N = [], []
+        m_pl, c_pl, I_pl = self._payload_body(pl)
         for i in range(n):
             R, p = local[i]
             Rt = R.T
+            a = ca.DM(_clean_small(joints[i].axis))
             dv = Rt @ (ca.cross(dw, p) + ca.cross(w, ca.cross(w, p)) + dv)
-            dw = Rt @ dw + ca.cross(Rt @ w, qd[i] * z) + qdd[i] * z
-            w = Rt @ w + qd[i] * z
-            link = self.spec.links[i]
-            c = ca.DM(link.com)
-            Ic = ca.DM(_inertia_matrix(link.inertia))
-            dvc = ca.cross(dw, c) + ca.cross(w, ca.cross(w, c)) + dv
-            F.append(link.mass * dvc)
-            N.append(Ic @ dw + ca.cross(w, Ic @ w))
-            dvs.append(dv)
-            ws.append(w)
-            dws.append(dw)
-        # Payload: a point mass at the tool point, rigidly attached to the last link.
-        pt = ca.DM(self.tool)
-        a_pl = ca.cross(dws[-1], pt) + ca.cross(ws[-1], ca.cross(ws[-1], pt)) + dvs[-1]
-        f_pl = m_pl * a_pl
-        f = f_pl
-        nn = ca.cross(pt, f_pl)
+            if joints[i].prismatic:
+                w = Rt @ w
+                dw = Rt @ dw
+                dv = dv + 2 * ca.cross(w, qd[i] * a) + qdd[i] * a
+            else:
+                dw = Rt @ dw + ca.cross(Rt @ w, qd[i] * a) + qdd[i] * a
+                w = Rt @ w + qd[i] * a
+            body = bodies[i]
+            c, Ic = ca.DM(body.com), ca.DM(body.inertia)
+            Fi = body.mass * (ca.cross(dw, c) + ca.cross(w, ca.cross(w, c)) + dv)
+            Ni = Ic @ dw + ca.cross(w, Ic @ w) + ca.cross(c, Fi)  # moment about frame i's origin
+            if i == n - 1:  # the payload rides on the last body
+                Fp = m_pl * (ca.cross(dw, c_pl) + ca.cross(w, ca.cross(w, c_pl)) + dv)
+                Fi = Fi + Fp
+                Ni = Ni + I_pl @ dw + ca.cross(w, I_pl @ w) + ca.cross(c_pl, Fp)
+            F.append(Fi)
+            N.append(Ni)
+        f, nn = ca.SX.zeros(3), ca.SX.zeros(3)
         tau = []
         for i in reversed(range(n)):
-            c = ca.DM(self.spec.links[i].com)
             if i + 1 < n:
                 R, p = local[i + 1]
                 f_child = R @ f
@@ -167,8 +294,9 @@ class SerialRobot:
             else:
                 f_child, n_child = f, nn
             f = f_child + F[i]
-            nn = N[i] + n_child + ca.cross(c, F[i])
-            tau.append(nn[2])
+            nn = N[i] + n_child
+            a = ca.DM(_clean_small(joints[i].axis))
+            tau.append(ca.dot(f, a) if joints[i].prismatic else ca.dot(nn, a))
         return ca.vertcat(*reversed(tau))
 
     # ------------------------------------------------------------------ vectorised forms
@@ -230,63 +358,61 @@ class SerialRobot:
         """Geometric Jacobian of the tool point, linear rows first. Shape (6, n)."""
         return np.asarray(self.jacobian_fun(self._joints(q)))
 
-    def inverse_dynamics(self, q, qd, qdd, payload: float | None = None) -> np.ndarray:
+    def inverse_dynamics(self, q, qd, qdd, payload: float | Payload | None = None) -> np.ndarray:
         """Joint torques by recursive Newton-Euler, gravity and payload included.
 
         Args:
             q: Joint positions in [rad]. Shape (n,) or (N, n).
             qd: Joint velocities in [rad/s]. Same shape.
             qdd: Joint accelerations in [rad/s^2]. Same shape.
-            payload: Point mass at the tool in [kg]; default the model's.
+            payload: A mass in [kg] at the tool point, or a :class:`Payload`; default the model's.
 
         Returns:
-            Torques in [N m], shape (n,) or (N, n).
+            Torques in [N m] (prismatic joints: forces in [N]), shape (n,) or (N, n).
         """
-        m = self.payload if payload is None else float(payload)
+        fun, pl = self._dyn("id_fun", payload)
         q = self._joints(q)
         if q.ndim == 1:
-            return np.asarray(self.id_fun(q, np.asarray(qd, float), np.asarray(qdd, float), m)).ravel()
-        N = len(q)
-        return self._call_mapped(self.id_fun, q.T, np.asarray(qd, float).T, np.asarray(qdd, float).T,
-                                 np.full((1, N), m)).T
+            return np.asarray(fun(q, np.asarray(qd, float), np.asarray(qdd, float), pl)).ravel()
+        return self._call_mapped(fun, q.T, np.asarray(qd, float).T, np.asarray(qdd, float).T, _columns(pl, len(q))).T
 
-    def gravity_torque(self, q, payload: float | None = None) -> np.ndarray:
+    def gravity_torque(self, q, payload: float | Payload | None = None) -> np.ndarray:
         """Static torques holding q against gravity in [N m]. q: (n,) or (N, n)."""
-        m = self.payload if payload is None else float(payload)
+        fun, pl = self._dyn("gravity_fun", payload)
         q = self._joints(q)
         if q.ndim == 1:
-            return np.asarray(self.gravity_fun(q, m)).ravel()
-        return self._call_mapped(self.gravity_fun, q.T, np.full((1, len(q)), m)).T
+            return np.asarray(fun(q, pl)).ravel()
+        return self._call_mapped(fun, q.T, _columns(pl, len(q))).T
 
-    def path_torque_coefficients(self, q, dq, ddq, payload: float | None = None):
+    def path_torque_coefficients(self, q, dq, ddq, payload: float | Payload | None = None):
         """a, b, c of tau = a s_ddot + b s_dot^2 + c along a path, from q(s), q'(s), q''(s).
 
         Args:
             q: Path positions in [rad]. Shape (N, n).
             dq: First path derivatives q'(s). Same shape.
             ddq: Second path derivatives q''(s). Same shape.
-            payload: Point mass at the tool in [kg]; default the model's.
+            payload: A mass in [kg] at the tool point, or a :class:`Payload`; default the model's.
 
         Returns:
             (a, b, c), each shape (N, n), in [N m] per unit of s_ddot, s_dot^2 and 1.
         """
-        m = self.payload if payload is None else float(payload)
+        fun, pl = self._dyn("path_torque_fun", payload)
         q = np.atleast_2d(self._joints(q))
         n = self.n_joints
-        out = self._call_mapped(self.path_torque_fun, q.T, np.atleast_2d(np.asarray(dq, float)).T,
-                                np.atleast_2d(np.asarray(ddq, float)).T, np.full((1, len(q)), m)).T
+        out = self._call_mapped(fun, q.T, np.atleast_2d(np.asarray(dq, float)).T,
+                                np.atleast_2d(np.asarray(ddq, float)).T, _columns(pl, len(q))).T
         return out[:, :n], out[:, n:2 * n], out[:, 2 * n:]
 
-    def mass_matrix(self, q, payload: float | None = None) -> np.ndarray:
+    def mass_matrix(self, q, payload: float | Payload | None = None) -> np.ndarray:
         """Joint-space inertia matrix M(q). Shape (n, n)."""
-        m = self.payload if payload is None else float(payload)
-        return np.asarray(self.mass_fun(self._joints(q), m))
+        fun, pl = self._dyn("mass_fun", payload)
+        return np.asarray(fun(self._joints(q), pl))
 
     # ------------------------------------------------------------------ IK
     @property
     def ik_orients(self) -> bool:
         """Whether IK honours a tool pitch and roll (the analytic Lynxmotion IK); numeric IK is position-only."""
-        return self.spec.ik == "lynxmotion"
+        return self._ik_kind == "lynxmotion"
 
     @cached_property
     def _ik(self):

@@ -31,15 +31,38 @@ class _Frozen(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
 
 
+Inertia = Annotated[Finite, Field(ge=0)] | Annotated[list[Finite], Field(min_length=6, max_length=6)]
+"""Isotropic scalar I (diag(I, I, I)) or [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] in [kg m^2] about the COM."""
+
+
 class LinkSpec(_Frozen):
-    """Inertial and collision parameters of one link, in the link's own frame."""
+    """Inertial and collision parameters of one link, in the link's own frame of the DH convention."""
 
     mass: Annotated[Finite, Field(ge=0)]
     com: Vec3
-    inertia: Annotated[Finite, Field(ge=0)] | Annotated[list[Finite], Field(min_length=6, max_length=6)] = 0.0
+    inertia: Inertia = 0.0
     """Isotropic scalar I (diag(I, I, I)) or [Ixx, Iyy, Izz, Ixy, Ixz, Iyz] about the COM."""
     radius: Annotated[Finite, Field(ge=0)] = 0.03
     """Capsule radius in [m] for clearance checks."""
+
+
+class ToolPose(_Frozen):
+    """A fixed tool frame: translation [m] and URDF-style roll, pitch, yaw [rad] (R = Rz Ry Rx)."""
+
+    xyz: Vec3 = [0.0, 0.0, 0.0]
+    rpy: Vec3 = [0.0, 0.0, 0.0]
+
+
+class PayloadSpec(_Frozen):
+    """A payload body: mass [kg], centre of mass in the tool frame [m], inertia about it (tool axes)."""
+
+    mass: Annotated[Finite, Field(ge=0)]
+    com: Vec3 = [0.0, 0.0, 0.0]
+    inertia: Inertia = 0.0
+
+
+PayloadValue = Annotated[Finite, Field(ge=0)] | PayloadSpec
+"""A mass in [kg] at the tool point, or ``{mass, com, inertia}``."""
 
 
 class SerialLimits(_Frozen):
@@ -57,15 +80,22 @@ class Ranges(_Frozen):
 
 
 class SerialSpec(_Frozen):
-    """A serial arm: modified (Craig) DH rows, links, limits, payload and gravity."""
+    """A serial arm: DH rows (modified or standard), links, limits, payload and gravity."""
 
     name: str
     kind: Literal["serial"]
+    convention: Literal["modified", "standard"] = "modified"
+    """modified (Craig): [alpha_{i-1}, a_{i-1}, d_i, theta_offset_i]; standard: [d_i, theta_offset_i, a_i, alpha_i]."""
     dh: list[Annotated[list[Finite], Field(min_length=3, max_length=4)]] = Field(min_length=1)
-    tool: Vec3 = [0.0, 0.0, 0.0]
+    joint_types: list[Literal["revolute", "prismatic"]] | None = None
+    """Per row: revolute (q adds to theta) or prismatic (q adds to d); default all revolute."""
+    tool: Vec3 | ToolPose = [0.0, 0.0, 0.0]
+    """The tool point in the last link's frame [m], or a pose {xyz, rpy}."""
     limits: SerialLimits
     links: list[LinkSpec]
-    payload: Annotated[Finite, Field(ge=0)] = 0.0
+    payload: PayloadValue = 0.0
+    home: list[Finite] | None = None
+    """Rest posture and default IK seed [rad]; default mid-range."""
     gravity: Vec3 = [0.0, 0.0, -9.81]
     ik: Literal["lynxmotion", "numeric"] = "numeric"
     seed_ranges: Ranges | None = None
@@ -81,6 +111,12 @@ class SerialSpec(_Frozen):
     @model_validator(mode="after")
     def _lengths(self) -> SerialSpec:
         n = len(self.dh)
+        if self.convention == "standard" and any(len(row) != 4 for row in self.dh):
+            raise ValueError("dh: standard rows need four numbers [d_i, theta_offset_i, a_i, alpha_i]")
+        for name in ("joint_types", "home"):
+            v = getattr(self, name)
+            if v is not None and len(v) != n:
+                raise ValueError(f"{name}: expected {n} entries (one per dh row), got {len(v)}")
         for name in ("position_lower", "position_upper"):
             if len(getattr(self.limits, name)) != n:
                 raise ValueError(f"limits.{name}: expected {n} entries, got {len(getattr(self.limits, name))}")

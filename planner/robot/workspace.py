@@ -61,10 +61,13 @@ class Workspace:
     extent: WorkspaceExtent
 
 
+MAX_GRID = 200_000  # samples beyond which the grid gives way to seeded uniform samples
+
+
 def _joint_ranges(robot, seed_ranges: bool) -> tuple[np.ndarray, np.ndarray]:
     if not seed_ranges:
         return robot.q_min.copy(), robot.q_max.copy()
-    ranges = robot.spec.seed_ranges
+    ranges = robot.seed_ranges
     if ranges is None:
         raise ModelFileError(robot.source, "seed_ranges", "not given in the model file; sample the joint limits "
                              "instead (without --seed-ranges)")
@@ -109,18 +112,25 @@ def sample_workspace(robot, samples_per_joint: int = 15, seed_ranges: bool = Fal
         seed_ranges: Sample the model file's ``seed_ranges`` instead of the joint limits.
 
     Returns:
-        The samples (samples_per_joint ** k of them for k joints that move the tool) and their extent.
+        The samples (samples_per_joint ** k of them for k joints that move the tool, or ``MAX_GRID``
+        seeded uniform samples where that grid would be larger) and their extent.
 
     Raises:
         ModelFileError: ``seed_ranges`` asked for but absent from the model file.
     """
     lower, upper = _joint_ranges(robot, seed_ranges)
     fixed = _idle_joints(robot, np.random.default_rng(0))
-    # A full turn is sampled without its duplicate end point.
-    axes = [np.array([0.5 * (lo + hi)]) if j in fixed
-            else np.linspace(lo, hi, samples_per_joint, endpoint=hi - lo < 2 * np.pi - 1e-9)
-            for j, (lo, hi) in enumerate(zip(lower, upper))]
-    Q = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, robot.n_joints)
+    moving = robot.n_joints - len(fixed)
+    if samples_per_joint ** moving > MAX_GRID:
+        # A 6- or 7-joint grid would hold millions of points: seeded uniform samples instead.
+        Q = np.random.default_rng(0).uniform(lower, upper, size=(MAX_GRID, robot.n_joints))
+        Q[:, list(fixed)] = 0.5 * (lower + upper)[list(fixed)]
+    else:
+        # A full turn is sampled without its duplicate end point.
+        axes = [np.array([0.5 * (lo + hi)]) if j in fixed
+                else np.linspace(lo, hi, samples_per_joint, endpoint=hi - lo < 2 * np.pi - 1e-9)
+                for j, (lo, hi) in enumerate(zip(lower, upper))]
+        Q = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, robot.n_joints)
     points = robot.tool_positions(Q)
     return Workspace(robot.name, "seed" if seed_ranges else "limits", lower, upper, fixed, Q, points,
                      extent_of(points, _shoulder(robot, Q)))
