@@ -1,4 +1,4 @@
-"""Robot models: model files -> CasADi serial arms and the planar 3-RRR parallel robot."""
+"""Robot models: model files (DH rows, a URDF) and bare URDFs -> CasADi serial arms; the planar 3-RRR robot."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ def available_models() -> list[str]:
 def resolve_model_path(name_or_path: str | os.PathLike, relative_to: Path | None = None) -> Path:
     """``models/NAME.yaml`` for a bare name, else a path (relative to ``relative_to`` if given)."""
     s = str(name_or_path)
-    if not any(c in s for c in "/\\") and not s.endswith((".yaml", ".yml")):
+    if not any(c in s for c in "/\\") and not s.endswith((".yaml", ".yml", ".urdf")):
         path = MODELS_DIR / f"{s}.yaml"
         if not path.exists():
             raise UnknownNameError("robot", s, available_models())
@@ -34,7 +34,7 @@ def resolve_model_path(name_or_path: str | os.PathLike, relative_to: Path | None
 
 
 def load_robot(name_or_path: str | os.PathLike, relative_to: Path | None = None):
-    """Load a robot by model name (``models/NAME.yaml``) or by path.
+    """Load a robot by model name (``models/NAME.yaml``) or by path (a model file or a bare ``.urdf``).
 
     Returns:
         A :class:`~planner.robot.serial.SerialRobot` or a
@@ -49,12 +49,26 @@ def load_robot(name_or_path: str | os.PathLike, relative_to: Path | None = None)
 
 @cache
 def _load(path: Path):
-    from planner.robot.spec import Parallel3RRRSpec, SerialSpec
+    from planner.robot.spec import Parallel3RRRSpec, SerialSpec, UrdfModelSpec
 
+    if path.suffix.lower() == ".urdf":
+        from planner.robot.serial import SerialRobot
+        from planner.robot.urdf import arm_from_urdf
+
+        return SerialRobot(arm_from_urdf(path), str(path))
     data, lines = load_yaml(path, ModelFileError)
     if not isinstance(data, dict):
         raise ModelFileError(str(path), "", "expected a mapping at the top level", 1)
     kind = data.get("kind", "serial")
+    if kind == "serial" and "urdf" in data:
+        from planner.robot.serial import SerialRobot
+        from planner.robot.urdf import arm_from_urdf
+
+        spec = validate(UrdfModelSpec, data, path, lines, ModelFileError)
+        urdf = Path(spec.urdf) if Path(spec.urdf).is_absolute() else path.parent / spec.urdf
+        if not urdf.is_file():
+            raise ModelFileError(str(path), "urdf", f"no such file {str(urdf)!r}", lines.get(("urdf",)))
+        return SerialRobot(arm_from_urdf(urdf, spec, path, lines), str(path), model_spec=spec)
     if kind == "serial":
         from planner.robot.serial import SerialRobot
 

@@ -136,6 +136,42 @@ class SerialSpec(_Frozen):
         return self
 
 
+class UrdfLimits(_Frozen):
+    """Overrides of the URDF's <limit> per joint (scalar or list); acceleration and jerk have no URDF field."""
+
+    position_lower: list[Finite] | None = None
+    position_upper: list[Finite] | None = None
+    velocity: Positive | list[Positive] | None = None
+    acceleration: Positive | list[Positive] | None = None
+    jerk: Positive | list[Positive] | None = None
+    torque: Positive | list[Positive] | None = None
+
+
+class UrdfModelSpec(_Frozen):
+    """A serial arm read from a URDF: the chain from ``base_link`` to ``tool_link`` (planner/robot/urdf.py)."""
+
+    name: str
+    kind: Literal["serial"] = "serial"
+    urdf: str
+    """The URDF file, relative to this model file or absolute."""
+    base_link: str | None = None
+    """Default: the URDF's root link."""
+    tool_link: str | None = None
+    """Required when the tree has more than one leaf."""
+    tool: Vec3 | ToolPose = [0.0, 0.0, 0.0]
+    """Fixed offset from tool_link: a point [m] or a pose {xyz, rpy}."""
+    locked_joints: dict[str, Finite] = {}
+    """Joint values [rad or m]; joints off the chain default to 0, clamped into their limits."""
+    home: list[Finite] | None = None
+    """Rest posture and default IK seed [rad]; default mid-range."""
+    limits: UrdfLimits = UrdfLimits()
+    payload: PayloadValue = 0.0
+    gravity: Vec3 = [0.0, 0.0, -9.81]
+    radius: Annotated[Finite, Field(ge=0)] | list[Annotated[Finite, Field(ge=0)]] = 0.05
+    """Capsule radius per link in [m] for clearance checks (our default 0.05 m)."""
+    seed_ranges: Ranges | None = None
+
+
 class Parallel3RRRSpec(_Frozen):
     """A planar 3-RRR parallel robot (seed §5). Lengths in [mm]."""
 
