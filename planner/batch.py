@@ -43,8 +43,10 @@ class BatchResult:
 
 
 def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: float | None = None,
-               plots: bool = True) -> dict:
+               plots: bool = True, compress: bool = False) -> dict:
     """Load, solve and (if ``out``) write one problem file; runs inside a worker.
+
+    ``compress`` writes the trajectories as ``<planner>.csv.gz``.
 
     Returns:
         ``{"name", "rows", "met", "why", "status"}`` — plain data, cheap to send back.
@@ -69,11 +71,14 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
     try:
         # Without the alarm (a dask worker's thread), the solver's loops check the deadline themselves.
         with deadline(None if use_alarm else timeout):
-            out_dir = None if out is None else Path(out) / problem.name
+            # Analysis tasks draw their figures inside solve: with --no-plots they get no folder (their
+            # summary still reaches result.json).
+            out_dir = None if out is None or not plots else Path(out) / problem.name
             result = solve(problem, planners, out_dir=out_dir)
             rows = rows_for(result, problem.expected)
             if out is not None and not alarm["fired"]:  # a timed-out problem must not look complete to --resume
-                write_problem_outputs(problem, result, rows, Path(out), plots=plots, planners=planners)
+                write_problem_outputs(problem, result, rows, Path(out), plots=plots, planners=planners,
+                                      compress=compress)
     except BaseException as e:
         alarm["armed"] = False
         alarm["fired"] |= isinstance(e, Timeout)
@@ -135,7 +140,7 @@ def make_executor(workers: int, scheduler: str | None = None) -> tuple[Executor 
 def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", planners: list[str] | None = None,
               workers: int = 1, scheduler: str | None = None, timeout: float | None = None, resume: bool = False,
               plots: bool = True, progress: Callable[[str, dict], None] | None = None,
-              executor: Executor | None = None) -> BatchResult:
+              executor: Executor | None = None, compress: bool = False) -> BatchResult:
     """Solve every problem file under ``paths``.
 
     Args:
@@ -149,6 +154,7 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
         plots: Write the figures.
         progress: Called as ``progress(path, outcome)`` after each problem.
         executor: An executor to use as is (not shut down here).
+        compress: Write the trajectories as ``<planner>.csv.gz`` instead of ``<planner>.csv``.
     """
     from planner.outputs import completed_rows
 
@@ -179,7 +185,7 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
                 continue
         todo.append(str(f))
 
-    args = (None if out is None else str(out), planners, timeout, plots)
+    args = (None if out is None else str(out), planners, timeout, plots, compress)
     own = executor is None
     close = lambda: None  # noqa: E731
     if own:

@@ -54,6 +54,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--timeout", type=_seconds, help="per-problem time limit in seconds")
     s.add_argument("--resume", action="store_true", help="skip problems whose outputs are complete")
     s.add_argument("--no-plots", action="store_true", help="skip the figures")
+    s.add_argument("--gzip", action="store_true", help="write <planner>.csv.gz instead of <planner>.csv")
 
     v = sub.add_parser("validate", help="check problem files without solving them")
     v.add_argument("paths", nargs="+", metavar="PATH")
@@ -120,7 +121,7 @@ def _solve(args) -> int:
             return 2
     with _Progress(len(files)) as progress:
         batch = run_batch(files, args.out, planners, args.workers, args.scheduler, args.timeout, args.resume,
-                          plots=not args.no_plots, progress=progress)
+                          plots=not args.no_plots, progress=progress, compress=args.gzip)
     write_summary(batch, args.out, plots=not args.no_plots)
     if sys.stdout.isatty():
         _print_table(batch.rows)

@@ -1,12 +1,14 @@
 """Per-problem outputs under ``DIR/<problem>/``, written atomically.
 
 ``problem.json`` (the resolved problem), ``<planner>.csv`` (1 ms samples:
-``t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun``), plots, and last ``result.json`` — its presence
-(with the problem file's hash) marks the outputs complete for ``--resume``.
+``t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun``; ``<planner>.csv.gz`` instead with ``gzip``), plots,
+and last ``result.json`` — its presence (with the problem file's hash) marks the outputs
+complete for ``--resume``. :func:`read_trajectory_csv` reads either form.
 """
 
 from __future__ import annotations
 
+import gzip
 import hashlib
 import io
 import json
@@ -58,6 +60,9 @@ def completed_rows(problem_dir: Path, source: str | Path, planners: list[str] | 
 def trajectory_csv(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, tau: np.ndarray) -> str:
     """A sampled trajectory as CSV text, header ``t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun``.
 
+    Every value is written ``%.9g`` (what ``numpy.savetxt(fmt="%.9g")`` writes), all rows by one
+    format operation.
+
     Args:
         t: Sample times in [s]. Shape (N,).
         q: Joint positions in [rad]. Shape (N, n).
@@ -66,11 +71,43 @@ def trajectory_csv(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
         tau: Joint torques in [N m] (inverse dynamics of the samples). Shape (N, n).
     """
     n = q.shape[1]
-    header = ["t"] + [f"{p}{j + 1}" for p in ("q", "qd", "qdd", "tau") for j in range(n)]
+    header = ",".join(["t"] + [f"{p}{j + 1}" for p in ("q", "qd", "qdd", "tau") for j in range(n)])
     data = np.column_stack([t, q, qd, qdd, tau]) + 0.0  # + 0.0: no "-0" in the file
-    buf = io.StringIO()
-    np.savetxt(buf, data, fmt="%.9g", delimiter=",", header=",".join(header), comments="")
-    return buf.getvalue()
+    row = ",".join(["%.9g"] * data.shape[1]) + "\n"
+    return header + "\n" + (row * len(data)) % tuple(data.ravel().tolist())
+
+
+def write_trajectory_csv(path: Path, text: str, compress: bool = False) -> Path:
+    """Write a trajectory CSV as ``path`` (``<planner>.csv``), or gzip-compressed as ``<path>.gz``.
+
+    The gzip member carries no time stamp, so equal trajectories give equal files.
+    """
+    path = Path(path)
+    if not compress:
+        atomic_write(path, text)
+        return path
+    gz = path.with_name(path.name + ".gz")
+    atomic_write(gz, gzip.compress(text.encode(), compresslevel=6, mtime=0))
+    return gz
+
+
+def trajectory_file(problem_dir: Path, planner: str) -> Path | None:
+    """A planner's trajectory CSV in a problem's output folder, plain or ``.csv.gz``, or None."""
+    for name in (f"{planner}.csv", f"{planner}.csv.gz"):
+        f = Path(problem_dir) / name
+        if f.exists():
+            return f
+    return None
+
+
+def read_trajectory_csv(path: Path) -> tuple[list[str], np.ndarray]:
+    """The header and the samples (shape (N, 1 + 4 n)) of a trajectory CSV, plain or gzip-compressed."""
+    path = Path(path)
+    raw = path.read_bytes()
+    text = (gzip.decompress(raw) if raw[:2] == b"\x1f\x8b" else raw).decode()
+    header, _, body = text.partition("\n")
+    data = np.loadtxt(io.StringIO(body), delimiter=",", ndmin=2)
+    return header.split(","), data
 
 
 def key_configurations_csv(keys: dict, robot) -> str:
@@ -98,11 +135,12 @@ def _jsonable(x):
 
 
 def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plots: bool = True,
-                          planners: list[str] | None = None) -> Path:
+                          planners: list[str] | None = None, compress: bool = False) -> Path:
     """Write everything for one solved problem; returns its folder.
 
     ``planners`` is the planner list the run was asked for (None: the problem's own), recorded so
-    that ``--resume`` re-solves a problem asked for with other planners.
+    that ``--resume`` re-solves a problem asked for with other planners. ``compress`` writes the
+    trajectories as ``<planner>.csv.gz`` (the other form of the same planner is removed).
     """
     d = Path(out_dir) / problem.name
     d.mkdir(parents=True, exist_ok=True)
@@ -125,7 +163,10 @@ def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plot
                 t, q, qd, qdd, qddd = o.trajectory.sample(SAMPLE_DT)
                 tau = robot.inverse_dynamics(q, qd, qdd, payload)
                 samples[name] = (t, q, qd, qdd, qddd, tau)
-                atomic_write(d / f"{name}.csv", trajectory_csv(t, q, qd, qdd, tau))
+                written = write_trajectory_csv(d / f"{name}.csv", trajectory_csv(t, q, qd, qdd, tau), compress)
+                stale = d / (f"{name}.csv" if compress else f"{name}.csv.gz")
+                if stale != written and stale.exists():
+                    stale.unlink()
         keys = result.extras.get("key_configurations") or {}
         if keys:
             atomic_write(d / "key_configurations.csv", key_configurations_csv(keys, robot))

@@ -108,13 +108,30 @@ class Trajectory:
         return tuple(out)
 
     def sample(self, dt: float = 1e-3) -> tuple[np.ndarray, ...]:
-        """Uniform samples every ``dt`` [s], the end time included: (t, q, qd, qdd, qddd)."""
+        """Uniform samples every ``dt`` [s], the end time included: (t, q, qd, qdd, qddd).
+
+        The last sampling is kept (read-only arrays), so that the verifier, the CSV and the figure
+        of one trajectory share one evaluation.
+        """
+        kept = self.__dict__.get("_samples")
+        if kept is not None and kept[0] == dt:
+            return kept[1]
         T = self.duration
         n = int(np.floor(T / dt + 1e-9)) + 1
         t = np.arange(n) * dt
         if T - t[-1] > 1e-12:
             t = np.append(t, T)
-        return (t, *self.evaluate(t))
+        out = (t, *self.evaluate(t))
+        for a in out:
+            a.flags.writeable = False
+        object.__setattr__(self, "_samples", (dt, out))
+        return out
+
+    def __getstate__(self) -> dict:
+        return {k: v for k, v in self.__dict__.items() if k != "_samples"}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
 
 
 def concatenate(trajectories: list[Trajectory]) -> Trajectory:

@@ -27,6 +27,7 @@ from scipy.spatial import cKDTree
 from planner.limits import Limits
 
 DPI = 110
+JOINT_MARGINS = {"left": 0.08, "right": 0.90, "top": 0.95, "bottom": 0.05, "hspace": 0.12}  # fixed: no tight_layout
 ENVELOPE_BUCKETS = 2000  # curves longer than twice this are drawn as their min/max envelope
 BASELINE_GREY = "#9a9a9a"
 _PLANNER_COLOURS = {
@@ -52,8 +53,12 @@ def _new_figure(figsize: tuple[float, float]) -> Figure:
     return fig
 
 
-def _save(fig: Figure, path: Path | str, rect: tuple | None = None) -> Path:
-    fig.tight_layout(rect=rect)
+def _save(fig: Figure, path: Path | str, rect: tuple | None = None, margins: dict | None = None) -> Path:
+    """Lay out (fixed ``margins`` for ``subplots_adjust``, else ``tight_layout``, which costs a draw) and write."""
+    if margins is not None:
+        fig.subplots_adjust(**margins)
+    else:
+        fig.tight_layout(rect=rect)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=DPI)
@@ -169,7 +174,7 @@ def plot_joints(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, q
         axes[-1].set_xlim(t[0], t[-1])
     if title:
         fig.suptitle(title)
-    return _save(fig, path)
+    return _save(fig, path, margins=JOINT_MARGINS)
 
 
 def _position_limits(ax, q, limits: Limits, colours: list) -> None:
