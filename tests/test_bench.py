@@ -225,3 +225,20 @@ def test_markdown_has_every_section_and_the_header():
     for h in ("## Machine and versions", "## 1.", "## 2.", "## 3.", "## 4.", "## 5."):
         assert h in md
     assert machine_info()["cpu"] in md and "--quick" in md
+
+
+def test_speed_rows_put_each_solver_beside_its_peer():
+    """Issue 13's solver rows: toppra over stock toppra, topp_jerk per segment over toppra's, ruckig over topp_jerk."""
+    from planner.bench.speed import solver_rows, speed_table
+
+    rows = [Row("solve_time", "m_line", "toppra", "solve_ms", 40.0), Row("solve_time", "m_line", "toppra_readme",
+            "solve_ms", 16.0), Row("solve_time", "m_line", "topp_jerk", "solve_ms", 120.0),
+            Row("quality", "m_line_blend", "ruckig", "duration_s", 5.5),
+            Row("quality", "m_line_blend", "topp_jerk", "duration_s", 4.0)]
+    got = {(r.case, r.method): r for r in solver_rows(rows, {"m_line": 4})}
+    assert got[("m_line", "toppra")].ratio == pytest.approx(2.5)
+    assert got[("m_line per segment", "topp_jerk")].value == pytest.approx(30.0)
+    assert got[("m_line per segment", "topp_jerk")].ratio == pytest.approx(3.0)
+    assert got[("m_line_blend", "ruckig")].ratio == pytest.approx(1.375)
+    assert ("m_line_torque per segment", "topp_jerk") not in got
+    assert "| m_line_blend (ruckig) | 5.5 s | 1.38x | topp_jerk |" in speed_table(list(got.values()))

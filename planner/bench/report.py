@@ -5,6 +5,7 @@ from __future__ import annotations
 from planner.bench.aggregate import GAP_TARGET_PCT
 from planner.bench.methods import FIXED, FIXED_TORQUE, README, README_TORQUE
 from planner.bench.reading import reading
+from planner.bench.speed import speed_table
 from planner.bench.table import Row, fmt, md_table, one, pick
 
 LABELS = {
@@ -49,7 +50,11 @@ def to_markdown(rows: list[Row], header: dict) -> str:
         "`grid_for(path, N)`: N uniform intervals merged with the spline's knots (grid points below). Duration as "
         "a gap to the converged optimum; time as a ratio to N = 400, the planner's default for spline paths.",
         _convergence_tables(rows),
-        "## 5. Reading",
+        "## 5. Speed at the limit",
+        "Wall times of `planner` in fresh interpreters (medians) and our solvers against their peers, all from "
+        "this run; `results/` as committed at HEAD.",
+        speed_table(rows),
+        "## 6. Reading",
         "Each statement below is computed from the rows above.",
         "\n".join(f"- {line}" for line in reading(rows)),
     ]

@@ -128,6 +128,11 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
     from planner.bench.scaling import run_scaling
 
     rows += run_scaling(settings.batch_problems)
+    clock.section("speed at the limit: start-up, whole solves, peers, results/ size")
+    from planner.bench.speed import speed_rows
+
+    segments = {name: len(res.case.motion.segments) for name, res in by_name.items()}
+    rows += speed_rows(rows, segments, settings.e2e_repeats + 2, whole_suite=not settings.quick)
     clock.section(None)
     header["sections_s"] = clock.times
     header["wall_s"] = time.perf_counter() - t_start
@@ -135,14 +140,18 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
 
 
 def run_bench(out: Path, quick: bool = False) -> Path:
-    """Measure everything and write ``out/benchmarks.md`` and ``out/benchmarks.csv``; returns the .md path."""
+    """Measure everything and write ``out/benchmarks.md`` and ``out/benchmarks.csv`` (``--quick``:
+    ``benchmarks_quick.*``, leaving the full run's files alone); prints the speed table; returns the .md path."""
     from planner.bench.report import to_markdown
+    from planner.bench.speed import speed_table
     from planner.outputs import atomic_write
 
     rows, header = measure(QUICK if quick else FULL)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    atomic_write(out / "benchmarks.csv", to_csv(rows))
-    md = out / "benchmarks.md"
+    stem = "benchmarks_quick" if quick else "benchmarks"
+    atomic_write(out / f"{stem}.csv", to_csv(rows))
+    md = out / f"{stem}.md"
     atomic_write(md, to_markdown(rows, header))
+    print(speed_table(rows))
     return md
