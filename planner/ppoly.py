@@ -43,13 +43,23 @@ class PPoly:
         flat = t.ravel()
         i = np.clip(np.searchsorted(self.x, flat, side="right") - 1, 0, len(self.x) - 2)
         dt = (flat - self.x[i]).reshape((-1,) + (1,) * (self.c.ndim - 2))
-        powers = np.arange(k - 1, nu - 1, -1)
-        scale = np.array([factorial(p) // factorial(p - nu) for p in powers], float)
-        ci = self.c[: k - nu, i]
-        y = ci[0] * scale[0]
+        ci = self._table(nu)[i]  # (N, k - nu, ...): each sample's coefficients side by side
+        y = ci[:, 0].copy()
         for j in range(1, k - nu):
-            y = y * dt + ci[j] * scale[j]
+            y *= dt
+            y += ci[:, j]
         return y.reshape(shape)
+
+    def _table(self, nu: int) -> np.ndarray:
+        """The ``nu``-th derivative's coefficients, interval-major (m, k - nu, ...), built once."""
+        tables = self.__dict__.setdefault("_tables", {})
+        if nu not in tables:
+            k = self.c.shape[0]
+            powers = np.arange(k - 1, nu - 1, -1)
+            scale = np.array([factorial(p) // factorial(p - nu) for p in powers], float)
+            d = self.c[: k - nu] * scale.reshape((-1,) + (1,) * (self.c.ndim - 1))
+            tables[nu] = np.ascontiguousarray(np.moveaxis(d, 0, 1))
+        return tables[nu]
 
 
 def cubic_spline(x, y, bc_type: str = "not-a-knot") -> PPoly:
