@@ -202,8 +202,12 @@ class SerialRobot:
         self.jacobian_fun = ca.Function("jacobian", [q], [ca.horzcat(*cols)], ["q"], ["J"])
 
         self._q, self._local_sx = q, local
-        for key, fun in self._dynamics(point=True).items():
-            setattr(self, key, fun)
+        # the symbolic Newton-Euler build is most of a robot's start-up: cached on disk per model
+        from planner.robot.fcache import cache_key, cached_functions
+
+        key = cache_key("point-payload dynamics", self.chain, np.asarray(self.gravity, float))
+        for name, fun in cached_functions(key, lambda: self._dynamics(point=True)).items():
+            setattr(self, name, fun)
 
     def _dynamics(self, point: bool) -> dict[str, ca.Function]:
         """The dynamics Functions; their ``payload`` argument is a mass [kg] at the tool point if ``point``,
