@@ -13,6 +13,8 @@ from typing import Annotated, Any, Literal
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, model_validator
 
 from planner.errors import PlannerError, ProblemFileError, UnknownNameError
+from planner.robot.chain import Payload
+from planner.robot.spec import PayloadSpec
 from planner.yamlio import load_yaml, validate
 
 
@@ -197,7 +199,7 @@ class Problem(_Frozen):
     robot: str = "lynxmotion"
     task: Task
     limits: LimitsSpec = LimitsSpec()
-    payload: NonNeg | None = None  # [kg] at the tool point; default: the model's
+    payload: NonNeg | PayloadSpec | None = None  # [kg] at the tool point, or {mass, com, inertia}; default the model's
     obstacles: list[Obstacle] = []
     planners: Annotated[list[PlannerName], BeforeValidator(_some_planner)] | None = None  # omitted: all that apply
     baseline: Baseline = Baseline()
@@ -224,7 +226,8 @@ class Problem(_Frozen):
         out["robot_file"] = getattr(robot, "source", "")
         if getattr(robot, "kind", "") == "serial":
             out["limits"] = limits_for(self, robot).to_dict()
-            out["payload"] = robot.payload if self.payload is None else self.payload
+            payload = robot.payload if self.payload is None else self.payload
+            out["payload"] = payload if isinstance(payload, (int, float)) else Payload.of(payload).to_dict()
         return out
 
 
@@ -302,6 +305,10 @@ def _check_against_robot(problem: Problem, robot, path: Path, lines: dict) -> No
                                    "(numeric) inverse kinematics, which cannot impose a tool orientation; remove the "
                                    "field", lines.get(("task", orientation[0])))
     n = robot.n_joints
+    if robot.a_max is None and problem.limits.acceleration is None:
+        raise ProblemFileError(str(path), "limits.acceleration", f"required: robot {problem.robot!r} is a bare URDF, "
+                               f"which has no acceleration limits (rad/s^2, one for all joints or {n} values)",
+                               lines.get(("limits", "acceleration")) or lines.get(("limits",)) or lines.get(("robot",)))
     for name in ("velocity", "acceleration", "jerk", "torque"):
         v = getattr(problem.limits, name)
         if isinstance(v, list) and len(v) != n:
