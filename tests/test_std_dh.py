@@ -232,3 +232,19 @@ def test_every_shipped_serial_model_is_checked():
     """Every serial model in models/ is one of those checked against Pinocchio (a new model needs a test)."""
     serial = [m for m in available_models() if getattr(load_robot(m), "kind", "") == "serial"]
     assert sorted(serial) == sorted(COVERED)
+
+
+@pytest.mark.parametrize("name", ["ur5e", "panda"])
+def test_bench_pinocchio_model_of_new_arms(name):
+    """The bench's toppra + Pinocchio model (from the URDF or the DH rows) equals our dynamics with a payload body."""
+    from planner.bench.methods import pinocchio_model
+
+    robot = load_robot(name)
+    pl = Payload(2.0, np.array([0.0, 0.01, 0.04]), np.diag([0.002, 0.003, 0.001]))
+    model = pinocchio_model(robot, pl)
+    data = model.createData()
+    rng = np.random.default_rng(25)
+    for q in rng.uniform(robot.q_min, robot.q_max, size=(20, robot.n_joints)):
+        qd, qdd = rng.uniform(-2, 2, robot.n_joints), rng.uniform(-5, 5, robot.n_joints)
+        np.testing.assert_allclose(pin.rnea(model, data, q, qd, qdd), robot.inverse_dynamics(q, qd, qdd, pl),
+                                   rtol=0, atol=1e-9)

@@ -23,6 +23,7 @@ from functools import cache
 
 import numpy as np
 
+from planner.robot.chain import Payload
 from planner.timing import PLANNERS, get_planner
 from planner.trajectory import JointPolySegment, Trajectory
 
@@ -121,7 +122,7 @@ def toppra_readme(case, torque: bool = False, fixed: bool = False) -> tuple[Traj
     import toppra.constraint as constraint
 
     lim = case.limits
-    inv_dyn = _pinocchio_rnea(case.robot.source, case.payload) if torque else None
+    inv_dyn = _pinocchio_rnea(case.robot.source, tuple(Payload.of(case.payload).vector())) if torque else None
     t0 = time.perf_counter()
     segs = []
     for i, path in enumerate(case.motion.segments):
@@ -167,8 +168,11 @@ class ToppraOutputSegment:
 
 
 @cache
-def _pinocchio_rnea(model_file: str, payload: float):
-    """``inv_dyn(q, qd, qdd)`` by ``pin.rnea`` on a Pinocchio model of the model file (cached per file)."""
+def _pinocchio_rnea(model_file: str, payload: tuple[float, ...]):
+    """``inv_dyn(q, qd, qdd)`` by ``pin.rnea`` on a Pinocchio model of the model file (cached per file).
+
+    ``payload`` is the 10-vector of :meth:`Payload.vector` as a tuple (hashable).
+    """
     import pinocchio as pin
 
     from planner.robot import load_robot
@@ -179,30 +183,73 @@ def _pinocchio_rnea(model_file: str, payload: float):
                                        np.asarray(qdd, float))
 
 
-def pinocchio_model(robot, payload: float):
-    """A Pinocchio model from the model-file parameters of ``robot`` (as in ``tests/test_dynamics.py``).
+def pinocchio_model(robot, payload):
+    """A Pinocchio model of ``robot`` from its own source, as a Pinocchio user would build it.
 
-    Joint i is a revolute Z joint placed by its modified DH row (Craig eq. 3.6),
-    RotX(alpha) TransX(a) TransZ(d) RotZ(offset); the payload is a point mass at the tool point.
+    A URDF model: ``pin.buildModelFromUrdf``, joints off the chain locked at the model's values. A DH
+    model: joint i a revolute (or prismatic) Z joint placed by its row: modified (Craig eq. 3.6)
+    RotX(alpha) TransX(a) TransZ(d) RotZ(offset); standard RotZ(offset) TransZ(d) TransX(a) RotX(alpha)
+    after the joint, where link i's inertial is given and joint i + 1 sits. The payload (a mass in [kg]
+    at the tool point, a Payload, or its 10-vector) is a body at the tool frame.
     """
     import pinocchio as pin
 
+    pl = Payload.of(payload) if not isinstance(payload, tuple) else Payload(
+        payload[0], np.array(payload[1:4]), _inertia(payload[4:]))
     spec = robot.spec
-    model = pin.Model()
-    parent = 0
-    for i, (row, link) in enumerate(zip(spec.dh, spec.links)):
-        alpha, a, d = row[:3]
-        offset = row[3] if len(row) > 3 else 0.0
-        placement = (pin.SE3(pin.utils.rotate("x", alpha), np.zeros(3))
-                     * pin.SE3(np.eye(3), np.array([a, 0.0, d]))
-                     * pin.SE3(pin.utils.rotate("z", offset), np.zeros(3)))
-        parent = model.addJoint(parent, pin.JointModelRZ(), placement, f"joint{i + 1}")
-        inertia = link.inertia
-        I = float(inertia) * np.eye(3) if isinstance(inertia, (int, float)) else np.array(
-            [[inertia[0], inertia[3], inertia[4]], [inertia[3], inertia[1], inertia[5]],
-             [inertia[4], inertia[5], inertia[2]]])
-        model.appendBodyToJoint(parent, pin.Inertia(link.mass, np.array(link.com, float), I), pin.SE3.Identity())
-    model.appendBodyToJoint(parent, pin.Inertia(payload, np.array(spec.tool, float), np.zeros((3, 3))),
-                            pin.SE3.Identity())
-    model.gravity = pin.Motion(np.array(spec.gravity, float), np.zeros(3))
+    if getattr(spec, "urdf", None) is not None:
+        model, parent, tool = _pinocchio_from_urdf(robot)
+    else:
+        model = pin.Model()
+        parent, after = 0, pin.SE3.Identity()
+        kinds = spec.joint_types or ["revolute"] * len(spec.dh)
+        for i, (row, link) in enumerate(zip(spec.dh, spec.links)):
+            joint = pin.JointModelPZ() if kinds[i] == "prismatic" else pin.JointModelRZ()
+            if spec.convention == "standard":
+                d, offset, a, alpha = row
+                parent = model.addJoint(parent, joint, after, f"joint{i + 1}")
+                after = (pin.SE3(pin.utils.rotate("z", offset), np.array([0.0, 0.0, d]))
+                         * pin.SE3(pin.utils.rotate("x", alpha), np.array([a, 0.0, 0.0])))
+            else:
+                alpha, a, d = row[:3]
+                offset = row[3] if len(row) > 3 else 0.0
+                placement = (pin.SE3(pin.utils.rotate("x", alpha), np.zeros(3))
+                             * pin.SE3(np.eye(3), np.array([a, 0.0, d]))
+                             * pin.SE3(pin.utils.rotate("z", offset), np.zeros(3)))
+                parent = model.addJoint(parent, joint, placement, f"joint{i + 1}")
+            model.appendBodyToJoint(parent, pin.Inertia(link.mass, np.array(link.com, float), _inertia(link.inertia)),
+                                    after)
+        tool = after * pin.SE3(robot.tool_pose)
+        model.gravity = pin.Motion(np.array(spec.gravity, float), np.zeros(3))
+    model.appendBodyToJoint(parent, pin.Inertia(pl.mass, pl.com, pl.inertia), tool)
     return model
+
+
+def _inertia(inertia) -> np.ndarray:
+    if isinstance(inertia, (int, float)):
+        return float(inertia) * np.eye(3)
+    ixx, iyy, izz, ixy, ixz, iyz = inertia
+    return np.array([[ixx, ixy, ixz], [ixy, iyy, iyz], [ixz, iyz, izz]])
+
+
+def _pinocchio_from_urdf(robot):
+    """(model, the tool link's joint, the tool frame in that joint's frame) from the robot's URDF."""
+    from pathlib import Path
+
+    import pinocchio as pin
+
+    spec = robot.spec
+    urdf = Path(spec.urdf) if Path(spec.urdf).is_absolute() else Path(robot.source).parent / spec.urdf
+    full = pin.buildModelFromUrdf(str(urdf))
+    keep = {j.name for j in robot.chain.joints}
+    q_ref = pin.neutral(full)
+    lock = [jid for jid in range(1, full.njoints) if full.names[jid] not in keep]
+    for jid in lock:
+        idx = full.joints[jid].idx_q
+        if full.joints[jid].nq == 1:
+            value = spec.locked_joints.get(full.names[jid], 0.0)
+            q_ref[idx] = np.clip(value, full.lowerPositionLimit[idx], full.upperPositionLimit[idx])
+    model = pin.buildReducedModel(full, lock, q_ref) if lock else full
+    frame = model.frames[model.getFrameId(spec.tool_link, pin.BODY)]
+    model.gravity = pin.Motion(np.array(spec.gravity, float), np.zeros(3))
+    return model, frame.parentJoint, frame.placement * pin.SE3(robot.tool_pose)
