@@ -135,7 +135,8 @@ def _strip_union_tags(loc: tuple) -> tuple:
 def _model_names(cls: type) -> set[str]:
     """Names of every pydantic model class: a union member that is a model is tagged with its class name."""
     out: set[str] = set()
-    for sub in cls.__subclasses__():
+    subs: list[type] = cls.__subclasses__()
+    for sub in subs:
         out.add(sub.__name__)
         out |= _model_names(sub)
     return out

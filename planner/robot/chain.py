@@ -39,7 +39,7 @@ def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
     return rot_z(yaw) @ rot_y(pitch) @ rot_x(roll)
 
 
-def transform(R: np.ndarray | None = None, p: Sequence[float] | None = None) -> np.ndarray:
+def transform(R: np.ndarray | None = None, p: Sequence[float] | np.ndarray | None = None) -> np.ndarray:
     """Homogeneous transform from a rotation (3, 3) and a translation (3,) in [m]. Shape (4, 4)."""
     T = np.eye(4)
     if R is not None:
@@ -116,7 +116,7 @@ class Payload:
         if isinstance(value, (int, float)):
             return cls(float(value))
         get = value.get if isinstance(value, dict) else lambda k, d=None: getattr(value, k, d)
-        return cls(float(get("mass")), np.asarray(get("com", [0.0, 0.0, 0.0]), float),
+        return cls(float(get("mass", 0.0)), np.asarray(get("com", [0.0, 0.0, 0.0]), float),
                    inertia_matrix(get("inertia", 0.0)))
 
     def vector(self) -> np.ndarray:

@@ -29,14 +29,15 @@ N_PAYLOAD = 10  # [m, com (3), inertia (6)]: the payload argument of the dynamic
 class ArmData:
     """A serial arm as its source compiled it: the chain and every per-joint number (shapes (n,)).
 
-    ``a_max`` is None only for a bare URDF, whose acceleration limits the problem must give.
+    ``a_max`` is None only for a bare URDF, whose acceleration limits the problem must give; ``v_max``
+    is never None once compiled (the type admits it for the compilers' per-joint helper).
     """
 
     name: str
     chain: Chain
     q_min: np.ndarray
     q_max: np.ndarray
-    v_max: np.ndarray
+    v_max: np.ndarray | None
     a_max: np.ndarray | None
     j_max: np.ndarray | None
     tau_max: np.ndarray | None

@@ -243,7 +243,7 @@ def arm_from_urdf(urdf_path: Path, spec: UrdfModelSpec | None = None, model_path
     if spec is not None and out["acceleration"] is None:
         raise where.fail("limits.acceleration", "required: URDF has no acceleration limits (rad/s^2, one per "
                          f"joint or one for all {n})", ("limits", "acceleration"), ("limits",))
-    q_min, q_max = out["position_lower"], out["position_upper"]
+    q_min, q_max = np.asarray(out["position_lower"], float), np.asarray(out["position_upper"], float)
     if np.any(q_min >= q_max):
         raise where.fail("limits", "position_lower must be below position_upper on every joint", ("limits",))
     home = 0.5 * (q_min + q_max) if spec is None or spec.home is None else np.array(spec.home, float)
