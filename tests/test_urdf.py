@@ -268,3 +268,19 @@ def test_bare_urdf_in_a_problem_needs_acceleration(tmp_path):
     bad.write_text("robot: slider.urdf\n" + task)
     with pytest.raises(ProblemFileError, match=r"bad.yaml:1: limits.acceleration: required"):
         load_problem(bad)
+
+
+@needs_urdfs
+def test_bench_pinocchio_model_of_a_bare_urdf():
+    """The bench's toppra + Pinocchio model of a bare URDF (z1) equals our dynamics."""
+    from planner.bench.methods import pinocchio_model
+
+    robot = load_robot(Z1)
+    assert robot.urdf == str(Z1.resolve()) and robot.base_link == "world" and robot.tool_link is not None
+    model = pinocchio_model(robot, 1.0)
+    data = model.createData()
+    rng = np.random.default_rng(26)
+    for q in rng.uniform(robot.q_min, robot.q_max, size=(20, robot.n_joints)):
+        qd, qdd = rng.uniform(-2, 2, robot.n_joints), rng.uniform(-5, 5, robot.n_joints)
+        np.testing.assert_allclose(pin.rnea(model, data, q, qd, qdd), robot.inverse_dynamics(q, qd, qdd, 1.0),
+                                   rtol=0, atol=1e-9)

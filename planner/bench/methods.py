@@ -197,7 +197,7 @@ def pinocchio_model(robot, payload):
     pl = Payload.of(payload) if not isinstance(payload, tuple) else Payload(
         payload[0], np.array(payload[1:4]), _inertia(payload[4:]))
     spec = robot.spec
-    if getattr(spec, "urdf", None) is not None:
+    if robot.urdf is not None:
         model, parent, tool = _pinocchio_from_urdf(robot)
     else:
         model = pin.Model()
@@ -234,22 +234,19 @@ def _inertia(inertia) -> np.ndarray:
 
 def _pinocchio_from_urdf(robot):
     """(model, the tool link's joint, the tool frame in that joint's frame) from the robot's URDF."""
-    from pathlib import Path
-
     import pinocchio as pin
 
-    spec = robot.spec
-    urdf = Path(spec.urdf) if Path(spec.urdf).is_absolute() else Path(robot.source).parent / spec.urdf
-    full = pin.buildModelFromUrdf(str(urdf))
+    locked = robot.spec.locked_joints if robot.spec is not None else {}
+    full = pin.buildModelFromUrdf(robot.urdf)
     keep = {j.name for j in robot.chain.joints}
     q_ref = pin.neutral(full)
     lock = [jid for jid in range(1, full.njoints) if full.names[jid] not in keep]
     for jid in lock:
         idx = full.joints[jid].idx_q
         if full.joints[jid].nq == 1:
-            value = spec.locked_joints.get(full.names[jid], 0.0)
+            value = locked.get(full.names[jid], 0.0)
             q_ref[idx] = np.clip(value, full.lowerPositionLimit[idx], full.upperPositionLimit[idx])
     model = pin.buildReducedModel(full, lock, q_ref) if lock else full
-    frame = model.frames[model.getFrameId(spec.tool_link, pin.BODY)]
-    model.gravity = pin.Motion(np.array(spec.gravity, float), np.zeros(3))
+    frame = model.frames[model.getFrameId(robot.tool_link, pin.BODY)]
+    model.gravity = pin.Motion(np.array(robot.gravity, float), np.zeros(3))
     return model, frame.parentJoint, frame.placement * pin.SE3(robot.tool_pose)

@@ -48,6 +48,9 @@ class ArmData:
     tool_pose: np.ndarray
     ik: str = "numeric"
     seed_ranges: object = None
+    urdf: str | None = None
+    base_link: str | None = None
+    tool_link: str | None = None
 
 
 def tool_pose_of(tool) -> np.ndarray:
@@ -128,6 +131,7 @@ class SerialRobot:
         tool_pose: Tool frame in the last link's frame, as the file gives it. Shape (4, 4).
         tool: Its origin, the tool point, in [m]. Shape (3,).
         radii: Capsule radius of each link in [m] (clearance checks). Shape (n,).
+        urdf, base_link, tool_link: The URDF file and the links the chain runs between (None for DH).
         base_point: Origin of joint 1's frame in the base frame in [m]. Shape (3,).
         reach: Upper bound on the tool's distance from ``base_point`` in [m].
     """
@@ -152,6 +156,7 @@ class SerialRobot:
         self.tool = data.tool_pose[:3, 3].copy()
         self.radii = data.radii
         self.seed_ranges = data.seed_ranges
+        self.urdf, self.base_link, self.tool_link = data.urdf, data.base_link, data.tool_link
         self._ik_kind = data.ik
         self.base_point = self.chain.joints[0].origin[:3, 3].copy()
         self.reach = self.chain.reach(self.q_min, self.q_max)

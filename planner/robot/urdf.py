@@ -261,7 +261,7 @@ def arm_from_urdf(urdf_path: Path, spec: UrdfModelSpec | None = None, model_path
         payload=payload_of(spec.payload) if spec else 0.0,
         gravity=np.array(spec.gravity if spec else [0.0, 0.0, -9.81], float),
         radii=np.broadcast_to(np.asarray(radius, float), (n,)).copy(), tool_pose=tool,
-        seed_ranges=spec.seed_ranges if spec else None)
+        seed_ranges=spec.seed_ranges if spec else None, urdf=str(urdf_path), base_link=base, tool_link=tool_link)
 
 
 def _is_below(robot, link: str, base: str) -> bool:
