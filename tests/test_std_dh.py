@@ -248,3 +248,26 @@ def test_bench_pinocchio_model_of_new_arms(name):
         qd, qdd = rng.uniform(-2, 2, robot.n_joints), rng.uniform(-5, 5, robot.n_joints)
         np.testing.assert_allclose(pin.rnea(model, data, q, qd, qdd), robot.inverse_dynamics(q, qd, qdd, pl),
                                    rtol=0, atol=1e-9)
+
+
+def test_problem_payload_body(tmp_path: Path):
+    """A problem's payload {mass, com, inertia} reaches the dynamics (vs Pinocchio); a misspelt key is located."""
+    from planner.errors import ProblemFileError
+    from planner.problem import load_problem
+
+    text = ("robot: ur5e\npayload: {mass: 3.0, com: [0.0, 0.02, 0.06], inertia: 0.004}\n"
+            "task: {kind: free, joint_waypoints: [[0, -1.5, 1.5, -1.5, -1.5, 0], [0.5, -1.0, 1.0, -1.0, -1.0, 0.5]]}\n")
+    path = tmp_path / "p.yaml"
+    path.write_text(text)
+    problem = load_problem(path)
+    assert problem.resolved()["payload"] == {"mass": 3.0, "com": [0.0, 0.02, 0.06],
+                                             "inertia": [0.004, 0.004, 0.004, 0.0, 0.0, 0.0]}
+    robot = problem.robot_model()
+    model, fid = pinocchio_standard(robot.spec, np.eye(4), Payload(3.0, np.array([0, 0.02, 0.06]), 0.004 * np.eye(3)))
+    data = model.createData()
+    q, qd, qdd = np.array([0.1, -1.2, 1.1, -0.9, -1.3, 0.4]), np.full(6, 0.5), np.full(6, -1.0)
+    np.testing.assert_allclose(robot.inverse_dynamics(q, qd, qdd, problem.payload), pin.rnea(model, data, q, qd, qdd),
+                               rtol=0, atol=1e-9)
+    path.write_text(text.replace("mass: 3.0", "mas: 3.0"))
+    with pytest.raises(ProblemFileError, match=r"p.yaml:2: payload"):
+        load_problem(path)
