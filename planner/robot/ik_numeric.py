@@ -1,17 +1,23 @@
-"""Numeric inverse kinematics of the tool position for any serial model.
+"""Numeric inverse kinematics of any serial model: tool position (3-D), tool axis (5-D) or full pose (6-D).
 
 Damped least squares (Levenberg-Marquardt; Wampler, IEEE SMC 1986; Buss, "Introduction to inverse
 kinematics with Jacobian transpose, pseudoinverse and damped least squares methods", 2004, §5)
-on the tool point only, with the error-dependent damping lambda^2 = lambda_0^2 + |e|^2 of
-Yamashita and Fukushima (2001), which converges quadratically near a solution. One CasADi step
-function is built per robot and mapped over a batch of starts: a seeded set of configurations
-within the joint limits, their mid-point and ``near`` when given.
+on a task error e(q), with the error-dependent damping lambda^2 = lambda_0^2 + |e|^2 of Yamashita
+and Fukushima (2001), which converges quadratically near a solution. The task errors
+(:class:`TaskSpace`) and their exact Jacobians are CasADi expressions:
 
-Only the position is solved for: ``pitch`` and ``roll`` are ignored (a redundant model returns a
-few members of its self-motion family, one per distinct converged start), and
-:meth:`NumericIK.choose_pitch` returns nan; a problem file that sets ``task.tool_pitch`` or
-``task.tool_roll`` for such a robot is rejected when it is loaded. Planar models (for instance ``planar3r``, whose tool
-moves in the plane z = 0) are detected from their Jacobians; targets off that plane raise.
+- ``position``: p(q) - p*, in the plane of a planar model (the rows its tool can move along);
+- ``axis``: p(q) - p* and (b1 . z(q), b2 . z(q)), b1, b2 orthonormal to the target axis a, so that
+  only the tool z-axis is held and the rotation about it stays free; z . a > 0 is checked;
+- ``pose``: p(q) - p* and (1/2) sum_i r*_i x r_i over the columns of R* and R(q) (Luh, Walker and
+  Paul, IEEE T-AC 1980), the rotation vector of R R*^T to first order; the geodesic angle is
+  checked after convergence.
+
+One step function per task is built per robot and mapped over a batch of starts: ``seed`` first
+(the solution reached from it is the one returned when it converges), else a seeded set of
+configurations within the joint limits and their mid-point. Along paths, :mod:`planner.robot.ik_path`
+continues sample by sample instead. Planar models (``planar3r``, whose tool moves in z = 0) are
+detected from their Jacobians; position targets off that plane raise.
 """
 
 from __future__ import annotations
@@ -20,8 +26,11 @@ import casadi as ca
 import numpy as np
 
 from planner.errors import UnreachableError
+from planner.robot.so3 import rotation_angle
 
 TWO_PI = 2.0 * np.pi
+MODES = ("position", "axis", "pose")
+CONVERGED = 1e-10  # [m, rad] task error below which a solution counts
 
 
 def _fmt(p) -> str:
@@ -32,22 +41,90 @@ def _wrap(a):
     return (np.asarray(a) + np.pi) % TWO_PI - np.pi
 
 
+def axis_basis(axis) -> np.ndarray:
+    """Unit ``axis`` a and two unit vectors b1, b2 completing it to an orthonormal frame. (3,) -> (3, 3)
+    with columns (b1, b2, a)."""
+    a = np.asarray(axis, float) / np.linalg.norm(axis)
+    helper = np.eye(3)[int(np.argmin(np.abs(a)))]
+    b1 = np.cross(a, helper)
+    b1 /= np.linalg.norm(b1)
+    return np.column_stack([b1, np.cross(a, b1), a])
+
+
+class TaskSpace:
+    """A task error e(q, target) and its Jacobian, as CasADi Functions, for one robot and one mode.
+
+    Targets are flat vectors: ``position`` p (3); ``axis`` p, b1, b2, a (12); ``pose`` p, R column by
+    column (12). :meth:`target` builds them.
+
+    Attributes:
+        mode: ``position``, ``axis`` or ``pose``.
+        dim: Number of task rows m (2 or 3 for position, 5 for axis, 6 for pose).
+        error: CasADi Function (q, target) -> e, shape (m,).
+        jacobian: CasADi Function (q, target) -> de/dq, shape (m, n), exact, from the geometric Jacobian.
+    """
+
+    def __init__(self, robot, mode: str, plane_basis: np.ndarray):
+        if mode not in MODES:
+            raise ValueError(f"unknown IK mode {mode!r}; expected one of {', '.join(MODES)}")
+        self.mode = mode
+        n = robot.n_joints
+        q = ca.SX.sym("q", n)
+        tgt = ca.SX.sym("target", 3 if mode == "position" else 12)
+        T = robot.fk_fun(q)
+        p, R = T[:3, 3], T[:3, :3]
+        Jg = robot.jacobian_fun(q)  # geometric: linear rows, then angular
+        Jv, Jw = Jg[:3, :], Jg[3:, :]
+        dp = p - tgt[:3]
+        if mode == "position":
+            B = ca.DM(plane_basis)
+            e, J = B.T @ dp, B.T @ Jv
+        elif mode == "axis":
+            z, b1, b2 = R[:, 2], tgt[3:6], tgt[6:9]
+            # d(b . z) = b . (w x z) = (z x b) . w
+            e = ca.vertcat(dp, ca.dot(b1, z), ca.dot(b2, z))
+            J = ca.vertcat(Jv, ca.cross(z, b1).T @ Jw, ca.cross(z, b2).T @ Jw)
+        else:
+            Rt = ca.reshape(tgt[3:12], 3, 3)
+            w = sum(ca.cross(Rt[:, i], R[:, i]) for i in range(3)) / 2
+            e = ca.vertcat(dp, w)
+            # d w = (1/2) sum_i r*_i x (omega x r_i) = (1/2) (tr(R*^T R) I - R R*^T) omega
+            L = (ca.trace(Rt.T @ R) * ca.SX.eye(3) - R @ Rt.T) / 2
+            J = ca.vertcat(Jv, L @ Jw)
+        self.dim = int(e.shape[0])
+        self.q_sym, self.target_sym, self.e_sym = q, tgt, e
+        self.J_sym = J
+        self.error = ca.Function(f"task_error_{mode}", [q, tgt], [e], ["q", "target"], ["e"])
+        self.jacobian = ca.Function(f"task_jacobian_{mode}", [q, tgt], [self.J_sym], ["q", "target"], ["J"])
+
+    @staticmethod
+    def target(mode: str, position, rotation=None, axis=None) -> np.ndarray:
+        """The flat target vector of a task: shape (3,) or (12,)."""
+        p = np.asarray(position, float).reshape(3)
+        if mode == "position":
+            return p
+        if mode == "axis":
+            B = axis_basis(axis)
+            return np.concatenate([p, B[:, 0], B[:, 1], B[:, 2]])
+        return np.concatenate([p, np.asarray(rotation, float).reshape(3, 3).T.ravel()])
+
+
 class NumericIK:
-    """Position-only numeric IK for a :class:`~planner.robot.serial.SerialRobot`.
+    """Numeric IK for a :class:`~planner.robot.serial.SerialRobot`, in any of the three task modes.
 
     Args:
-        robot: The serial robot (its ``tool_fun`` and ``jacobian_fun`` are used).
+        robot: The serial robot (its ``fk_fun``, ``jacobian_fun`` and ``chain_points`` are used).
         n_starts: Number of seeded random starts within the joint limits.
         seed: Seed of the starts, so that results are reproducible.
         max_iter: Iterations of damped least squares per solve.
-        tol: Position error in [m] below which a start has converged.
-        damping: Base damping lambda_0 in [m].
+        tol: Task error below which a start has converged.
+        damping: Base damping lambda_0.
         max_step: Largest joint step per iteration in [rad].
 
     Attributes:
-        base: Origin of the first joint's frame in [m], fixed in the base. Shape (3,).
-        reach: Upper bound on the tool's distance from ``base`` in [m] (sum of the constant
-            distances between successive frame origins and the tool offset).
+        base: The point of the chain nearest the tool that no joint moves, in [m]. Shape (3,).
+        reach: Upper bound on the tool's distance from ``base`` in [m] (sum of the constant distances
+            between successive chain points), or inf when they are not constant.
         plane_normal: Unit normal of the plane the tool moves in, shape (3,), or None.
     """
 
@@ -59,44 +136,70 @@ class NumericIK:
         self.q_max = np.asarray(robot.q_max, float)
         self.max_iter = max_iter
         self.tol = tol
+        self._damping, self._max_step = damping, max_step
         rng = np.random.default_rng(seed)
-        mid = 0.5 * (self.q_min + self.q_max)
-        self._starts = np.vstack([mid, rng.uniform(self.q_min, self.q_max, size=(n_starts, self.n))])
+        self.mid = 0.5 * (self.q_min + self.q_max)
+        self._starts = np.vstack([self.mid, rng.uniform(self.q_min, self.q_max, size=(n_starts, self.n))])
         self._block = 10
-        self._step = self._build_step(damping, max_step, self._block)
-        self._step_maps: dict[int, ca.Function] = {}
+        self._steps: dict[str, ca.Function] = {}
+        self._step_maps: dict[tuple[str, int], ca.Function] = {}
+        self._tasks: dict[str, TaskSpace] = {}
 
-        rows = [list(r) + [0.0] * (4 - len(r)) for r in robot.spec.dh]
-        alpha0, a0, d0, _ = rows[0]
-        self.base = np.array([a0, -np.sin(alpha0) * d0, np.cos(alpha0) * d0])
-        self.reach = float(sum(np.hypot(a, d) for _, a, d, _ in rows[1:]) + np.linalg.norm(robot.tool))
+        pts = robot.chain_points(self._starts)  # (K, n + 2, 3)
+        fixed = np.all(np.abs(pts - pts[:1]) < 1e-9, axis=(0, 2))
+        first_moving = int(np.argmin(fixed)) if not fixed.all() else pts.shape[1] - 1
+        self.base = pts[0, max(first_moving - 1, 0)].copy()
+        seg = np.linalg.norm(np.diff(pts[:, max(first_moving - 1, 0):], axis=1), axis=2)
+        self.reach = float(seg[0].sum()) if np.all(np.abs(seg - seg[:1]) < 1e-9) else float("inf")
 
         J = np.hstack([robot.jacobian(q)[:3] for q in self._starts])
         u, s, _ = np.linalg.svd(J)
-        if s[-1] < 1e-9 * max(s[0], 1.0):
+        rank = int(np.sum(s > 1e-9 * max(s[0], 1.0)))
+        self.plane_basis = u[:, :rank]
+        if rank < 3:
             self.plane_normal = u[:, -1]
-            self._plane_offset = float(self.plane_normal @ robot.fk(mid)[:3, 3])
+            self._plane_offset = float(self.plane_normal @ robot.fk(self.mid)[:3, 3])
         else:
             self.plane_normal = None
             self._plane_offset = 0.0
 
-    def _build_step(self, damping: float, max_step: float, block: int) -> ca.Function:
+    # ------------------------------------------------------------------ tasks and steps
+    def task(self, mode: str) -> TaskSpace:
+        """The task error and Jacobian of ``mode`` (built once)."""
+        if mode not in self._tasks:
+            self._tasks[mode] = TaskSpace(self.robot, mode, self.plane_basis)
+        return self._tasks[mode]
+
+    @staticmethod
+    def mode_of(rotation=None, axis=None) -> str:
+        """``pose`` with a rotation, ``axis`` with an axis, else ``position``."""
+        if rotation is not None and axis is not None:
+            raise ValueError("give a tool orientation or a tool axis, not both")
+        return "pose" if rotation is not None else "axis" if axis is not None else "position"
+
+    def _step(self, mode: str) -> ca.Function:
         """``block`` damped least-squares steps, each projected onto the joint limits (as angles)."""
+        if mode in self._steps:
+            return self._steps[mode]
+        task = self.task(mode)
         q0 = ca.SX.sym("q", self.n)
-        target = ca.SX.sym("target", 3)
+        target = ca.SX.sym("target", task.target_sym.shape[0])
+        m = task.dim
         q = q0
-        for _ in range(block):
-            e = target - self.robot.tool_fun(q)
-            J = self.robot.jacobian_fun(q)[:3, :]
-            lam2 = damping**2 + ca.sumsqr(e)
-            dq = J.T @ ca.solve(J @ J.T + lam2 * ca.SX.eye(3), e)
+        for _ in range(self._block):
+            e = -task.error(q, target)
+            J = task.jacobian(q, target)
+            lam2 = self._damping**2 + ca.sumsqr(e)
+            dq = J.T @ ca.solve(J @ J.T + lam2 * ca.SX.eye(m), e)
             # Active set: a joint resting on a limit and pushed outwards drops out of the step.
             Jf = ca.horzcat(*[J[:, j] * self._free(q[j], dq[j], j) for j in range(self.n)])
-            dq = Jf.T @ ca.solve(Jf @ Jf.T + lam2 * ca.SX.eye(3), e)
-            dq = dq * ca.fmin(1.0, max_step / (ca.mmax(ca.fabs(dq)) + 1e-300))
+            dq = Jf.T @ ca.solve(Jf @ Jf.T + lam2 * ca.SX.eye(m), e)
+            dq = dq * ca.fmin(1.0, self._max_step / (ca.mmax(ca.fabs(dq)) + 1e-300))
             q = self._project(q + dq)
-        err = ca.norm_2(target - self.robot.tool_fun(q))
-        return ca.Function("dls_steps", [q0, target], [q, err], ["q", "target"], ["q_next", "error"])
+        err = ca.norm_2(task.error(q, target))
+        self._steps[mode] = ca.Function(f"dls_steps_{mode}", [q0, target], [q, err], ["q", "target"],
+                                        ["q_next", "error"])
+        return self._steps[mode]
 
     def _free(self, qj, dqj, j: int):
         """1 unless joint j sits on a limit (range below a turn) and dqj points out of the range."""
@@ -118,10 +221,10 @@ class NumericIK:
                 out.append(ca.if_else(w <= hi, w, ca.if_else(w - hi < lo + TWO_PI - w, hi, lo)))
         return ca.vertcat(*out)
 
-    def _step_map(self, k: int) -> ca.Function:
-        if k not in self._step_maps:
-            self._step_maps[k] = self._step.map(k)
-        return self._step_maps[k]
+    def _step_map(self, mode: str, k: int) -> ca.Function:
+        if (mode, k) not in self._step_maps:
+            self._step_maps[(mode, k)] = self._step(mode).map(k)
+        return self._step_maps[(mode, k)]
 
     def _into_limits(self, Q: np.ndarray, ref: np.ndarray) -> np.ndarray:
         """Shift each joint by whole turns to the representative within its limits nearest ``ref``."""
@@ -132,19 +235,49 @@ class NumericIK:
         best = np.take_along_axis(cand, np.argmin(cost, axis=-1)[..., None], axis=-1)[..., 0]
         return np.where(np.isfinite(cost.min(axis=-1)), best, Q)
 
-    def solve(self, position, pitch=None, roll: float = 0.0, near=None) -> list[np.ndarray]:
-        """Joint configurations within the limits that put the tool at ``position``.
+    # ------------------------------------------------------------------ checks
+    def out_of_reach(self, position) -> str | None:
+        """Why ``position`` (3,) in [m] cannot be reached whatever the orientation, or None."""
+        position = np.asarray(position, float).reshape(3)
+        dist = float(np.linalg.norm(position - self.base))
+        if dist > self.reach + 1e-12:
+            return (f"{_fmt(position)} is {dist:.4f} m from the first joint at {_fmt(self.base)}; the arm reaches "
+                    f"at most {self.reach:.4f} m")
+        if self.plane_normal is not None:
+            off = float(self.plane_normal @ position) - self._plane_offset
+            if abs(off) > 1e-9:
+                return (f"{_fmt(position)} is {abs(off):.4g} m off the plane the tool moves in (normal "
+                        f"{_fmt(self.plane_normal)}); planar targets need the out-of-plane coordinate "
+                        f"{self._plane_offset:.4g}")
+        return None
+
+    def pose_errors(self, Q: np.ndarray, mode: str, target: np.ndarray) -> np.ndarray:
+        """Largest of the position error [m] and the orientation error [rad] of each row of Q (K, n)."""
+        T = np.array([self.robot.fk(q) for q in Q])
+        out = np.linalg.norm(T[:, :3, 3] - target[:3], axis=1)
+        if mode == "position" and self.plane_normal is not None:
+            out = np.linalg.norm((T[:, :3, 3] - target[:3]) @ self.plane_basis, axis=1)
+        if mode == "axis":
+            out = np.maximum(out, np.arccos(np.clip(T[:, :3, 2] @ target[9:12], -1.0, 1.0)))
+        elif mode == "pose":
+            out = np.maximum(out, rotation_angle(T[:, :3, :3], target[3:12].reshape(3, 3).T))
+        return out
+
+    # ------------------------------------------------------------------ solve
+    def solve(self, position, rotation=None, axis=None, seed=None) -> list[np.ndarray]:
+        """Joint configurations within the limits that reach the target.
 
         Args:
-            position: Tool point in the base frame in [m]. Shape (3,). Planar models need the
-                point in their plane (z = 0 for ``planar3r``).
-            pitch: Ignored (position-only IK).
-            roll: Ignored (position-only IK).
-            near: Configuration in [rad], shape (n,): an extra start, and the order of the result.
+            position: Tool point in the base frame in [m]. Shape (3,). Planar models need the point
+                in their plane (z = 0 for ``planar3r``).
+            rotation: Tool orientation in the base frame, shape (3, 3), for the full pose; or None.
+            axis: Base-frame direction the tool z-axis must point along, shape (3,); or None.
+            seed: Configuration in [rad], shape (n,), the start of the solve; default the middle of
+                the joint ranges.
 
         Returns:
-            Distinct solutions, each shape (n,) in [rad], sorted by distance to ``near`` (or, without
-            ``near``, to the middle of the joint ranges).
+            The solution reached from ``seed`` when it converges (one configuration); otherwise the
+            distinct solutions from the seeded starts, sorted by distance to ``seed``. Each (n,) in [rad].
 
         Raises:
             UnreachableError: beyond the reach bound, off the plane of a planar model, or no start
@@ -152,56 +285,59 @@ class NumericIK:
         """
         position = np.asarray(position, float).reshape(3)
         dist = float(np.linalg.norm(position - self.base))
+        why = self.out_of_reach(position)
         name = self.robot.name
-        if dist > self.reach + 1e-12:
+        if why is not None:
+            raise UnreachableError(f"{name}: point {why}", point=position, distance=dist, reach=self.reach)
+        mode = self.mode_of(rotation, axis)
+        target = TaskSpace.target(mode, position, rotation, axis)
+        ref = self.mid if seed is None else np.asarray(seed, float).reshape(self.n)
+        sols = self._run(mode, target, ref[None, :], ref)
+        if sols:
+            return sols[:1]
+        sols = self._run(mode, target, self._starts, ref)
+        if not sols:
+            what = {"position": "point", "axis": "point and tool axis", "pose": "pose"}[mode]
             raise UnreachableError(
-                f"{name}: point {_fmt(position)} is {dist:.4f} m from the first joint at {_fmt(self.base)}; "
-                f"the arm reaches at most {self.reach:.4f} m",
-                point=position, distance=dist, reach=self.reach,
-            )
-        if self.plane_normal is not None:
-            off = float(self.plane_normal @ position) - self._plane_offset
-            if abs(off) > 1e-9:
-                raise UnreachableError(
-                    f"{name}: point {_fmt(position)} is {abs(off):.4g} m off the plane the tool moves in "
-                    f"(normal {_fmt(self.plane_normal)}); planar targets need the out-of-plane coordinate "
-                    f"{self._plane_offset:.4g}",
-                    point=position, distance=dist, reach=self.reach,
-                )
-        ref = 0.5 * (self.q_min + self.q_max) if near is None else np.asarray(near, float).reshape(self.n)
-        Q = self._starts if near is None else np.vstack([ref, self._starts])
+                f"{name}: no IK solution for {what} {_fmt(position)} within the joint limits from "
+                f"{len(self._starts) + 1} starts", point=position, distance=dist, reach=self.reach)
+        return sols
+
+    def _run(self, mode: str, target: np.ndarray, Q: np.ndarray, ref: np.ndarray) -> list[np.ndarray]:
+        """Damped least squares from every row of Q; the converged, distinct ones sorted by distance to ref."""
         Q = Q.copy()
         k = len(Q)
-        step = self._step_map(k)
-        targets = np.repeat(position[:, None], k, axis=1)
-        err = np.linalg.norm(self.robot.tool_positions(Q) - position, axis=1)
-        active = err >= self.tol
+        step = self._step_map(mode, k)
+        targets = np.repeat(target[:, None], k, axis=1)
+        err = np.full(k, np.inf)
+        active = np.ones(k, bool)
         for _ in range(0, self.max_iter, self._block):
             Qn, e = step(Q.T, targets)
-            e = np.asarray(e).ravel()
+            e = np.nan_to_num(np.asarray(e).ravel(), nan=np.inf)
             Q = np.where(active[:, None], np.asarray(Qn).T, Q)
-            e = np.where(active, np.nan_to_num(e, nan=np.inf), err)
+            e = np.where(active, e, err)
             # Converged starts stop; so do those that gained less than 10 % over a whole block.
             active &= (e >= self.tol) & (e < 0.9 * err)
             err = e
             if not active.any():
                 break
-        err = np.linalg.norm(self.robot.tool_positions(Q) - position, axis=1)
         Q = self._into_limits(Q, ref)
-        ok = (err < 1e-10) & np.all((Q >= self.q_min - 1e-12) & (Q <= self.q_max + 1e-12), axis=1)
+        ok = np.all((Q >= self.q_min - 1e-12) & (Q <= self.q_max + 1e-12), axis=1) & (err < 1e-6)
         if not ok.any():
-            raise UnreachableError(
-                f"{name}: no IK solution for point {_fmt(position)} within the joint limits from {k} starts; "
-                f"closest tool position was {err.min():.3g} m away",
-                point=position, distance=dist, reach=self.reach,
-            )
-        sols = Q[ok][np.argsort(np.linalg.norm(Q[ok] - ref, axis=1), kind="stable")]
+            return []
+        ok[ok] = self.pose_errors(Q[ok], mode, target) < CONVERGED
+        order = np.argsort(np.linalg.norm(Q - ref, axis=1), kind="stable")
+        if k == 1:
+            order = np.array([0])
         out: list[np.ndarray] = []
-        for q in sols:
+        for q in Q[order][ok[order]]:
             if all(np.max(np.abs(_wrap(q - s))) > 1e-6 for s in out):
                 out.append(q.copy())
         return out
 
     def choose_pitch(self, position) -> float:
-        """Position-only IK has no pitch to choose: returns nan, which :meth:`solve` ignores."""
+        """Numeric IK has no pitch to choose: returns nan."""
         return float("nan")
+
+
+__all__ = ["NumericIK", "TaskSpace", "axis_basis", "MODES"]
