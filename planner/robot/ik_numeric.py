@@ -113,7 +113,7 @@ class NumericIK:
     """Numeric IK for a :class:`~planner.robot.serial.SerialRobot`, in any of the three task modes.
 
     Args:
-        robot: The serial robot (its ``fk_fun``, ``jacobian_fun`` and ``chain_points`` are used).
+        robot: The serial robot (its ``fk_fun``, ``jacobian_fun``, ``base_point`` and ``reach`` are used).
         n_starts: Number of seeded random starts within the joint limits.
         seed: Seed of the starts, so that results are reproducible.
         max_iter: Iterations of damped least squares per solve.
@@ -122,9 +122,8 @@ class NumericIK:
         max_step: Largest joint step per iteration in [rad].
 
     Attributes:
-        base: The point of the chain nearest the tool that no joint moves, in [m]. Shape (3,).
-        reach: Upper bound on the tool's distance from ``base`` in [m] (sum of the constant distances
-            between successive chain points), or inf when they are not constant.
+        base: The robot's ``base_point`` (origin of joint 1's frame) in [m]. Shape (3,).
+        reach: The robot's ``reach``: upper bound on the tool's distance from ``base`` in [m].
         plane_normal: Unit normal of the plane the tool moves in, shape (3,), or None.
     """
 
@@ -145,12 +144,8 @@ class NumericIK:
         self._step_maps: dict[tuple[str, int], ca.Function] = {}
         self._tasks: dict[str, TaskSpace] = {}
 
-        pts = robot.chain_points(self._starts)  # (K, n + 2, 3)
-        fixed = np.all(np.abs(pts - pts[:1]) < 1e-9, axis=(0, 2))
-        first_moving = int(np.argmin(fixed)) if not fixed.all() else pts.shape[1] - 1
-        self.base = pts[0, max(first_moving - 1, 0)].copy()
-        seg = np.linalg.norm(np.diff(pts[:, max(first_moving - 1, 0):], axis=1), axis=2)
-        self.reach = float(seg[0].sum()) if np.all(np.abs(seg - seg[:1]) < 1e-9) else float("inf")
+        self.base = np.asarray(robot.base_point, float)
+        self.reach = float(robot.reach)
 
         J = np.hstack([robot.jacobian(q)[:3] for q in self._starts])
         u, s, _ = np.linalg.svd(J)
