@@ -13,6 +13,7 @@ from typing import Annotated, Any, Literal
 from pydantic import AfterValidator, BaseModel, BeforeValidator, ConfigDict, Field, PrivateAttr, model_validator
 
 from planner.errors import PlannerError, ProblemFileError, UnknownNameError
+from planner.robot.interface import SerialArm
 from planner.yamlio import load_yaml, validate
 
 
@@ -56,6 +57,25 @@ Positive = Annotated[Finite, AfterValidator(_positive)]
 NonNeg = Annotated[Finite, AfterValidator(_nonneg)]
 Vec2 = Annotated[list[Finite], _length(2, "[x, y]")]
 Vec3 = Annotated[list[Finite], _length(3, "[x, y, z] in m")]
+
+
+def _waypoint_row(x: Any) -> Any:
+    """A Cartesian waypoint: [x, y, z] in m, or [x, y, z, roll, pitch, yaw] with the tool orientation in rad."""
+    if isinstance(x, (list, tuple)) and len(x) not in (3, 6):
+        raise ValueError(f"expected 3 values [x, y, z] in m or 6 values [x, y, z, roll, pitch, yaw] (m, rad), "
+                         f"got {len(x)}")
+    return x
+
+
+def _nonzero(x: list[float]) -> list[float]:
+    if math.hypot(*x) < 1e-9:
+        raise ValueError("the axis must not be zero")
+    return x
+
+
+Waypoint = Annotated[list[Finite], BeforeValidator(_waypoint_row)]
+Rpy = Annotated[list[Finite], _length(3, "[roll, pitch, yaw] in rad")]
+Axis = Annotated[list[Finite], _length(3, "[x, y, z]"), AfterValidator(_nonzero)]
 PerJoint = Positive | Annotated[list[Positive], Field(min_length=1)]
 
 
@@ -88,10 +108,13 @@ class Task(_Frozen):
     """What the robot must do. Fields beyond ``kind`` apply to the kinds named in their comments."""
 
     kind: Literal["free", "line", "bug2", "workspace", "parallel_workspace", "dynamics"]
-    waypoints: list[Vec3] | None = None            # [m] base frame: free, line, bug2
+    waypoints: list[Waypoint] | None = None        # [m] base frame: free, line, bug2; + [roll, pitch, yaw] (rad)
     joint_waypoints: list[list[Finite]] | None = None  # [rad]: free
     tool_pitch: Finite | None = None               # [rad] psi = q2 + q3 + q4; None: IK chooses
     tool_roll: Finite = 0.0                        # [rad] q5
+    tool_orientation: Literal["free"] | Rpy | None = None  # [rad] line, free: held; R = Rz(yaw) Ry(pitch) Rx(roll)
+    tool_axis: Axis | None = None                  # line, free: base-frame direction the tool z-axis is held along
+    start_configuration: list[Finite] | None = None  # [rad] IK seed of the first waypoint; default the model's home
     stop_at_waypoints: bool = True                 # false: blend the corners
     blend_tolerance: Positive | None = None        # [m] largest deviation at a blended corner
     clearance: NonNeg = 0.02                       # [m] bug2: margin kept from a pillar's surface
@@ -222,7 +245,7 @@ class Problem(_Frozen):
         robot = self.robot_model()
         out = self.model_dump(mode="json")
         out["robot_file"] = getattr(robot, "source", "")
-        if getattr(robot, "kind", "") == "serial":
+        if isinstance(robot, SerialArm):
             out["limits"] = limits_for(self, robot).to_dict()
             out["payload"] = robot.payload if self.payload is None else self.payload
         return out
@@ -274,6 +297,7 @@ def _check_task(problem: Problem, path: Path, lines: dict) -> None:
         pts = [list(map(float, p)) for p in getattr(task, name)]
         if all(len(p) == len(pts[0]) and max(abs(a - b) for a, b in zip(p, pts[0])) <= 1e-12 for p in pts[1:]):
             fail(name, f"every waypoint is {pts[0]}: there is no motion to plan")
+    _check_tool_fields(task, fail)
     if task.kind == "free" and not task.stop_at_waypoints:
         fail("stop_at_waypoints", "free motion rests at every waypoint (joint-space corners are sharp); for a motion "
              "that does not stop, use kind: line with stop_at_waypoints: false and a blend_tolerance")
@@ -283,9 +307,36 @@ def _check_task(problem: Problem, path: Path, lines: dict) -> None:
              "stop_at_waypoints: true")
 
 
+def _check_tool_fields(task: Task, fail) -> None:
+    """The tool orientation fields: where they apply and which exclude which."""
+    rows = {len(p) for p in task.waypoints or []}
+    six = rows == {6}
+    if len(rows) > 1:
+        fail("waypoints", "mixes rows of 3 and 6 numbers: give every waypoint as [x, y, z] or every one as "
+             "[x, y, z, roll, pitch, yaw]")
+    given = [name for name in ("tool_orientation", "tool_axis") if getattr(task, name) is not None]
+    cartesian = task.kind in ("line", "free") and task.waypoints is not None
+    for name in given + (["start_configuration"] if task.start_configuration is not None else []):
+        if not cartesian:
+            fail(name, f"applies to line tasks and free tasks with Cartesian waypoints, not to {task.kind}"
+                 + (" with joint_waypoints" if task.kind == "free" else ""))
+    if six and task.kind not in ("line", "free"):
+        fail("waypoints", f"rows of six numbers (a tool orientation per waypoint) apply to line and free tasks, "
+             f"not to {task.kind}")
+    if six and given:
+        fail(given[0], "the waypoints already give the tool orientation (rows of six numbers); remove "
+             f"task.{given[0]} or give the waypoints as [x, y, z]")
+    if len(given) == 2:
+        fail("tool_axis", "give task.tool_orientation or task.tool_axis, not both")
+    pitch = [name for name, set_ in (("tool_pitch", task.tool_pitch is not None), ("tool_roll", task.tool_roll != 0))
+             if set_]
+    if pitch and (given or six):
+        fail(pitch[0], f"the Lynxmotion's {pitch[0]} and a tool orientation or axis exclude each other; remove one")
+
+
 def _check_against_robot(problem: Problem, robot, path: Path, lines: dict) -> None:
     kind = problem.task.kind
-    is_parallel = getattr(robot, "kind", "") == "planar_3rrr"
+    is_parallel = not isinstance(robot, SerialArm)
     if kind == "parallel_workspace" and not is_parallel:
         raise ProblemFileError(str(path), "robot", f"parallel_workspace needs a planar_3rrr robot, got {robot.name!r}",
                                lines.get(("robot",)))
@@ -298,9 +349,9 @@ def _check_against_robot(problem: Problem, robot, path: Path, lines: dict) -> No
         given = {"tool_pitch": problem.task.tool_pitch is not None, "tool_roll": problem.task.tool_roll != 0}
         orientation = [name for name, set_ in given.items() if set_]
         if orientation:
-            raise ProblemFileError(str(path), f"task.{orientation[0]}", f"robot {robot.name!r} has position-only "
-                                   "(numeric) inverse kinematics, which cannot impose a tool orientation; remove the "
-                                   "field", lines.get(("task", orientation[0])))
+            raise ProblemFileError(str(path), f"task.{orientation[0]}", f"robot {robot.name!r} has numeric inverse "
+                                   "kinematics, which takes no tool pitch or roll; give task.tool_orientation "
+                                   "[roll, pitch, yaw] or task.tool_axis instead", lines.get(("task", orientation[0])))
     n = robot.n_joints
     for name in ("velocity", "acceleration", "jerk", "torque"):
         v = getattr(problem.limits, name)
@@ -314,6 +365,17 @@ def _check_against_robot(problem: Problem, robot, path: Path, lines: dict) -> No
                 raise ProblemFileError(str(path), f"task.joint_waypoints[{i}]",
                                        f"expected {n} joint values, got {len(q)}",
                                        lines.get(("task", "joint_waypoints", i)))
+    q0 = problem.task.start_configuration
+    if q0 is not None:
+        where = lines.get(("task", "start_configuration"))
+        if len(q0) != n:
+            raise ProblemFileError(str(path), "task.start_configuration", f"expected {n} joint values, got {len(q0)}",
+                                   where)
+        out = [j for j in range(n) if not robot.q_min[j] - 1e-12 <= q0[j] <= robot.q_max[j] + 1e-12]
+        if out:
+            j = out[0]
+            raise ProblemFileError(str(path), "task.start_configuration", f"joint {j + 1}: {q0[j]:g} rad is outside "
+                                   f"its limits [{robot.q_min[j]:g}, {robot.q_max[j]:g}] rad", where)
     for name in ("q", "qd", "qdd"):
         v = getattr(problem.task, name)
         if isinstance(v, list) and len(v) != n:

@@ -107,12 +107,16 @@ def build_motion(problem: Problem, robot):
     if task.kind == "free":
         if task.joint_waypoints is not None:
             return free_motion(robot, np.array(task.joint_waypoints, float))
-        P = np.array(task.waypoints, float)
-        Q, _, notes = ik_waypoints(robot, P, task.tool_pitch)
-        return free_motion(robot, Q, P, tuple(notes))
+        P, tool, q_start = _cartesian_task(task, robot)
+        Q, _, notes = ik_waypoints(robot, P, task.tool_pitch, q_start=q_start, tool=tool)
+        motion = free_motion(robot, Q, P, tuple(notes))
+        if tool is not None:
+            motion = replace(motion, tool_rotation=tool.held_rotation, tool_axis=tool.axis)
+        return motion
     if task.kind == "line":
-        motion = line_motion(robot, np.array(task.waypoints, float), task.tool_pitch, task.stop_at_waypoints,
-                             task.blend_tolerance)
+        P, tool, q_start = _cartesian_task(task, robot)
+        motion = line_motion(robot, P, task.tool_pitch, task.stop_at_waypoints, task.blend_tolerance, tool=tool,
+                             q_start=q_start)
         if task.stop_at_waypoints and task.blend_tolerance is not None:
             motion = replace(motion, notes=motion.notes + (
                 "blend_tolerance unused: stop_at_waypoints is true, so the arm rests at every waypoint",))
@@ -125,6 +129,17 @@ def build_motion(problem: Problem, robot):
         return bug2_motion(robot, P[0], P[1], circles, clearance=task.clearance, turn=task.turn,
                            pitch=task.tool_pitch, roll=task.tool_roll)
     raise ValueError(task.kind)
+
+
+def _cartesian_task(task, robot):
+    """Waypoint positions (k, 3), the :class:`~planner.paths.tool.ToolTask` (None: the Lynxmotion's pitch)
+    and the start configuration (None: the IK's own choice) of a Cartesian task."""
+    from planner.paths.tool import tool_task_for
+
+    rows = np.array(task.waypoints, float)
+    q_start = None if task.start_configuration is None else np.array(task.start_configuration, float)
+    tool = tool_task_for(task, robot, rows, robot.home if q_start is None else q_start)
+    return rows[:, :3], tool, q_start
 
 
 def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,

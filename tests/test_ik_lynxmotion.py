@@ -27,7 +27,7 @@ def test_ik_round_trip_every_branch(arm):
     rng = np.random.default_rng(0)
     Q = rng.uniform(arm.q_min, arm.q_max, size=(1000, 5))  # as _targets(arm, 1000, 0) draws them
     for (p, psi, roll), q_true in zip(_targets(arm, 1000, 0), Q):
-        sols = arm.ik(p, psi, roll)
+        sols = arm.ik(p, pitch=psi, roll=roll)
         assert sols, p
         gap = min(float(np.max(np.abs((q - q_true + np.pi) % (2 * np.pi) - np.pi))) for q in sols)
         assert gap < 1e-6, (q_true, sols)
@@ -44,8 +44,8 @@ def test_ik_round_trip_every_branch(arm):
 def test_branch_order_is_stable_and_labelled(arm):
     """The branches come in the documented order, and 'elbow up' puts the elbow above the shoulder-wrist line."""
     p = np.array([0.3, 0.2, 0.6])
-    names = arm._ik.branch_names(p, 0.0)
-    sols = arm.ik(p, 0.0)
+    names = arm.ik_solver.branch_names(p, 0.0)
+    sols = arm.ik(p, pitch=0.0)
     order = ["front/elbow-up", "front/elbow-down", "back/elbow-up", "back/elbow-down"]
     assert names == [n for n in order if n in names]
     for name, q in zip(names, sols):
@@ -61,7 +61,7 @@ def test_branch_order_is_stable_and_labelled(arm):
 def test_seed_point_4_is_out_of_reach(arm):
     """The seed's M point 4, (0, 1, 1.0), is 1.2806 m from the shoulder against a 1.20 m reach."""
     with pytest.raises(UnreachableError) as e:
-        arm.ik([0.0, 1.0, 1.0], 0.0)
+        arm.ik([0.0, 1.0, 1.0], pitch=0.0)
     assert e.value.distance == pytest.approx(np.sqrt(1 + 0.8**2), abs=1e-12)
     assert e.value.reach == pytest.approx(1.2)
     assert "1.2806 m from the shoulder" in str(e.value) and "1.20 m" in str(e.value)
@@ -70,17 +70,17 @@ def test_seed_point_4_is_out_of_reach(arm):
 def test_joint_limit_blocks_are_named(arm):
     """A target reachable only by bending past 150 degrees names the blocking joint."""
     with pytest.raises(UnreachableError) as e:
-        arm.ik([0.0, 0.0, 0.5], 0.0)
+        arm.ik([0.0, 0.0, 0.5], pitch=0.0)
     assert e.value.joint is not None and f"q{e.value.joint}" in str(e.value)
 
 
 def test_nearest_branch_and_base_axis(arm):
     """ik_nearest returns the branch closest to a reference; on the base axis theta1 comes from it."""
     p, psi, _ = _targets(arm, 1, 3)[0]
-    sols = arm.ik(p, psi)
+    sols = arm.ik(p, pitch=psi)
     for q in sols:
         assert np.allclose(arm.ik_nearest(p, q + 1e-3, psi), q)
-    q_axis = arm.ik([0.0, 0.0, 1.1], 0.3, near=np.array([0.7, 0, 0, 0, 0]))
+    q_axis = arm.ik([0.0, 0.0, 1.1], pitch=0.3, seed=np.array([0.7, 0, 0, 0, 0]))
     assert all(np.isclose(q[0], 0.7) or np.isclose(abs(q[0] - 0.7), np.pi) for q in q_axis)
     for q in q_axis:
         assert np.linalg.norm(arm.fk(q)[:3, 3] - [0, 0, 1.1]) < 1e-9
@@ -105,7 +105,7 @@ def test_omitted_pitch_is_one_pitch_for_the_whole_line_task(arm):
 
 def test_pitch_search_form_matches_the_scalar_branches(arm):
     """The pitch search's vectorised branches equal the scalar IK branches (roll 0) at random targets and pitches."""
-    ik = arm._ik
+    ik = arm.ik_solver
     rng = np.random.default_rng(5)
     for p, _, _ in _targets(arm, 50, 3):
         psis = rng.uniform(-np.pi, np.pi, 7)
@@ -120,6 +120,22 @@ def test_chosen_pitch_is_valid_and_reported(arm):
     psi = arm.choose_pitch(p)
     sols = arm.ik(p)
     assert sols
-    for q in arm.ik(p, psi):
+    for q in arm.ik(p, pitch=psi):
         assert np.linalg.norm(arm.fk(q)[:3, 3] - p) < 1e-9
         assert np.min(np.minimum(q - arm.q_min, arm.q_max - q)[1:4]) > 0.2
+
+
+def test_ik_of_a_full_orientation(arm):
+    """Given a rotation matrix, the analytic IK returns every branch whose tool frame has it (to 1e-9 rad),
+    the configuration it came from among them; the README's pitch form keeps working."""
+    from planner.robot.so3 import rotation_angle
+
+    rng = np.random.default_rng(5)
+    for q_true in rng.uniform(arm.q_min, arm.q_max, size=(30, 5)):
+        T = arm.fk(q_true)
+        sols = arm.ik(T[:3, 3], T[:3, :3])
+        assert any(np.abs((s - q_true + np.pi) % (2 * np.pi) - np.pi).max() < 1e-7 for s in sols)
+        for s in sols:
+            assert rotation_angle(arm.fk(s)[:3, :3], T[:3, :3]) < 1e-9
+            assert np.linalg.norm(arm.fk(s)[:3, 3] - T[:3, 3]) < 1e-9
+    assert len(arm.ik([0.0, 0.55, 0.6], pitch=0.0)) == 4

@@ -383,7 +383,7 @@ def _ik_at(robot, p: np.ndarray, c: _Candidate, piece: int, s: float, pitch, rol
     else:
         s0, s1 = c.piece_s[piece], c.piece_s[piece + 1]
         psi = c.pitches[piece] + (c.pitches[piece + 1] - c.pitches[piece]) * (s - s0) / max(s1 - s0, 1e-12)
-    sols = robot.ik(p, psi, roll, near=q_near)
+    sols = robot.ik(p, pitch=psi, roll=roll, seed=q_near)
     q = min(sols, key=lambda x: float(np.sum((((x - q_near) + np.pi) % (2 * np.pi) - np.pi) ** 2)))
     return q_near + (((q - q_near) + np.pi) % (2 * np.pi) - np.pi)
 

@@ -1,9 +1,11 @@
 """Cartesian curves (straight lines, circular arcs) and their joint paths by dense IK.
 
-A curve is sampled by arc length; each sample is solved by the robot's IK on the branch nearest
-the previous sample (branch continuity); the joint samples are joined by a C2 cubic spline in s,
-so that q'(s) and q''(s) are continuous as TOPPRA needs. A branch jump or a singularity crossing
-is an error naming the segment and the point.
+A curve is sampled by arc length; each sample is solved by the robot's IK continuing from the
+previous sample: the analytic Lynxmotion IK on the branch nearest it, or the numeric IK along the
+whole path at once (:meth:`~planner.robot.ik_api.ArmIK.ik_path`, a position, a tool axis or a full
+pose). The joint samples are joined by a C2 cubic spline in s, so that q'(s) and q''(s) are
+continuous as TOPPRA needs. A branch jump or a singularity crossing is an error naming the segment
+and the point.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner import deadline
-from planner.errors import PathError, PlannerError
+from planner.errors import PathError, PlannerError, UnreachableError
 from planner.paths.base import SplinePath
 
 _SINGULAR = 1e-3  # smallest singular value of the task Jacobian treated as singular [m/rad]
@@ -94,33 +96,60 @@ class Curve:
 
 
 def joint_path(robot, curve: Curve, pitch0: float | None, pitch1: float | None, q_start: np.ndarray,
-               segment: int, ds: float = 0.002, roll: float = 0.0) -> SplinePath:
+               segment: int, ds: float = 0.002, roll: float = 0.0, tool=None, q_rest=None) -> SplinePath:
     """Joint path following ``curve`` by IK with branch continuity.
 
     Args:
         robot: A serial robot.
         curve: The Cartesian curve in [m].
         pitch0, pitch1: Tool pitch at the curve's ends in [rad], interpolated linearly in s
-            (None: let IK choose at each sample, for robots without a pitch).
+            (analytic Lynxmotion IK without a ``tool``; None: IK chooses at each sample).
         q_start: Configuration at the curve's start, the branch to continue. Shape (n,).
         segment: 1-based segment index, for error messages.
         ds: Sampling step in [m].
-        roll: Tool roll in [rad].
+        roll: Tool roll in [rad] (analytic IK).
+        tool: The :class:`~planner.paths.tool.ToolTask` of the curve's waypoints: numeric IK along the
+            path, every sample continuing from the previous one. Arms without the analytic IK always
+            take this way (position only when None).
+        q_rest: Posture a redundant arm is drawn towards in [rad]; default ``q_start``.
 
     Raises:
-        PathError: a branch jump, a singularity crossing or an unreachable point along the curve.
+        PathError: a branch jump, a singularity crossing or an unreachable point (analytic IK).
+        UnreachableError: a sample that leaves the workspace, hits a joint limit or passes a
+            singularity (numeric IK), named with the segment.
     """
     pts, s = curve.sample(ds)
+    if tool is not None or not robot.ik_orients:
+        Q = _numeric_path(robot, curve, pts, s, q_start, segment, tool, q_rest)
+    else:
+        Q = _analytic_path(robot, pts, s, pitch0, pitch1, q_start, segment, ds, roll)
+    if len(s) < 2:
+        s = np.array([0.0, 1e-9])
+        Q = np.vstack([Q, Q])
+    return SplinePath(s, Q)
+
+
+def _numeric_path(robot, curve: Curve, pts, s, q_start, segment: int, tool, q_rest) -> np.ndarray:
+    deadline.check()
+    rotations = None if tool is None else tool.along(curve, s)
+    axis = None if tool is None else tool.axis
+    try:
+        return robot.ik_path(pts, s, q_start, rotations, axis, q_rest)
+    except UnreachableError as e:
+        raise UnreachableError(f"segment {segment}: {e}", point=e.point, index=e.index, distance=e.distance,
+                               reach=e.reach) from e
+
+
+def _analytic_path(robot, pts, s, pitch0, pitch1, q_start, segment: int, ds: float, roll: float) -> np.ndarray:
     L = max(float(s[-1]), 1e-12)
     Q = np.empty((len(pts), robot.n_joints))
     q_prev = np.asarray(q_start, float)
-    ik = robot._ik
     for k, p in enumerate(pts):
         if k % 64 == 0:
             deadline.check()
         pitch = None if pitch0 is None else pitch0 + (pitch1 - pitch0) * s[k] / L
         try:
-            sols = robot.ik(p, pitch, roll, near=q_prev)
+            sols = robot.ik(p, pitch=pitch, roll=roll, seed=q_prev)
         except PlannerError as e:
             raise PathError(f"segment {segment}: point {_fmt(p)} at s = {s[k]:.4f} m: {e}", segment, p) from e
         q = min(sols, key=lambda c: float(np.sum(_wrapdiff(c, q_prev) ** 2)))
@@ -136,7 +165,7 @@ def joint_path(robot, curve: Curve, pitch0: float | None, pitch1: float | None, 
                 )
         Q[k] = q
         q_prev = q
-    measure = getattr(ik, "singularity_measure", None)
+    measure = getattr(robot.ik_solver, "singularity_measure", None)
     if measure is not None:
         sig = measure(Q)
         k = int(np.argmin(sig))
@@ -145,10 +174,7 @@ def joint_path(robot, curve: Curve, pitch0: float | None, pitch1: float | None, 
                 f"segment {segment}: the path crosses a singularity at point {_fmt(pts[k])} (s = {s[k]:.4f} m, "
                 f"smallest singular value {sig[k]:.2e})", segment, pts[k],
             )
-    if len(s) < 2:
-        s = np.array([0.0, 1e-9])
-        Q = np.vstack([Q, Q])
-    return SplinePath(s, Q)
+    return Q
 
 
 def _wrapdiff(a: np.ndarray, b: np.ndarray) -> np.ndarray:

@@ -33,6 +33,10 @@ class Motion:
         key_configurations: Named configurations to report (Bug2: hit, bypass, leave points).
         obstacles: Pillars as (centre (2,), radius) in [m].
         clearance: Margin the tool keeps from a pillar's surface in [m].
+        tool_rotation: Tool orientation the task fixes (3, 3) in the base frame, or None.
+        tool_axis: Base-frame direction the task holds the tool z-axis along (3,), or None.
+        orientation_on_path: The fixed orientation or axis holds along the whole path (Cartesian
+            lines), not only at the waypoints (joint lines between them).
     """
 
     segments: tuple[GeometricPath, ...]
@@ -46,11 +50,23 @@ class Motion:
     obstacles: tuple = ()
     clearance: float = 0.0
     extras: dict = field(default_factory=dict)
+    tool_rotation: np.ndarray | None = None
+    tool_axis: np.ndarray | None = None
+    orientation_on_path: bool = False
 
 
-def ik_waypoints(robot, points: np.ndarray, pitch: float | None, q_start: np.ndarray | None = None
-                 ) -> tuple[np.ndarray, list[float | None], list[str]]:
+def ik_waypoints(robot, points: np.ndarray, pitch: float | None, q_start: np.ndarray | None = None,
+                 tool=None) -> tuple[np.ndarray, list[float | None], list[str]]:
     """IK at every waypoint with branch continuity (the branch nearest the previous one).
+
+    Args:
+        robot: A serial arm.
+        points: Waypoints in [m]. Shape (k, 3).
+        pitch: Tool pitch in [rad] for the analytic Lynxmotion IK; None: chosen.
+        q_start: Seed of the first waypoint in [rad], shape (n,) (default: the model's home, or the
+            analytic IK's best branch).
+        tool: A :class:`~planner.paths.tool.ToolTask`: the orientation or axis at each waypoint, each
+            solve seeded by the previous waypoint's configuration.
 
     Returns:
         Joint waypoints (k, n), the pitch used at each point, and notes on the choices.
@@ -59,6 +75,8 @@ def ik_waypoints(robot, points: np.ndarray, pitch: float | None, q_start: np.nda
         UnreachableError: naming the 1-based point, its distance and the reach.
     """
     reach_check(robot, points)
+    if tool is not None:
+        return _tool_waypoints(robot, np.asarray(points, float), q_start, tool)
     Q, pitches, notes = [], [], []
     q_prev = q_start
     has_pitch = robot.ik_orients
@@ -77,14 +95,15 @@ def ik_waypoints(robot, points: np.ndarray, pitch: float | None, q_start: np.nda
             if has_pitch and psi is None:
                 psi = robot.choose_pitch(p)
                 notes.append(f"point {i + 1}: tool pitch chosen {psi:.4f} rad")
-            sols = robot.ik(p, psi if has_pitch else None, near=q_prev)
+            sols = robot.ik(p, pitch=psi if has_pitch else None, seed=q_prev)
         except UnreachableError as e:
             raise UnreachableError(f"point {i + 1} {_fmt(p)}: {e}", point=p, index=i + 1, distance=e.distance,
                                    reach=e.reach, joint=e.joint) from e
         if q_prev is None:
             q = sols[0]
-            if hasattr(robot._ik, "branch_names"):
-                notes.append(f"branch {robot._ik.branch_names(p, psi)[0]} at point 1")
+            branch = robot.ik_branch_name(p, psi) if has_pitch else None
+            if branch is not None:
+                notes.append(f"branch {branch} at point 1")
         else:
             q = min(sols, key=lambda c: float(np.sum(((c - q_prev + np.pi) % (2 * np.pi) - np.pi) ** 2)))
             q = q_prev + ((q - q_prev + np.pi) % (2 * np.pi) - np.pi)
@@ -94,18 +113,25 @@ def ik_waypoints(robot, points: np.ndarray, pitch: float | None, q_start: np.nda
     return np.array(Q), pitches, notes
 
 
+def _tool_waypoints(robot, P: np.ndarray, q_start, tool) -> tuple[np.ndarray, list[None], list[str]]:
+    """IK of each waypoint's position and orientation or axis, seeded by the previous configuration."""
+    Q: list[np.ndarray] = []
+    q_prev = robot.home if q_start is None else np.asarray(q_start, float)
+    for i, p in enumerate(P):
+        try:
+            sols = robot.ik(p, tool.rotation(i), axis=tool.axis, seed=q_prev)
+        except UnreachableError as e:
+            raise UnreachableError(f"point {i + 1} {_fmt(p)}: {e}", point=p, index=i + 1, distance=e.distance,
+                                   reach=e.reach, joint=e.joint) from e
+        q = min(sols, key=lambda c: float(np.sum((c - q_prev) ** 2)))
+        Q.append(q)
+        q_prev = q
+    return np.array(Q), [None] * len(P), [tool.why] if tool.why else []
+
+
 def reach_check(robot, points: np.ndarray) -> None:
-    """Raise for the first point beyond the arm's reach, before any IK (pitch-independent)."""
-    reach = getattr(robot._ik, "reach", None)
-    if reach is None:
-        return
-    shoulder = np.array([0.0, 0.0, robot._ik.d1])
-    for i, p in enumerate(np.asarray(points, float)):
-        dist = float(np.linalg.norm(p - shoulder))
-        if dist > reach + 1e-12:
-            raise UnreachableError(
-                f"point {i + 1} {_fmt(p)} is {dist:.4f} m from the shoulder {_fmt(shoulder)}; the reach is "
-                f"{reach:.2f} m (L1 + L2 + L3)", point=p, index=i + 1, distance=dist, reach=reach)
+    """Raise for the first point beyond the arm's reach, before any IK (orientation-independent)."""
+    robot.check_reach(points)
 
 
 def free_motion(robot, joint_waypoints: np.ndarray, cart_waypoints: np.ndarray | None = None,
@@ -123,13 +149,23 @@ def free_motion(robot, joint_waypoints: np.ndarray, cart_waypoints: np.ndarray |
 
 
 def line_motion(robot, points: np.ndarray, pitch: float | None, stop_at_waypoints: bool = True,
-                blend_tolerance: float | None = None, ds: float = 0.002) -> Motion:
+                blend_tolerance: float | None = None, ds: float = 0.002, tool=None,
+                q_start: np.ndarray | None = None) -> Motion:
     """Straight Cartesian lines through ``points`` (k, 3), resting at each or with blended corners.
 
+    Args:
+        tool: A :class:`~planner.paths.tool.ToolTask` for ``points``: numeric IK of the position and
+            the orientation or axis along every line; None: the analytic IK's pitch (``pitch``).
+        q_start: IK seed of the first waypoint in [rad] (with ``tool``; default the model's home).
+
     Raises:
-        UnreachableError: a waypoint is out of reach.
+        UnreachableError: a waypoint is out of reach; with ``tool``, a sample of a line that leaves the
+            workspace, hits a joint limit or passes a singularity.
         PathError: a sharp corner without rest or blend; a branch jump or singularity on a line.
     """
+    if tool is not None:
+        return _tool_line_motion(robot, np.asarray(points, float), tool, q_start, stop_at_waypoints,
+                                 blend_tolerance, ds)
     P = _dedupe(np.asarray(points, float))
     notes, q_first = [], None
     if pitch is None and robot.ik_orients:  # one pitch and one branch that serve every point of every line
@@ -169,12 +205,62 @@ def line_motion(robot, points: np.ndarray, pitch: float | None, stop_at_waypoint
     return Motion((seg,), Qw, P, tol, ref, (0, len(P) - 1), tuple(notes))
 
 
+def _tool_line_motion(robot, points: np.ndarray, tool, q_start, stop_at_waypoints: bool,
+                      blend_tolerance: float | None, ds: float) -> Motion:
+    """:func:`line_motion` by numeric IK along the lines, the tool task held or slerped."""
+    keep = _kept(points)
+    P, tool = points[keep], tool.subset(keep)
+    Qw, _, notes = ik_waypoints(robot, P[:1], None, q_start, tool.subset([0]))
+    reach_check(robot, P)
+    Qw = np.vstack([Qw, np.zeros((len(P) - 1, robot.n_joints))])
+    rest = Qw[0]
+    held = {"tool_rotation": tool.held_rotation, "tool_axis": tool.axis, "orientation_on_path": True}
+    if stop_at_waypoints or len(P) <= 2:
+        segs = []
+        for i in range(len(P) - 1):
+            curve = Curve((Line3(P[i], P[i + 1]),))
+            seg = joint_path(robot, curve, None, None, Qw[i], segment=i + 1, ds=ds, tool=tool.subset([i, i + 1]),
+                             q_rest=rest)
+            Qw[i + 1] = seg.end  # the path continues from the previous configuration
+            segs.append(seg)
+        ref = np.vstack([Line3(P[i], P[i + 1]).point(np.linspace(0, Line3(P[i], P[i + 1]).length, 400))
+                         for i in range(len(P) - 1)])
+        return Motion(tuple(segs), Qw, P, np.full(len(P), _REST_TOL), ref, tuple(range(len(P))), tuple(notes),
+                      **held)
+    if blend_tolerance is None or blend_tolerance <= 0:
+        raise PathError(
+            "stop_at_waypoints is false but no blend_tolerance is given: the path would turn a sharp corner at "
+            f"waypoint 2 {_fmt(P[1])} without stopping (the velocity would jump there); set blend_tolerance "
+            "(m) or stop_at_waypoints: true", segment=2, point=P[1])
+    curve, devs = blend_polyline(P, blend_tolerance)
+    seg = joint_path(robot, curve, None, None, Qw[0], segment=1, ds=ds, tool=tool, q_rest=rest)
+    Qw[-1] = seg.end
+    for i in range(1, len(P) - 1):  # a corner's configuration: its IK seeded from the nearest point of the path
+        near = seg.eval(_nearest_s(curve, P[i]))[0]
+        Qw[i] = _tool_waypoints(robot, P[i:i + 1], near, tool.subset([i]))[0][0]
+    ref, _ = curve.sample(0.5e-3)
+    tol = np.array([_REST_TOL] + [d + 1e-6 for d in devs] + [_REST_TOL])
+    notes = list(notes) + [f"corner {i + 2} blended with deviation {d * 1e3:.2f} mm" for i, d in enumerate(devs)]
+    return Motion((seg,), Qw, P, tol, ref, (0, len(P) - 1), tuple(notes), **held)
+
+
+def _nearest_s(curve, p: np.ndarray) -> np.ndarray:
+    """The arc length of ``curve``'s sample nearest p, as a (1,) array (a blended corner's configuration)."""
+    pts, s = curve.sample(1e-3)
+    return s[[int(np.argmin(np.linalg.norm(pts - p, axis=1)))]]
+
+
+def _kept(P: np.ndarray, tol: float = 1e-9) -> list[int]:
+    """Indices of the waypoints kept when repeated consecutive ones (zero-length segments) are dropped."""
+    keep = [0] + [i for i in range(1, len(P)) if np.linalg.norm(P[i, :3] - P[i - 1, :3]) > tol]
+    if len(keep) < 2 and len(P) >= 2:
+        return [0, len(P) - 1]
+    return keep
+
+
 def _dedupe(P: np.ndarray, tol: float = 1e-9) -> np.ndarray:
     """Drop repeated consecutive waypoints (zero-length segments)."""
-    keep = [0] + [i for i in range(1, len(P)) if np.linalg.norm(P[i] - P[i - 1]) > tol]
-    if len(keep) < 2 and len(P) >= 2:
-        return P[[0, -1]]
-    return P[keep]
+    return P[_kept(P, tol)]
 
 
 def _fmt(p) -> str:

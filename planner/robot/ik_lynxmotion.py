@@ -38,7 +38,54 @@ class LynxmotionIK:
         self.L2 = float(dh[3][1])
         self.L3 = float(dh[4][2])
         self.reach = self.L1 + self.L2 + self.L3
+        self.base = np.array([0.0, 0.0, self.d1])  # the shoulder
         self.q_min, self.q_max = robot.q_min, robot.q_max
+
+    def out_of_reach(self, position) -> str | None:
+        """Why ``position`` is beyond the shoulder's reach L1 + L2 + L3, whatever the pitch, or None."""
+        position = np.asarray(position, float)
+        dist = float(np.linalg.norm(position - self.base))
+        if dist > self.reach + 1e-12:
+            return (f"{_fmt(position)} is {dist:.4f} m from the shoulder {_fmt(self.base)}; the reach is "
+                    f"{self.reach:.2f} m (L1 + L2 + L3)")
+        return None
+
+    def solve_rotation(self, position, R, near=None) -> list[np.ndarray]:
+        """Every branch that reaches ``position`` with the tool frame's orientation R (3, 3).
+
+        The arm's rotation is Rz(q1) Rx(pi/2) Rz(psi) Rx(-pi/2) Rz(q5) (the model's DH rows): for
+        theta1 facing the point and its opposite, psi and q5 follow from R; the branches of
+        :meth:`solve` at that pitch and roll whose tool frame is R (to 1e-9 rad) are returned.
+
+        Raises:
+            UnreachableError: no branch reaches the pose (the 5-joint arm holds only orientations
+                consistent with its vertical plane) or the limits block it.
+        """
+        from planner.robot.so3 import rotation_angle
+
+        position = np.asarray(position, float)
+        out: list[np.ndarray] = []
+        q1_front = self._q1(position, near)
+        for q1 in (q1_front, q1_front + np.pi):
+            c, s = np.cos(q1), np.sin(q1)
+            A = np.array([[c, s, 0.0], [0.0, 0.0, 1.0], [s, -c, 0.0]]) @ np.asarray(R, float)  # (Rz(q1) Rx(pi/2))^T R
+            psi = float(np.arctan2(-A[0, 2], A[1, 2]))
+            cp, sp = np.cos(psi), np.sin(psi)
+            C = np.array([[cp, sp, 0.0], [0.0, 0.0, -1.0], [-sp, cp, 0.0]]) @ A  # Rx(-pi/2)^T Rz(psi)^T A = Rz(q5)
+            roll = float(np.arctan2(C[1, 0], C[0, 0]))
+            try:
+                sols = self.solve(position, psi, roll, near)
+            except UnreachableError:
+                continue
+            for q in sols:
+                if rotation_angle(self.robot.fk(q)[:3, :3], R) < 1e-9 and all(np.abs(q - o).max() > 1e-9 for o in out):
+                    out.append(q)
+        if not out:
+            raise UnreachableError(
+                f"point {_fmt(position)}: no IK branch within the joint limits gives the tool this orientation "
+                "(the 5-joint arm holds only orientations whose roll axis lies in its vertical plane)",
+                point=position, distance=float(np.linalg.norm(position - self.base)), reach=self.reach)
+        return out
 
     @staticmethod
     def _sides(q1_front: float) -> list[tuple[float, float]]:
@@ -79,14 +126,10 @@ class LynxmotionIK:
 
     def solve(self, position, pitch, roll, near):
         position = np.asarray(position, float)
-        shoulder = np.array([0.0, 0.0, self.d1])
-        dist = float(np.linalg.norm(position - shoulder))
-        if dist > self.reach + 1e-12:
-            raise UnreachableError(
-                f"point {_fmt(position)} is {dist:.4f} m from the shoulder {_fmt(shoulder)}; "
-                f"the reach is {self.reach:.2f} m (L1 + L2 + L3)",
-                point=position, distance=dist, reach=self.reach,
-            )
+        dist = float(np.linalg.norm(position - self.base))
+        why = self.out_of_reach(position)
+        if why is not None:
+            raise UnreachableError(f"point {why}", point=position, distance=dist, reach=self.reach)
         if pitch is None:
             pitch = self.choose_pitch(position, near)
         q1 = self._q1(position, near)

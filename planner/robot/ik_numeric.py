@@ -139,6 +139,7 @@ class NumericIK:
         rng = np.random.default_rng(seed)
         self.mid = 0.5 * (self.q_min + self.q_max)
         self._starts = np.vstack([self.mid, rng.uniform(self.q_min, self.q_max, size=(n_starts, self.n))])
+        self._more_starts = rng.uniform(self.q_min, self.q_max, size=(8 * n_starts, self.n))  # when those fail
         self._block = 10
         self._steps: dict[str, ca.Function] = {}
         self._step_maps: dict[tuple[str, int], ca.Function] = {}
@@ -253,7 +254,8 @@ class NumericIK:
         if mode == "position" and self.plane_normal is not None:
             out = np.linalg.norm((T[:, :3, 3] - target[:3]) @ self.plane_basis, axis=1)
         if mode == "axis":
-            out = np.maximum(out, np.arccos(np.clip(T[:, :3, 2] @ target[9:12], -1.0, 1.0)))
+            z, a = T[:, :3, 2], target[9:12]
+            out = np.maximum(out, np.arctan2(np.linalg.norm(np.cross(z, a), axis=1), z @ a))
         elif mode == "pose":
             out = np.maximum(out, rotation_angle(T[:, :3, :3], target[3:12].reshape(3, 3).T))
         return out
@@ -272,7 +274,8 @@ class NumericIK:
 
         Returns:
             The solution reached from ``seed`` when it converges (one configuration); otherwise the
-            distinct solutions from the seeded starts, sorted by distance to ``seed``. Each (n,) in [rad].
+            distinct solutions from the seeded starts (17, then 128 more if none converges), sorted by
+            distance to ``seed``. Each (n,) in [rad].
 
         Raises:
             UnreachableError: beyond the reach bound, off the plane of a planar model, or no start
@@ -290,12 +293,13 @@ class NumericIK:
         sols = self._run(mode, target, ref[None, :], ref)
         if sols:
             return sols[:1]
-        sols = self._run(mode, target, self._starts, ref)
+        sols = self._run(mode, target, self._starts, ref) or self._run(mode, target, self._more_starts, ref)
         if not sols:
             what = {"position": "point", "axis": "point and tool axis", "pose": "pose"}[mode]
             raise UnreachableError(
                 f"{name}: no IK solution for {what} {_fmt(position)} within the joint limits from "
-                f"{len(self._starts) + 1} starts", point=position, distance=dist, reach=self.reach)
+                f"{1 + len(self._starts) + len(self._more_starts)} starts", point=position, distance=dist,
+                reach=self.reach)
         return sols
 
     def _run(self, mode: str, target: np.ndarray, Q: np.ndarray, ref: np.ndarray) -> list[np.ndarray]:

@@ -93,10 +93,18 @@ class PathIK:
         rest = ca.SX.sym("q_rest", n)
         ds = ca.SX.sym("ds")
         e0, J = task.error(q_prev, tgt), task.jacobian(q_prev, tgt)
-        solve = _cholesky_solver(J @ J.T + 1e-14 * ca.SX.eye(m), m)  # (J J^T)^-1, factorised once
+        if m <= n:  # minimum-norm steps J^T (J J^T)^-1 e
+            A = J @ J.T
+            solve = _cholesky_solver(A + 1e-14 * ca.SX.eye(m), m)  # factorised once
 
-        def pinv(v):
-            return J.T @ solve(v)
+            def pinv(v):
+                return J.T @ solve(v)
+        else:  # more task rows than joints (a pose on a 5-joint arm): Gauss-Newton (J^T J)^-1 J^T e
+            A = J.T @ J
+            solve = _cholesky_solver(A + 1e-14 * ca.SX.eye(n), n)
+
+            def pinv(v):
+                return solve(J.T @ v)
 
         dq = -pinv(e0)
         if m < n:
@@ -111,8 +119,8 @@ class PathIK:
             q = q - pinv(task.error(q, tgt))
         err = ca.norm_2(task.error(q, tgt))
         jump = ca.mmax(ca.fabs(q - q_prev))
-        A = J @ J.T  # its eigenvalues are the squared singular values of J (at q_prev)
-        gram = ca.vertcat(*[A[i, j] for i in range(m) for j in range(i, m)])
+        k = A.shape[0]  # A's eigenvalues are the squared singular values of J (at q_prev)
+        gram = ca.vertcat(*[A[i, j] for i in range(k) for j in range(i, k)])
         return ca.Function(f"ik_path_step_{self.mode}", [q_prev, tgt, rest, ds], [q, ca.vertcat(err, jump, gram)],
                            ["q_prev", "target", "q_rest", "ds"], ["q", "error_jump_gram"], {"cse": True})
 
@@ -128,7 +136,7 @@ class PathIK:
         D = np.concatenate([ds, np.zeros(pad)])[None, :]
         Q, aux = self._accum[size](q0, T, np.repeat(rest[:, None], size, axis=1), D)
         aux = aux.full()[:, :N]
-        m = self.task.dim
+        m = min(self.task.dim, self.ik.n)
         A = np.zeros((N, m, m))
         iu = np.triu_indices(m)
         A[:, iu[0], iu[1]] = aux[2:].T
@@ -153,7 +161,7 @@ class PathIK:
 
         Raises:
             UnreachableError: a sample outside the workspace, past a joint limit, or at a singularity;
-                ``index`` is its 0-based sample index.
+                ``index`` is its 1-based sample number.
         """
         targets = np.asarray(targets, float)
         N = len(targets)
@@ -176,12 +184,12 @@ class PathIK:
                 k += 1
         # sig[k] belongs to Q[k - 1]; the last configuration is checked on its own
         J = np.asarray(self.task.jacobian(Q[-1], targets[-1]))
-        sig = np.append(sig[1:], _sigma_min((J @ J.T)[None])[0])
+        sig = np.append(sig[1:], np.linalg.svd(J, compute_uv=False)[-1])
         k = int(np.argmin(sig))
         if sig[k] < SINGULAR:
             raise UnreachableError(
                 f"sample {k + 1} at s = {s[k]:.4f} m, point {_fmt(points[k])}: the path passes a singularity "
-                f"(smallest singular value of the task Jacobian {sig[k]:.2e})", point=points[k], index=k,
+                f"(smallest singular value of the task Jacobian {sig[k]:.2e})", point=points[k], index=k + 1,
                 distance=float(np.linalg.norm(points[k] - self.ik.base)), reach=self.ik.reach)
         return Q
 
@@ -204,14 +212,14 @@ class PathIK:
         if sols and np.max(np.abs(sols[0] - q_prev)) <= max(JUMP_RAD, JUMP_PER_M * ds_k):
             return sols[0]
         raise UnreachableError(f"sample {k + 1} at s = {s_k:.4f} m, point {_fmt(p_k)}: {self._why(q_prev, t_k, p_k)}",
-                               point=p_k, index=k, distance=float(np.linalg.norm(p_k - self.ik.base)),
+                               point=p_k, index=k + 1, distance=float(np.linalg.norm(p_k - self.ik.base)),
                                reach=self.ik.reach)
 
     def _why(self, q_prev: np.ndarray, t_k: np.ndarray, p_k: np.ndarray) -> str:
         """Why the path cannot continue past q_prev: the workspace, a joint limit or a singularity."""
         out = self.ik.out_of_reach(p_k)
         if out is not None:
-            return "the path leaves the workspace: " + out.split(" ", 3)[-1]
+            return "the path leaves the workspace: the point " + out[len(_fmt(p_k)) + 1:]
         sig = np.linalg.svd(np.asarray(self.task.jacobian(q_prev, t_k)), compute_uv=False)[-1]
         if sig < 10 * SINGULAR:
             return f"the path passes a singularity (smallest singular value of the task Jacobian {sig:.2e})"

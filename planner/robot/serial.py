@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 
 from planner.robot.chain import Chain, Payload, chain_from_dh, transform, xyz_rpy
+from planner.robot.ik_api import ArmIK
 from planner.robot.spec import SerialSpec
 
 BUCKET = 64   # mapped calls take a multiple of this many samples (the rest padded)
@@ -104,7 +105,7 @@ def _clean_small(v: np.ndarray) -> np.ndarray:
     return v
 
 
-class SerialRobot:
+class SerialRobot(ArmIK):
     """A serial arm modelled symbolically in CasADi from its :class:`~planner.robot.chain.Chain`.
 
     Satisfies :class:`~planner.robot.interface.SerialArm` (the IK through ``ik``).
@@ -407,55 +408,3 @@ class SerialRobot:
         """Joint-space inertia matrix M(q). Shape (n, n)."""
         fun, pl = self._dyn("mass_fun", payload)
         return np.asarray(fun(self._joints(q), pl))
-
-    # ------------------------------------------------------------------ IK
-    @property
-    def ik_orients(self) -> bool:
-        """Whether IK honours a tool pitch and roll (the analytic Lynxmotion IK); numeric IK is position-only."""
-        return self._ik_kind == "lynxmotion"
-
-    @cached_property
-    def _ik(self):
-        if self.ik_orients:
-            from planner.robot.ik_lynxmotion import LynxmotionIK
-
-            return LynxmotionIK(self)
-        from planner.robot.ik_numeric import NumericIK
-
-        return NumericIK(self)
-
-    def ik(self, position, pitch: float | None = None, roll: float = 0.0, near=None) -> list[np.ndarray]:
-        """Every inverse-kinematics branch within the joint limits.
-
-        Args:
-            position: Tool point in the base frame in [m]. Shape (3,).
-            pitch: Tool pitch psi = q2 + q3 + q4 in [rad] (Lynxmotion); None lets IK choose it.
-            roll: Tool roll q5 in [rad].
-            near: Configuration in [rad], shape (n,), used where the solution is not unique
-                (theta1 on the base axis) and to order numeric solutions.
-
-        Returns:
-            Joint configurations in [rad], each shape (n,), in the documented branch order.
-
-        Raises:
-            UnreachableError: the target is out of reach or blocked by a joint limit.
-        """
-        return self._ik.solve(np.asarray(position, float), pitch, roll, near)
-
-    def ik_nearest(self, position, q_ref, pitch: float | None = None, roll: float = 0.0) -> np.ndarray:
-        """The IK branch nearest ``q_ref`` (continuity along a path). Shapes (3,), (n,) -> (n,)."""
-        sols = self.ik(position, pitch, roll, near=q_ref)
-        q_ref = np.asarray(q_ref, float)
-        return min(sols, key=lambda s: float(np.sum((s - q_ref) ** 2)))
-
-    def choose_pitch(self, position) -> float:
-        """Tool pitch that keeps IK farthest from joint limits and the reach boundary [rad]."""
-        return self._ik.choose_pitch(np.asarray(position, float))
-
-    def choose_common_pitch(self, points) -> tuple[float, np.ndarray] | None:
-        """One tool pitch and IK branch for every point (k, 3): the pair that keeps the worst of them farthest
-        from the joint limits and the reach boundary. Returns the pitch [rad] and the branch's configuration
-        at the first point, or None if no pair reaches them all (or IK is position-only)."""
-        if not self.ik_orients:
-            return None
-        return self._ik.choose_common_pitch(np.asarray(points, float))
