@@ -14,8 +14,8 @@ COLUMNS = [
 ]
 """The contract's leading columns of summary.csv, in order."""
 
-EXTRA_COLUMNS = ["min_clearance_arm_m", "clearance_link", "waypoint_error_m", "joint_margin_rad", "peak_torque_Nm",
-                 "expected", "met_expected", "message"]
+EXTRA_COLUMNS = ["min_clearance_arm_m", "clearance_link", "waypoint_error_m", "orientation_error_rad",
+                 "joint_margin_rad", "peak_torque_Nm", "expected", "met_expected", "message"]
 
 
 def rows_for(result, expected=None) -> list[dict]:
@@ -47,7 +47,8 @@ def rows_for(result, expected=None) -> list[dict]:
                 max_torque_ratio=r.max_torque_ratio, path_error_m=r.path_error_m,
                 min_clearance_m=r.min_clearance_tool_m,
                 min_clearance_arm_m=r.min_clearance_arm_m, clearance_link=r.clearance_link,
-                waypoint_error_m=r.waypoint_error_m, joint_margin_rad=r.joint_margin_rad,
+                waypoint_error_m=r.waypoint_error_m, orientation_error_rad=r.orientation_error_rad,
+                joint_margin_rad=r.joint_margin_rad,
                 peak_torque_Nm=max(r.sizing.peak_torque),
             )
         rows.append(row)

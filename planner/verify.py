@@ -18,6 +18,7 @@ from planner.limits import Limits
 
 RATIO_TOL = 1e-6      # feasible <=> every ratio <= 1 + RATIO_TOL
 PATH_TOL = 1e-3       # [m] allowed deviation from the intended path for path-following planners
+ORIENTATION_TOL = 1e-3  # [rad] allowed tool orientation (or axis) error where the task fixes one
 REST_TOL = 1e-6       # [rad/s] speed counted as rest
 
 
@@ -38,6 +39,9 @@ class Report:
     Attributes:
         feasible: Every judged ratio <= 1 + 1e-6 and every geometric check within tolerance.
         violations: Each failed check in words, naming the joint (1-based) and the time.
+        orientation_error_rad: Largest angle between the tool orientation (or z-axis) and the one
+            the task fixes, along the path (Cartesian lines) or at the waypoints (joint lines), or None.
+        orientation_judged: Whether it counted in the verdict (path-following planners).
     """
 
     feasible: bool
@@ -60,6 +64,8 @@ class Report:
     path_judged: bool
     sizing: Sizing
     violations: list = field(default_factory=list)
+    orientation_error_rad: float | None = None
+    orientation_judged: bool = False
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -132,7 +138,7 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
     if not rest_end:
         viol.append(f"not at rest at the end: |qd| = {np.abs(qd[-1]).max():.3g} rad/s")
 
-    wp_err = path_err = clear_tool = clear_arm = None
+    wp_err = path_err = clear_tool = clear_arm = orient_err = None
     clear_link = None
     if motion is not None:
         tool = robot.tool_positions(q)
@@ -149,6 +155,8 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
         if motion.obstacles:
             clear_tool, clear_arm, clear_link, cviol = _clearance(robot, q, t, motion)
             viol.extend(cviol)
+        orient_err, orient_viol = _orientation(trajectory, robot, q, t, motion, judge_path)
+        viol.extend(orient_viol)
 
     power = np.abs(tau * qd)
     sizing = Sizing(
@@ -161,7 +169,8 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
         rest_end=rest_end, waypoint_error_m=wp_err, path_error_m=path_err, min_clearance_tool_m=clear_tool,
         min_clearance_arm_m=clear_arm, clearance_link=clear_link, continuity_ok=continuity,
         jerk_judged=bool(judge_jerk and limits.j_max is not None), path_judged=judge_path, sizing=sizing,
-        violations=viol,
+        violations=viol, orientation_error_rad=orient_err,
+        orientation_judged=bool(judge_path and orient_err is not None),
     )
 
 
@@ -180,6 +189,40 @@ def _waypoints(trajectory, robot, tool, t, motion):
         if e > tol[i]:
             viol.append(f"waypoint {i + 1} missed by {e * 1e3:.3f} mm (allowed {tol[i] * 1e3:.3f} mm)")
     return float(max(errs)), viol
+
+
+def _orientation(trajectory, robot, q, t, motion, judged: bool):
+    """Largest angle [rad] between the sampled tool frame and the orientation (or z-axis) the task fixes.
+
+    Along the whole trajectory for Cartesian lines; at the segment boundaries (the waypoints, where the
+    arm rests) for joint lines, which hold the orientation only there. The angle is atan2 of the sine
+    and cosine parts (accurate near 0): for a rotation, |vee(M - M^T)| / 2 and (tr M - 1) / 2 with
+    M = R_task^T R; for an axis, |z x a| and z . a.
+    """
+    R_task, axis = getattr(motion, "tool_rotation", None), getattr(motion, "tool_axis", None)
+    if R_task is None and axis is None:
+        return None, []
+    if getattr(motion, "orientation_on_path", False):
+        times, Q = t, q
+    else:
+        times = trajectory.boundaries()
+        Q = trajectory.evaluate(times)[0]
+    F = robot.fk_fun.map(len(Q))
+    T = np.asarray(F(Q.T)).reshape(4, len(Q), 4).transpose(1, 0, 2)  # (N, 4, 4)
+    R = T[:, :3, :3]
+    if R_task is not None:
+        M = np.einsum("ji,njk->nik", np.asarray(R_task, float), R)
+        w = np.stack([M[:, 2, 1] - M[:, 1, 2], M[:, 0, 2] - M[:, 2, 0], M[:, 1, 0] - M[:, 0, 1]], axis=1)
+        err = np.arctan2(0.5 * np.linalg.norm(w, axis=1), 0.5 * (np.trace(M, axis1=1, axis2=2) - 1.0))
+    else:
+        z, a = R[:, :, 2], np.asarray(axis, float) / np.linalg.norm(axis)
+        err = np.arctan2(np.linalg.norm(np.cross(z, a), axis=1), z @ a)
+    k = int(np.argmax(err))
+    viol = []
+    if judged and err[k] > ORIENTATION_TOL:
+        what = "orientation" if R_task is not None else "tool axis"
+        viol.append(f"tool {what} error {err[k]:.4g} rad at t = {times[k]:.3f} s exceeds {ORIENTATION_TOL:g} rad")
+    return float(err[k]), viol
 
 
 def _distance_to_polyline(points: np.ndarray, poly: np.ndarray) -> np.ndarray:

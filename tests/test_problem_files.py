@@ -20,6 +20,8 @@ from planner.timing import PLANNERS
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 
+_JOINT_ROWS = "  joint_waypoints:\n    - [0.0, 0.5, -0.5, 0.0, 0.0]\n    - [0.5, 0.8, -0.9, 0.2, 0.3]\n"
+
 # (name, old text, new text, line, field, message); the base is conftest.FREE_PROBLEM.
 CASES = [
     ("unknown key", "  acceleration: 7.0", "  acceleration: 7.0\n  speed: 3.0", 11, "limits.speed",
@@ -58,8 +60,34 @@ CASES = [
      "planners:", 12, "obstacles[0].cylinder.height", "unknown field; allowed: center, radius"),
     ("tool pitch on a position-only robot", "robot: lynxmotion\ntask:\n  kind: free",
      "robot: planar3r\ntask:\n  kind: free\n  tool_pitch: 0.2", 5, "task.tool_pitch",
-     "robot 'planar3r' has position-only (numeric) inverse kinematics, which cannot impose a tool orientation; "
-     "remove the field"),
+     "robot 'planar3r' has numeric inverse kinematics, which takes no tool pitch or roll; give task.tool_orientation "
+     "[roll, pitch, yaw] or task.tool_axis instead"),
+    ("six-number rows and a tool orientation", _JOINT_ROWS,
+     "  tool_orientation: [0, 0, 0]\n  waypoints:\n    - [0.5, 0.0, 0.5, 0, 0, 0]\n    - [0.6, 0.0, 0.5, 0, 0, 0]\n",
+     5, "task.tool_orientation", "the waypoints already give the tool orientation (rows of six numbers); remove "
+     "task.tool_orientation or give the waypoints as [x, y, z]"),
+    ("six-number rows and a tool axis", _JOINT_ROWS,
+     "  waypoints:\n    - [0.5, 0.0, 0.5, 0, 0, 0]\n    - [0.6, 0.0, 0.5, 0, 0, 0]\n  tool_axis: [0, 0, -1]\n",
+     8, "task.tool_axis", "the waypoints already give the tool orientation (rows of six numbers); remove "
+     "task.tool_axis or give the waypoints as [x, y, z]"),
+    ("rows of 3 and 6 numbers", _JOINT_ROWS, "  waypoints:\n    - [0.5, 0.0, 0.5, 0, 0, 0]\n    - [0.6, 0.0, 0.5]\n",
+     5, "task.waypoints", "mixes rows of 3 and 6 numbers: give every waypoint as [x, y, z] or every one as "
+     "[x, y, z, roll, pitch, yaw]"),
+    ("orientation and axis", _JOINT_ROWS,
+     "  waypoints:\n    - [0.5, 0.0, 0.5]\n    - [0.6, 0.0, 0.5]\n  tool_orientation: free\n  tool_axis: [0, 0, 1]\n",
+     9, "task.tool_axis", "give task.tool_orientation or task.tool_axis, not both"),
+    ("zero tool axis", _JOINT_ROWS,
+     "  waypoints:\n    - [0.5, 0.0, 0.5]\n    - [0.6, 0.0, 0.5]\n  tool_axis: [0, 0, 0]\n", 8,
+     "task.tool_axis", "the axis must not be zero"),
+    ("tool orientation on joint waypoints", "  kind: free", "  kind: free\n  tool_orientation: [0, 0, 0]", 5,
+     "task.tool_orientation", "applies to line tasks and free tasks with Cartesian waypoints, not to free with "
+     "joint_waypoints"),
+    ("start configuration of the wrong length", _JOINT_ROWS,
+     "  waypoints:\n    - [0.5, 0.0, 0.5]\n    - [0.6, 0.0, 0.5]\n  start_configuration: [0, 0]\n", 8,
+     "task.start_configuration", "expected 5 joint values, got 2"),
+    ("tool pitch with a tool orientation", _JOINT_ROWS,
+     "  waypoints:\n    - [0.5, 0.0, 0.5]\n    - [0.6, 0.0, 0.5]\n  tool_pitch: 0.1\n  tool_orientation: free\n", 8,
+     "task.tool_pitch", "the Lynxmotion's tool_pitch and a tool orientation or axis exclude each other; remove one"),
     ("no stop and no blend", "  kind: free", "  kind: free\n  stop_at_waypoints: false", 5, "task.stop_at_waypoints",
      "free motion rests at every waypoint (joint-space corners are sharp); for a motion that does not stop, use "
      "kind: line with stop_at_waypoints: false and a blend_tolerance"),
@@ -70,7 +98,7 @@ CASES = [
      "the list is empty: name at least one planner, or omit the field for every planner that applies"),
     ("four coordinates", "  joint_waypoints:\n    - [0.0, 0.5, -0.5, 0.0, 0.0]\n    - [0.5, 0.8, -0.9, 0.2, 0.3]\n",
      "  waypoints:\n    - [0.0, 0.3, 0.45, 1.0]\n    - [0.0, 0.8, 0.45]\n", 6, "task.waypoints[0]",
-     "expected 3 values [x, y, z] in m, got 4"),
+     "expected 3 values [x, y, z] in m or 6 values [x, y, z, roll, pitch, yaw] (m, rad), got 4"),
     ("misspelt planner option", "planners:", "options: {toppra: {gird: 800}}\nplanners:", 11, "options.toppra.gird",
      "unknown field; allowed: grid"),
     ("option of the wrong type", "planners:", "options: {topp_jerk: {grid: abc}}\nplanners:", 11,

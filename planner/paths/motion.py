@@ -16,6 +16,7 @@ from planner.paths.blend import blend_polyline
 from planner.paths.cartesian import Curve, Line3, joint_path
 
 _REST_TOL = 1e-6  # [m] a resting waypoint must be reached this closely
+_CORNER_SLACK = 2e-5  # [m] beyond its deviation, a blended corner's allowance (numeric IK tasks)
 
 
 @dataclass(frozen=True)
@@ -239,7 +240,8 @@ def _tool_line_motion(robot, points: np.ndarray, tool, q_start, stop_at_waypoint
         near = seg.eval(_nearest_s(curve, P[i]))[0]
         Qw[i] = _tool_waypoints(robot, P[i:i + 1], near, tool.subset([i]))[0][0]
     ref, _ = curve.sample(0.5e-3)
-    tol = np.array([_REST_TOL] + [d + 1e-6 for d in devs] + [_REST_TOL])
+    # a corner is passed at its deviation; the nearest 1 kHz sample of a fast tool lies up to ~10 um farther
+    tol = np.array([_REST_TOL] + [d + _CORNER_SLACK for d in devs] + [_REST_TOL])
     notes = list(notes) + [f"corner {i + 2} blended with deviation {d * 1e3:.2f} mm" for i, d in enumerate(devs)]
     return Motion((seg,), Qw, P, tol, ref, (0, len(P) - 1), tuple(notes), **held)
 
