@@ -1,7 +1,10 @@
 """``ruckig``: jerk-limited time-optimal motion with Ruckig (Berscheid & Kroeger, RSS 2021).
 
 - Joint lines (free motion): rest-to-rest in joint space with phase synchronisation, so every
-  joint moves on the straight joint line, the same path as ``lspb``.
+  joint moves on the straight joint line, the same path as ``lspb``. Where per-joint limits keep
+  Ruckig from phase-synchronising (it then falls back to time synchronisation, off the line), the
+  segment is the exact 1-DoF jerk-limited motion along the line that ``topp_jerk`` uses, and the
+  message says so.
 - Other paths (Cartesian lines, blends, Bug2): Ruckig on the path parameter s with uniform
   limits (s_dot_max, s_ddot_max, s_dddot_max) under which the joint limits hold along the whole
   path: q_dot = q' s_dot, q_ddot = q'' s_dot^2 + q' s_ddot, q_dddot = q''' s_dot^3 + 3 q'' s_dot s_ddot + q' s_dddot.
@@ -17,6 +20,7 @@ never set here. Ruckig does not enforce position limits: the verifier checks the
 from __future__ import annotations
 
 import weakref
+from dataclasses import replace
 
 import numpy as np
 import ruckig
@@ -144,10 +148,31 @@ def best_path_bounds(path, limits: Limits) -> tuple[tuple[float, float, float], 
     return best[0], PPoly(best[1].c[:, :, 0], best[1].x)
 
 
+LINE_TOL = 1e-9  # [rad] per unit of line length: a joint motion further off its line is not phase-synchronised
+
+
+def off_line(poly: PPoly, line: JointLine, n: int = 401) -> float:
+    """Largest distance [rad] of a joint motion from its straight joint line (every breakpoint and n samples)."""
+    t = np.unique(np.concatenate([poly.x, np.linspace(poly.x[0], poly.x[-1], n)]))
+    d = poly(t) - line.q0
+    return float(np.max(np.linalg.norm(d - np.outer(d @ line.direction, line.direction), axis=1)))
+
+
 def _segment(path, limits: Limits):
+    """One segment: Ruckig in joint space on a joint line (phase-synchronised), in s on any other path.
+
+    Where Ruckig cannot phase-synchronise a joint line (per-joint limits whose ratios differ from the
+    line's direction) it falls back to time synchronisation, which leaves the line; the segment is then
+    the exact 1-DoF jerk-limited motion along the line of ``topp_jerk`` (a PathSegment; bounds "line").
+    """
     if isinstance(path, JointLine):
-        j = limits.j_max if limits.j_max is not None else UNLIMITED_JERK
-        return JointPolySegment(rest_to_rest(path.q0, path.q1, limits.v_max, limits.a_max, j)), None
+        j = limits.j_max if limits.j_max is not None else np.full_like(limits.v_max, UNLIMITED_JERK)
+        poly = rest_to_rest(path.q0, path.q1, limits.v_max, limits.a_max, j)
+        if off_line(poly, path) <= LINE_TOL * max(1.0, path.length):
+            return JointPolySegment(poly), None
+        from planner.timing.topp_jerk import joint_line_segment
+
+        return joint_line_segment(path, replace(limits, j_max=j)), "line"
     bounds, s_t = best_path_bounds(path, limits)
     return PathSegment(path, s_t), bounds
 
@@ -174,6 +199,10 @@ class Ruckig(Planner):
             if path.length <= 1e-12:
                 continue
             seg, bounds = _segment(path, lim)
+            if bounds == "line":
+                notes.append(f"segment {i + 1}: Ruckig cannot phase-synchronise this joint line under per-joint "
+                             "limits (its time synchronisation would leave the line): the exact jerk-limited 1-DoF "
+                             "motion along the line instead")
             kappa = 1.0
             if lim.tau_max is not None and torque_ratio(seg, ctx.robot, lim, ctx.payload) > 1.0:
                 seg, kappa = self._scale_for_torque(path, ctx, i + 1)
@@ -184,8 +213,9 @@ class Ruckig(Planner):
             extras["torque_scale"].append(kappa)
         if not segs:
             raise InfeasibleError("the motion has no segment of non-zero length")
+        lines = all(isinstance(p, JointLine) for p in ctx.motion.segments if p.length > 1e-12)
         kind = "phase-synchronised joint motion" if all(isinstance(s, JointPolySegment) for s in segs) else \
-            "path-parameter motion with uniform limits"
+            "motion along the joint lines" if lines else "path-parameter motion with uniform limits"
         return Trajectory(tuple(segs), jerk_defined=True), "; ".join([kind] + notes), extras
 
     def _scale_for_torque(self, path, ctx: PlanContext, segment: int):
