@@ -10,6 +10,7 @@ import planner
 from planner.errors import InfeasibleError
 from planner.limits import Limits
 from planner.paths.motion import free_motion, line_motion
+from planner.paths.tool import ToolTask
 from planner.timing import PlanContext, Status, get_planner
 from planner.timing.cubic import cubic_segment
 from planner.trajectory import JointPolySegment, Trajectory
@@ -107,3 +108,24 @@ def test_infeasible_error_type():
     """InfeasibleError carries the joint and path position as attributes."""
     e = InfeasibleError("x", joint=2, s=0.5)
     assert e.joint == 2 and e.s == 0.5
+
+
+def test_orientation_error_is_flagged():
+    """On a Panda line that fixes the hand's orientation, a joint-space cubic between the line's end
+    configurations keeps the position near the line but turns the hand: judged as path-following, the
+    verifier reports the angle (computed here independently from FK) and flags it beyond 1e-3 rad."""
+    robot = planner.load_robot("panda")
+    R = np.diag([1.0, -1.0, -1.0])  # roll pi: the hand pointing down
+    P = np.array([[0.45, -0.25, 0.35], [0.45, 0.25, 0.35]])
+    motion = line_motion(robot, P, None, tool=ToolTask(P, np.array([R, R])), q_start=robot.home)
+    Q = motion.joint_waypoints
+    traj = Trajectory((cubic_segment(Q[0], Q[1], 2.0),))
+    rep = verify(traj, robot, Limits.from_robot(robot), 0.0, motion, judge_path=True)
+    _, q, *_ = traj.sample(1e-3)
+    angles = [np.arccos(np.clip((np.trace(R.T @ robot.fk(qk)[:3, :3]) - 1) / 2, -1, 1)) for qk in q]
+    assert rep.orientation_error_rad == pytest.approx(max(angles), abs=1e-6)
+    assert rep.orientation_error_rad > 1e-3
+    assert any(v.startswith("tool orientation error") for v in rep.violations)
+    ok = verify(get_planner("toppra").plan(PlanContext(robot, motion, Limits.from_robot(robot), 0.0, 2.0, {}))
+                .trajectory, robot, Limits.from_robot(robot), 0.0, motion, judge_path=True)
+    assert ok.feasible and ok.orientation_error_rad < 1e-6
