@@ -254,11 +254,11 @@ def _distance_to_polyline(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
 def _densify(poly: np.ndarray, step: float) -> np.ndarray:
     if len(poly) < 2:
         return np.vstack([poly, poly])
-    out = [poly[:1]]
-    for a, b in zip(poly[:-1], poly[1:]):
-        m = max(1, int(np.ceil(np.linalg.norm(b - a) / step)))
-        out.append(a + (b - a) * (np.arange(1, m + 1) / m)[:, None])
-    return np.vstack(out)
+    ab = poly[1:] - poly[:-1]
+    m = np.maximum(1, np.ceil(np.linalg.norm(ab, axis=1) / step).astype(int))  # pieces per edge
+    edge = np.repeat(np.arange(len(ab)), m)
+    k = np.arange(len(edge)) - np.repeat(np.cumsum(m) - m, m) + 1  # 1 .. m within each edge
+    return np.vstack([poly[:1], poly[:-1][edge] + ab[edge] * (k / m[edge])[:, None]])
 
 
 def segment_circle_clearance(A: np.ndarray, B: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:
