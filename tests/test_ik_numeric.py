@@ -245,3 +245,15 @@ def test_pitch_is_refused(planar):
     assert np.isnan(planar.choose_pitch(np.array([0.6, 0.3, 0.0])))
     with pytest.raises(ValueError, match="orientation"):
         planar.ik(np.array([0.6, 0.3, 0.0]), pitch=1.0)
+
+
+def test_bench_ik_rows():
+    """The bench's Panda-line IK rows: 501 poses solved to 1e-9 (FK of the result), the time's ratio is to the
+    50 ms target, and the per-point peer's ratio is to the path IK."""
+    from planner.bench.micro import IK_TARGET_MS, ik_path_rows
+
+    rows = {(r.method, r.metric): r for r in ik_path_rows(1)}
+    assert rows[("ik_path", "max_error")].value < 1e-9
+    fast, slow = rows[("ik_path", "ik_ms")], rows[("per_point", "ik_ms")]
+    assert fast.ratio == pytest.approx(fast.value / IK_TARGET_MS) and fast.ratio_to == "target 50 ms"
+    assert slow.ratio == pytest.approx(slow.value / fast.value)

@@ -95,3 +95,49 @@ def end_to_end(problem_file: Path, repeats: int) -> list[Row]:
         rows.append(Row("micro", problem_file.stem, method or "end_to_end", metric, v,
                         None if metric == "total_ms" else ratio(v, total), "" if metric == "total_ms" else "total_ms"))
     return rows
+
+
+IK_TARGET_MS = 50.0  # [ms] issue 11's target for the IK of a 0.5 m Panda line at 1 mm spacing
+
+
+def ik_path_rows(repeats: int) -> list[Row]:
+    """IK along a 0.5 m Panda line at 1 mm spacing (501 full poses, the hand held pointing down): the path
+    IK (one CasADi step run by mapaccum) against the 50 ms target, its first call (building the Functions)
+    and, as the peer, one robust full-pose solve per sample seeded by the previous one.
+
+    Rows (medians over ``repeats``): ``ik_ms`` of ``ik_path`` (ratio to the target), ``build_ms`` of its
+    first call, ``ik_ms`` of ``per_point`` (ratio to ``ik_path``), ``max_error`` of ``ik_path`` (largest
+    position [m] or orientation [rad] error over the samples, from FK).
+    """
+    from planner.robot import load_robot
+
+    robot = load_robot("panda")
+    R = np.diag([1.0, -1.0, -1.0])  # roll pi: pointing down
+    p0, p1 = np.array([0.45, -0.25, 0.35]), np.array([0.45, 0.25, 0.35])
+    s = np.linspace(0.0, 0.5, 501)
+    P = p0 + np.outer(s / 0.5, p1 - p0)
+    q0 = robot.ik(p0, R, seed=robot.home)[0]
+    t0 = time.perf_counter()
+    Q = robot.ik_path(P, s, q0, R)
+    build = (time.perf_counter() - t0) * 1e3
+    fast = []
+    for _ in range(max(3, repeats)):
+        t0 = time.perf_counter()
+        Q = robot.ik_path(P, s, q0, R)
+        fast.append((time.perf_counter() - t0) * 1e3)
+    T = np.array([robot.fk(q) for q in Q])
+    M = np.einsum("ji,njk->nik", R, T[:, :3, :3])
+    w = np.stack([M[:, 2, 1] - M[:, 1, 2], M[:, 0, 2] - M[:, 2, 0], M[:, 1, 0] - M[:, 0, 1]], axis=1)
+    angle = np.arctan2(np.linalg.norm(w, axis=1) / 2, (np.trace(M, axis1=1, axis2=2) - 1) / 2)
+    err = max(float(np.abs(T[:, :3, 3] - P).max()), float(angle.max()))
+    t0 = time.perf_counter()
+    q = q0
+    for p in P[1:]:
+        q = robot.ik(p, R, seed=q)[0]
+    slow = (time.perf_counter() - t0) * 1e3
+    ik = float(np.median(fast))
+    case = "panda 0.5 m line, 1 mm (501 poses)"
+    return [Row("micro", case, "ik_path", "ik_ms", ik, ratio(ik, IK_TARGET_MS), "target 50 ms"),
+            Row("micro", case, "ik_path", "build_ms", build),
+            Row("micro", case, "ik_path", "max_error", err),
+            Row("micro", case, "per_point", "ik_ms", slow, ratio(slow, ik), "ik_path")]

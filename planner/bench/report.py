@@ -162,6 +162,13 @@ def _solve_tables(rows: list[Row]) -> str:
     parts.append("m_line end to end (load, IK and joint paths, every planner, verification, outputs with figures "
                  "to a temp dir; verification is the rest of `solve`):\n\n"
                  + md_table(["part", "ms", "share of total"], body))
+    body = []
+    for r in pick(rows, section="micro", method=lambda m: m in ("ik_path", "per_point")):
+        body.append([f"{r.method}: {r.metric}", r.case, fmt(r.value, ".3g"), fmt(r.ratio, ".3f"), r.ratio_to])
+    if body:
+        parts.append("IK along a Panda line (the full pose at every sample; `per_point`: one robust solve per "
+                     "sample, seeded by the previous one):\n\n"
+                     + md_table(["piece", "measured on", "value", "ratio", "ratio to"], body))
     return "\n\n".join(parts)
 
 

@@ -15,7 +15,7 @@ from planner.bench.cases import PROBLEMS_DIR, m_cases
 from planner.bench.convergence import convergence_rows
 from planner.bench.machine import machine_info, package_versions
 from planner.bench.methods import README, README_TORQUE
-from planner.bench.micro import end_to_end, ruckig_us_per_calc
+from planner.bench.micro import end_to_end, ik_path_rows, ruckig_us_per_calc
 from planner.bench.quality import case_rows, random_pair, run_case
 from planner.bench.table import Row, ratio, to_csv
 
@@ -101,7 +101,7 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
     per_path = list(rows)
     rows += aggregate(per_path, "random", plain, README) + aggregate(per_path, "random+tau", torque, README_TORQUE)
 
-    clock.section("ruckig per calculation, verifier cost, m_line end to end")
+    clock.section("ruckig per calculation, verifier cost, m_line end to end, IK along a Panda line")
     us, worked = ruckig_us_per_calc(settings.ruckig_calls)
     seg_ms = [res.runs["toppra"].median_ms / len(res.case.motion.segments) for res in results
               if res.case.kind == "random" and "toppra" in res.runs]
@@ -113,6 +113,7 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
     if vc is not None:
         rows.append(vc)
     rows += end_to_end(PROBLEMS_DIR / "m_line.yaml", settings.e2e_repeats)
+    rows += ik_path_rows(settings.repeats)
 
     clock.section("convergence against the grid size")
     for label, res, k in (("m_line segment 2", by_name["m_line"], 1), ("m_line_blend", by_name["m_line_blend"], 0)):

@@ -128,9 +128,10 @@ class ArmIK:
         if mode == "pose":
             Rs = np.asarray(rotations, float)
             Rs = np.broadcast_to(Rs, (len(points), 3, 3)) if Rs.ndim == 2 else Rs
-            targets = np.array([TaskSpace.target(mode, p, R) for p, R in zip(points, Rs)])
+            targets = np.hstack([points, Rs.transpose(0, 2, 1).reshape(len(points), 9)])  # R column by column
         else:
-            targets = np.array([TaskSpace.target(mode, p, None, axis) for p in points])
+            tail = TaskSpace.target(mode, np.zeros(3), None, axis)[3:]
+            targets = np.hstack([points, np.broadcast_to(tail, (len(points), len(tail)))])
         return self._path_ik(mode).track(targets, q_start, np.asarray(s, float), points, q_rest)
 
     def _path_ik(self, mode: str):

@@ -36,11 +36,6 @@ def _fmt(p) -> str:
     return "(" + ", ".join(f"{float(v) + 0.0:.4g}" for v in p) + ")"
 
 
-def _sigma_min(A: np.ndarray) -> np.ndarray:
-    """Smallest singular values of J from the upper triangles of J J^T. (N, m, m) -> (N,)."""
-    return np.sqrt(np.maximum(np.linalg.eigvalsh(A, UPLO="U")[:, 0], 0.0))
-
-
 def _cholesky_solver(A, m: int):
     """x = A^-1 b for a symmetric positive definite SX matrix A (m, m), by one symbolic Cholesky factorisation."""
     L = [[None] * m for _ in range(m)]
@@ -119,14 +114,20 @@ class PathIK:
             q = q - pinv(task.error(q, tgt))
         err = ca.norm_2(task.error(q, tgt))
         jump = ca.mmax(ca.fabs(q - q_prev))
-        k = A.shape[0]  # A's eigenvalues are the squared singular values of J (at q_prev)
-        gram = ca.vertcat(*[A[i, j] for i in range(k) for j in range(i, k)])
-        return ca.Function(f"ik_path_step_{self.mode}", [q_prev, tgt, rest, ds], [q, ca.vertcat(err, jump, gram)],
-                           ["q_prev", "target", "q_rest", "ds"], ["q", "error_jump_gram"], {"cse": True})
+        # A's eigenvalues are the squared singular values of J at q_prev: the smallest by three steps of
+        # inverse iteration with the factorisation at hand, then its Rayleigh quotient (never below it)
+        k = A.shape[0]
+        v = ca.DM(np.linspace(1.0, 0.4, k) / np.linalg.norm(np.linspace(1.0, 0.4, k)))
+        for _ in range(3):
+            w = solve(v)
+            v = w / ca.norm_2(w)
+        sigma = ca.sqrt(ca.fmax(ca.dot(v, A @ v), 0))
+        return ca.Function(f"ik_path_step_{self.mode}", [q_prev, tgt, rest, ds], [q, ca.vertcat(err, jump, sigma)],
+                           ["q_prev", "target", "q_rest", "ds"], ["q", "error_jump_sigma"], {"cse": True})
 
     def _run(self, q0: np.ndarray, targets: np.ndarray, rest: np.ndarray, ds: np.ndarray):
         """mapaccum over the samples: (N, n) configurations, (N,) errors, (N,) joint steps and (N,)
-        smallest singular values of J at the previous sample."""
+        estimates (from above) of the smallest singular value of J at the previous sample."""
         N = len(targets)
         size = -(-N // BUCKET) * BUCKET
         if size not in self._accum:
@@ -136,11 +137,7 @@ class PathIK:
         D = np.concatenate([ds, np.zeros(pad)])[None, :]
         Q, aux = self._accum[size](q0, T, np.repeat(rest[:, None], size, axis=1), D)
         aux = aux.full()[:, :N]
-        m = min(self.task.dim, self.ik.n)
-        A = np.zeros((N, m, m))
-        iu = np.triu_indices(m)
-        A[:, iu[0], iu[1]] = aux[2:].T
-        return Q.full().T[:N], aux[0], aux[1], _sigma_min(A)
+        return Q.full().T[:N], aux[0], aux[1], aux[2]
 
     def _bad(self, Q: np.ndarray, err: np.ndarray, jump: np.ndarray, ds: np.ndarray) -> np.ndarray:
         inside = np.all((Q >= self.ik.q_min - 1e-12) & (Q <= self.ik.q_max + 1e-12), axis=1)
@@ -182,9 +179,12 @@ class PathIK:
             if k < N:
                 Q[k] = self._repair(Q[k - 1], targets[k - 1], targets[k], rest, ds[k], k, s[k], points[k])
                 k += 1
-        # sig[k] belongs to Q[k - 1]; the last configuration is checked on its own
-        J = np.asarray(self.task.jacobian(Q[-1], targets[-1]))
-        sig = np.append(sig[1:], np.linalg.svd(J, compute_uv=False)[-1])
+        # sig[k] belongs to Q[k - 1]; the last configuration is checked on its own. Estimates near the
+        # threshold are replaced by the exact smallest singular value.
+        sig = np.append(sig[1:], np.inf)
+        for k in np.flatnonzero(sig < 10 * SINGULAR).tolist() + [N - 1]:
+            sig[k] = np.linalg.svd(np.asarray(self.task.jacobian(Q[k], targets[min(k + 1, N - 1)])),
+                                   compute_uv=False)[-1]
         k = int(np.argmin(sig))
         if sig[k] < SINGULAR:
             raise UnreachableError(
