@@ -22,9 +22,11 @@ FIXTURES = Path(__file__).resolve().parent / "fixtures"
 
 
 def _angle(Ra, Rb) -> np.ndarray:
-    """Geodesic angle between rotations (..., 3, 3), written out here: acos((tr(Ra^T Rb) - 1) / 2)."""
+    """Geodesic angle between rotations (..., 3, 3), written out here from M = Ra^T Rb: the angle whose sine
+    is |vee(M - M^T)| / 2 and cosine (tr M - 1) / 2 (acos alone loses half the digits near 0)."""
     M = np.einsum("...ji,...jk->...ik", Ra, Rb)
-    return np.arccos(np.clip((np.trace(M, axis1=-2, axis2=-1) - 1) / 2, -1.0, 1.0))
+    w = np.stack([M[..., 2, 1] - M[..., 1, 2], M[..., 0, 2] - M[..., 2, 0], M[..., 1, 0] - M[..., 0, 1]], axis=-1)
+    return np.arctan2(np.linalg.norm(w, axis=-1) / 2, (np.trace(M, axis1=-2, axis2=-1) - 1) / 2)
 
 
 def _write(tmp_path, text: str) -> Path:
@@ -166,3 +168,28 @@ def test_ruckig_stays_on_the_joint_lines(tmp_path):
         d /= np.linalg.norm(d)
         rel = q[inside] - Q[i]
         assert np.linalg.norm(rel - np.outer(rel @ d, d), axis=1).max() < 1e-9
+
+
+def test_six_number_rows_slerp_along_lines_and_across_a_blend():
+    """Orientations given per waypoint: on the straight part of a line they are scipy's Slerp at the fraction
+    of the waypoint segment reached; across a blended corner they turn continuously (no step above what
+    the turn rate explains), and the path's ends carry the first and last rows' orientations."""
+    from scipy.spatial.transform import Rotation, Slerp
+
+    from planner.paths.blend import blend_polyline
+    from planner.paths.tool import ToolTask
+
+    P = np.array([[0.0, 0.0, 0.0], [0.3, 0.0, 0.0], [0.3, 0.3, 0.0]])
+    rpy = [[np.pi, 0.0, 0.0], [np.pi, 0.0, 0.6], [np.pi, 0.3, 1.2]]
+    R = Rotation.from_euler("xyz", rpy).as_matrix()  # extrinsic x, y, z: Rz(yaw) Ry(pitch) Rx(roll)
+    curve, devs = blend_polyline(P, 0.02)
+    pts, s = curve.sample(1e-3)
+    Rs = ToolTask(P, R).along(curve, s)
+    first = curve.primitives[0]
+    on_line = s <= first.length
+    u = pts[on_line, 0] / 0.3
+    ref = Slerp([0.0, 1.0], Rotation.from_matrix(R[:2]))(u).as_matrix()
+    assert _angle(Rs[on_line], ref).max() < 1e-9
+    steps = _angle(Rs[1:], Rs[:-1])
+    assert steps.max() < 0.004  # rad per mm sample
+    assert _angle(Rs[0], R[0]) < 1e-9 and _angle(Rs[-1], R[-1]) < 1e-9
