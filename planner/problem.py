@@ -59,6 +59,22 @@ Vec3 = Annotated[list[Finite], _length(3, "[x, y, z] in m")]
 PerJoint = Positive | Annotated[list[Positive], Field(min_length=1)]
 
 
+def _nonzero(v: list[float]) -> list[float]:
+    if math.sqrt(sum(x * x for x in v)) <= 1e-12:
+        raise ValueError(f"must be a non-zero direction, got {v}")
+    return v
+
+
+def _tilt(x: float) -> float:
+    if not 0 < x < math.pi / 2:
+        raise ValueError(f"must lie strictly between 0 and pi/2 rad, got {x:g}")
+    return x
+
+
+Direction = Annotated[list[Finite], _length(3, "[x, y, z]"), AfterValidator(_nonzero)]
+Tilt = Annotated[Finite, AfterValidator(_tilt)]
+
+
 def _known_planner(name: str) -> str:
     from planner.timing import PLANNERS
 
@@ -106,6 +122,7 @@ class Task(_Frozen):
     qd: Finite | list[Finite] | None = None        # [rad/s] dynamics
     qdd: Finite | list[Finite] | None = None       # [rad/s^2] dynamics
     claimed_torque: list[Finite] | None = None     # [N m] dynamics: the values the seed claims
+    container_axis: Direction | None = None        # tool frame, normalised; None: the tool z-axis (limits.liquid_tilt)
 
     @model_validator(mode="after")
     def _needs(self) -> Task:
@@ -134,6 +151,9 @@ class LimitsSpec(_Frozen):
     acceleration: PerJoint | None = None  # [rad/s^2]
     jerk: PerJoint | None = None          # [rad/s^3]
     torque: PerJoint | None = None        # [N m]; omitted: no torque bound
+    tool_speed: Positive | None = None          # [m/s] |v| of the tool point
+    tool_acceleration: Positive | None = None   # [m/s^2] |a| of the tool point
+    liquid_tilt: Tilt | None = None             # [rad] tilt of a liquid's surface relative to its container
 
 
 class Cylinder(_Frozen):
@@ -233,8 +253,19 @@ def limits_for(problem: Problem, robot):
     from planner.limits import Limits
 
     lim = problem.limits
-    return Limits.from_robot(robot, velocity=lim.velocity, acceleration=lim.acceleration, jerk=lim.jerk,
-                             torque=lim.torque)
+    return Limits.from_robot(robot, task_limits_for(problem), velocity=lim.velocity, acceleration=lim.acceleration,
+                             jerk=lim.jerk, torque=lim.torque)
+
+
+def task_limits_for(problem: Problem):
+    """The problem's tool speed, tool acceleration and liquid tilt limits, the container axis normalised."""
+    import numpy as np
+
+    from planner.limits import TaskLimits
+
+    lim = problem.limits
+    axis = np.array(problem.task.container_axis or [0.0, 0.0, 1.0], float)
+    return TaskLimits(lim.tool_speed, lim.tool_acceleration, lim.liquid_tilt, axis / np.linalg.norm(axis))
 
 
 def load_problem(path: str | Path) -> Problem:
@@ -332,4 +363,4 @@ def problem_paths(paths) -> list[Path]:
     return out
 
 
-__all__ = ["Problem", "Task", "load_problem", "limits_for", "problem_paths", "TASK_KINDS"]
+__all__ = ["Problem", "Task", "load_problem", "limits_for", "task_limits_for", "problem_paths", "TASK_KINDS"]

@@ -14,7 +14,7 @@ COLUMNS = [
 ]
 """The contract's leading columns of summary.csv, in order."""
 
-EXTRA_COLUMNS = ["min_clearance_arm_m", "clearance_link", "waypoint_error_m", "joint_margin_rad", "peak_torque_Nm",
+EXTRA_COLUMNS = ["max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio", "min_clearance_arm_m", "clearance_link", "waypoint_error_m", "joint_margin_rad", "peak_torque_Nm",
                  "expected", "met_expected", "message"]
 
 
@@ -50,8 +50,28 @@ def rows_for(result, expected=None) -> list[dict]:
                 waypoint_error_m=r.waypoint_error_m, joint_margin_rad=r.joint_margin_rad,
                 peak_torque_Nm=max(r.sizing.peak_torque),
             )
+            row.update(task_space_cells(r))
         rows.append(row)
     return rows
+
+
+def task_space_cells(report) -> dict:
+    """The task-space columns of a row: the three ratios and the largest tilt in [deg] (None where unset)."""
+    return {key: getattr(report, key, None)
+            for key in ("max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio", "max_tilt_deg")}
+
+
+def task_space_lines(group: list[dict]) -> list[str]:
+    """Lines under a problem's table: the largest liquid tilt in [deg] and the task-space ratios per planner."""
+    rows = [r for r in group if r.get("max_tilt_deg") is not None]
+    if not rows:
+        return []
+    names = (("max_tool_speed_ratio", "tool speed"), ("max_tool_acc_ratio", "tool acc."), ("max_tilt_ratio", "tilt"))
+    out = ["Task space (largest liquid tilt; peak / limit):", ""]
+    for r in rows:
+        ratios = ", ".join(f"{words} {r[key]:.4f}" for key, words in names if r.get(key) is not None)
+        out.append(f"- {r['planner']}: tilt {r['max_tilt_deg']:.2f}°" + (f"; {ratios}" if ratios else ""))
+    return out + [""]
 
 
 def _cell(v) -> str:
@@ -115,7 +135,7 @@ def to_markdown(rows: list[dict]) -> str:
                 f"{_fmt(None if r.get('path_error_m') is None else r['path_error_m'] * 1e3, '.3g')} | {clear} | "
                 f"{_fmt(r.get('solve_ms'), '.0f')} |")
         notes = [f"- {r['planner']}: {r['message']}" for r in group if r.get("message") and not r["feasible"]]
-        out += [""] + notes + ([""] if notes else [])
+        out += [""] + notes + ([""] if notes else []) + task_space_lines(group)
     return "\n".join(out) + "\n"
 
 

@@ -15,6 +15,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from planner.limits import Limits
+from planner.verify_task import check_task_space
 
 RATIO_TOL = 1e-6      # feasible <=> every ratio <= 1 + RATIO_TOL
 PATH_TOL = 1e-3       # [m] allowed deviation from the intended path for path-following planners
@@ -60,6 +61,10 @@ class Report:
     path_judged: bool
     sizing: Sizing
     violations: list = field(default_factory=list)
+    max_tool_speed_ratio: float | None = None  # |v| / v_max of the tool point (limits.tool_speed)
+    max_tool_acc_ratio: float | None = None    # |a| / a_max of the tool point (limits.tool_acceleration)
+    max_tilt_ratio: float | None = None        # liquid tilt / theta (limits.liquid_tilt)
+    max_tilt_deg: float | None = None          # the largest liquid tilt in [deg], where a task limit is set
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -150,6 +155,8 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
             clear_tool, clear_arm, clear_link, cviol = _clearance(robot, q, t, motion)
             viol.extend(cviol)
 
+    task, task_viol = check_task_space(robot, limits.task, t, q, qd, qdd, RATIO_TOL)
+    viol.extend(task_viol)
     power = np.abs(tau * qd)
     sizing = Sizing(
         peak_torque=np.abs(tau).max(axis=0).tolist(), rms_torque=np.sqrt(np.mean(tau**2, axis=0)).tolist(),
@@ -161,7 +168,7 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
         rest_end=rest_end, waypoint_error_m=wp_err, path_error_m=path_err, min_clearance_tool_m=clear_tool,
         min_clearance_arm_m=clear_arm, clearance_link=clear_link, continuity_ok=continuity,
         jerk_judged=bool(judge_jerk and limits.j_max is not None), path_judged=judge_path, sizing=sizing,
-        violations=viol,
+        violations=viol, **task,
     )
 
 

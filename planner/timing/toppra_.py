@@ -136,12 +136,14 @@ def static_torque_check(robot, path, tau_max, payload, segment: int, s=None, g=N
 
 
 def parameterize(path, limits: Limits, robot=None, payload: float = 0.0, gridpoints=None, segment: int = 1,
-                 margin: float = MARGIN, coefficients=None) -> tuple[PPoly, dict]:
+                 margin: float = MARGIN, coefficients=None, polygon: int | None = None) -> tuple[PPoly, dict]:
     """Time-optimal s(t) along ``path`` at rest at both ends.
 
     Args:
         coefficients: Torque coefficients (a, b, c) on ``gridpoints`` (see :func:`torque_coefficients`),
             when the caller already has them; computed here otherwise.
+        polygon: Sides of the inner polygons of the task-space cones (default
+            :data:`~planner.timing.task_space.POLYGON`).
 
     Returns:
         s(t) as a piecewise quadratic ``PPoly`` and extras (grid size, sd profile, torque coefficients).
@@ -159,6 +161,12 @@ def parameterize(path, limits: Limits, robot=None, payload: float = 0.0, gridpoi
             coefficients = torque_coefficients(robot, path, gridpoints, payload)
         static_torque_check(robot, path, limits.tau_max, payload, segment, gridpoints, coefficients[2])
         cons.append(CasadiTorqueConstraint(robot, limits.tau_max * k, payload, (gridpoints, *coefficients)))
+    if limits.task is not None and robot is not None:
+        from planner.timing.task_space import POLYGON, static_tilt_check
+        from planner.timing.toppra_task import TaskSpaceConstraint
+
+        static_tilt_check(robot, path, limits.task, segment)
+        cons.append(TaskSpaceConstraint(robot, limits.task, k, polygon or POLYGON))
     tpath = ToppraPath(path)
     try:
         inst = algo.TOPPRA(cons, tpath, gridpoints=gridpoints, solver_wrapper="seidel")
@@ -184,7 +192,7 @@ def s_of_t_const_accel(s: np.ndarray, sd: np.ndarray) -> PPoly:
 
 
 def solve_segment(path, limits: Limits, robot, payload: float, grid: np.ndarray, segment: int,
-                  rounds: int = 4) -> tuple[PathSegment, dict]:
+                  rounds: int = 4, polygon: int | None = None) -> tuple[PathSegment, dict]:
     """``parameterize`` with a margin that grows until a self-check between grid points sees no overshoot.
 
     Between grid points the constraints are not imposed; on tight curves the limits can be
@@ -192,7 +200,7 @@ def solve_segment(path, limits: Limits, robot, payload: float, grid: np.ndarray,
     """
     margin, coefficients = MARGIN, None
     for _ in range(rounds):
-        s_t, ex = parameterize(path, limits, robot, payload, grid, segment, margin, coefficients)
+        s_t, ex = parameterize(path, limits, robot, payload, grid, segment, margin, coefficients, polygon)
         coefficients = ex.pop("coefficients")
         seg = PathSegment(path, s_t)
         worst = _worst_ratio(path, grid, ex.pop("sd"), limits, robot, payload)
@@ -227,6 +235,12 @@ def _worst_ratio(path, grid: np.ndarray, sd: np.ndarray, limits: Limits, robot, 
     worst = max(float(np.max(np.abs(qd) / limits.v_max)), float(np.max(np.abs(qdd) / limits.a_max)))
     if limits.tau_max is not None:
         worst = max(worst, float(np.max(np.abs(robot.inverse_dynamics(q, qd, qdd, payload)) / limits.tau_max)))
+    if limits.task is not None:  # the exact norms and angle, not the polyhedra
+        from planner.timing import task_space as ts
+
+        coef = ts.tool_coefficients(robot, q, qd, qdd, limits.task.container_axis)
+        r = ts.ratios(limits.task, coef.p_s, coef.p_ss, coef.c, np.asarray(robot.gravity, float))
+        worst = max(worst, ts.worst_ratio(r))
     return worst
 
 
@@ -248,13 +262,22 @@ class Toppra(Planner):
                 continue
             deadline.check()
             n = 100 if _is_line(path) else n_grid
-            seg, ex = solve_segment(path, ctx.limits, ctx.robot, ctx.payload, grid_for(path, n), i + 1)
+            seg, ex = solve_segment(path, ctx.limits, ctx.robot, ctx.payload, grid_for(path, n), i + 1,
+                                    polygon=opts.get("polygon"))
             segs.append(seg)
             grids.append(ex["grid"])
         if not segs:
             raise InfeasibleError("the motion has no segment of non-zero length")
         torque = "velocity, acceleration and torque" if ctx.limits.tau_max is not None else "velocity and acceleration"
+        if ctx.limits.task is not None:
+            torque = f"{torque}, and task-space ({task_limit_names(ctx.limits.task)})"
         return Trajectory(tuple(segs), jerk_defined=False), f"time-optimal under {torque} limits", {"grid": grids}
+
+
+def task_limit_names(lim) -> str:
+    """The task-space limits set, in words: e.g. "tool speed, liquid tilt"."""
+    names = {"tool_speed": "tool speed", "tool_acceleration": "tool acceleration", "liquid_tilt": "liquid tilt"}
+    return ", ".join(words for key, words in names.items() if getattr(lim, key) is not None)
 
 
 def _is_line(path) -> bool:
