@@ -14,7 +14,8 @@ COLUMNS = [
 ]
 """The contract's leading columns of summary.csv, in order."""
 
-EXTRA_COLUMNS = ["max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio", "min_clearance_arm_m", "clearance_link", "waypoint_error_m", "joint_margin_rad", "peak_torque_Nm",
+EXTRA_COLUMNS = ["max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio",
+                 "min_clearance_arm_m", "clearance_link", "waypoint_error_m", "joint_margin_rad", "peak_torque_Nm",
                  "expected", "met_expected", "message"]
 
 

@@ -9,6 +9,8 @@
   in closed form; beta is searched for the shortest duration.
 - Torque bounds (Ruckig knows none): the kinematic limits are time-scaled by kappa (v kappa, a kappa^2,
   j kappa^3), kappa found by bisection until the torque check passes; the result says so.
+- Task-space limits (tool speed, tool acceleration, liquid tilt; Ruckig knows none): each segment is
+  slowed uniformly in time by the factor its samples need (v / k, a / k^2), and the result says so.
 
 Community Ruckig sends intermediate waypoints to a remote service: ``intermediate_positions`` is
 never set here. Ruckig does not enforce position limits: the verifier checks them.
@@ -159,6 +161,23 @@ def torque_ratio(segment, robot, limits: Limits, payload: float, rate: float = 2
     return float(np.max(np.abs(robot.inverse_dynamics(q, qd, qdd, payload)) / limits.tau_max))
 
 
+def meet_task_limits(seg, robot, lim: Limits, segment: int):
+    """The segment slowed uniformly in time until it holds the task-space limits, and a note saying by how much
+    ("" when it already holds them). Raises InfeasibleError where the tilt fails at rest."""
+    from planner.timing.task_space import segment_time_scale, slow_segment, static_tilt_check
+
+    path = getattr(seg, "path", None)
+    if path is None:  # a joint line: the same path as a JointLine
+        q0, q1 = seg.poly(seg.poly.x[0]), seg.poly(seg.poly.x[-1])
+        path = JointLine(np.asarray(q0, float), np.asarray(q1, float))
+    static_tilt_check(robot, path, lim.task, segment)
+    k = segment_time_scale(seg, robot, lim.task)
+    if k <= 1.0:
+        return seg, ""
+    return slow_segment(seg, k), (f"segment {segment}: slowed uniformly by {k:.4f} in time to meet the task-space "
+                                  "limits (Ruckig knows none)")
+
+
 class Ruckig(Planner):
     """Jerk-limited, time-optimal per segment; exact path following; torque by limit scaling."""
 
@@ -179,6 +198,9 @@ class Ruckig(Planner):
                 seg, kappa = self._scale_for_torque(path, ctx, i + 1)
                 notes.append(f"segment {i + 1}: kinematic limits scaled by {kappa:.4f} (v), "
                              f"{kappa**2:.4f} (a), {kappa**3:.4f} (j) to meet the torque bounds")
+            if lim.task is not None:
+                seg, note = meet_task_limits(seg, ctx.robot, lim, i + 1)
+                notes += [note] if note else []
             segs.append(seg)
             extras["bounds"].append(bounds)
             extras["torque_scale"].append(kappa)

@@ -171,6 +171,32 @@ def cone_rows(coef: ToolCoefficients, lim: TaskLimits, gravity: np.ndarray, scal
     return tuple(np.hstack([p[i] for p in parts]) for i in range(3))
 
 
+def essential_rows(a_u: np.ndarray, a_x: np.ndarray, c: np.ndarray, u_max: np.ndarray | None = None,
+                   x_top: np.ndarray | None = None, tol: float = 1e-9) -> np.ndarray:
+    """Which rows A_u u + A_x x + C <= 0 (each (N, r)) to keep: a row parallel to a tighter one (a polygon
+    side parallel to a straight line's motion, say) is dropped, and so is one that holds on the whole box
+    |u| <= u_max, 0 <= x <= x_top (N,) when given, which must contain every (u, x) the other limits allow.
+
+    The set the rows describe does not change; interior-point QPs stall on many parallel duplicates.
+    """
+    norm = np.hypot(a_u, a_x)
+    live = norm > tol * np.maximum(np.abs(c), 1.0)
+    safe = np.where(live, norm, 1.0)
+    du, dx, b = a_u / safe, a_x / safe, -c / safe  # unit normal and offset: du u + dx x <= b
+    same = (np.abs(du[:, :, None] * dx[:, None, :] - dx[:, :, None] * du[:, None, :]) < tol) & (
+        du[:, :, None] * du[:, None, :] + dx[:, :, None] * dx[:, None, :] > 0)
+    r = a_u.shape[1]
+    order = np.arange(r)
+    tighter = (b[:, None, :] < b[:, :, None]) | ((b[:, None, :] == b[:, :, None]) & (order[None, :] < order[:, None]))
+    keep = live & ~np.any(same & tighter & live[:, None, :], axis=2)
+    keep |= ~live & (c > 0)  # a row without coefficients that fails at rest stays, to be seen as infeasible
+    if u_max is not None and x_top is not None:
+        corner = np.max(np.stack([a_u * su * u_max[:, None] + a_x * sx * x_top[:, None]
+                                  for su in (-1, 1) for sx in (0, 1)]), axis=0) + c
+        keep &= ~(corner <= 0) | (c > 0)
+    return keep
+
+
 def x_max(coef: ToolCoefficients, lim: TaskLimits, scale: float = 1.0) -> np.ndarray:
     """The tool speed's bound on x = s_dot^2: (scale v_max)^2 / |p_s|^2, inf where unbounded. Shape (N,)."""
     if lim.tool_speed is None:
@@ -215,6 +241,36 @@ def time_scale(lim: TaskLimits, v: np.ndarray, a: np.ndarray, c: np.ndarray, gra
     return k
 
 
+def slow_segment(seg, k: float):
+    """A trajectory segment run k times slower: q(t / k) (v / k, a / k^2, j / k^3)."""
+    from scipy.interpolate import PPoly
+
+    from planner.trajectory import JointPolySegment, PathSegment
+
+    def scaled(poly: PPoly) -> PPoly:
+        deg = poly.c.shape[0] - 1
+        f = (1.0 / k) ** (deg - np.arange(deg + 1))
+        return PPoly(poly.c * f.reshape(-1, *[1] * (poly.c.ndim - 1)), poly.x * k)
+
+    if isinstance(seg, PathSegment):
+        return PathSegment(seg.path, scaled(seg.s_of_t))
+    if isinstance(seg, JointPolySegment):
+        return JointPolySegment(scaled(seg.poly))
+    raise TypeError(f"cannot time-scale a {type(seg).__name__}")
+
+
+def segment_time_scale(seg, robot, lim: TaskLimits, rate: float = 4000.0, safety: float = 1e-4) -> float:
+    """The uniform time scaling k >= 1 (times 1 + ``safety`` when > 1) after which a segment holds the task-space
+    limits, from samples at ``rate`` [Hz] and at every breakpoint of its polynomial."""
+    poly = getattr(seg, "s_of_t", None) or seg.poly
+    t = np.unique(np.concatenate([np.linspace(0.0, seg.duration, max(2, int(seg.duration * rate) + 1)),
+                                  np.clip(poly.x - poly.x[0], 0.0, seg.duration)]))
+    q, qd, qdd, _ = seg.evaluate(t)
+    coef = tool_coefficients(robot, q, qd, qdd, lim.container_axis)
+    k = time_scale(lim, coef.p_s, coef.p_ss, coef.c, np.asarray(robot.gravity, float))
+    return k * (1 + safety) if k > 1.0 else 1.0
+
+
 def static_tilt_check(robot, path, lim: TaskLimits, segment: int, s=None) -> None:
     """Raise InfeasibleError where the container is tilted past the limit at rest (e = -g) along the path.
 
@@ -235,5 +291,6 @@ def static_tilt_check(robot, path, lim: TaskLimits, segment: int, s=None) -> Non
             f"limit {np.degrees(lim.liquid_tilt):.2f} deg: no trajectory can follow this path", s=float(s[k]))
 
 
-__all__ = ["POLYGON", "ToolCoefficients", "cone_rows", "path_coefficients", "ratios", "static_tilt_check",
-           "tilt_angle", "tilt_lambda_max", "time_scale", "tool_coefficients", "worst_ratio", "x_max"]
+__all__ = ["POLYGON", "ToolCoefficients", "cone_rows", "essential_rows", "path_coefficients", "ratios",
+           "segment_time_scale", "slow_segment", "static_tilt_check", "tilt_angle", "tilt_lambda_max", "time_scale",
+           "tool_coefficients", "worst_ratio", "x_max"]

@@ -46,7 +46,8 @@ from planner.timing.jerk_profile import (
     start_profile,
 )
 from planner.timing.jerk_time import s_of_t_quintic, time_scaled
-from planner.timing.toppra_ import parameterize, static_torque_check
+from planner.timing.task_space import static_tilt_check
+from planner.timing.toppra_ import parameterize, static_torque_check, task_limit_names
 from planner.trajectory import PathSegment, Trajectory
 
 REFINE_SHARE = 0.2   # a second pass when refining adds at least 20% to the grid
@@ -110,13 +111,24 @@ def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float, rate: 
                 need = np.abs(tau[over] - g) / (limits.tau_max - np.abs(g))
             out["tau_dyn"] = float(np.nanmax(np.where(np.abs(tau[over]) > limits.tau_max, need, 0.0)))
             bad[over] = True
+    if limits.task is not None:  # the exact norms and angle; slowing by k: v / k, a / k^2
+        from planner.timing import task_space as ts
+
+        coef = ts.tool_coefficients(robot, q, qd, qdd, limits.task.container_axis)
+        g = np.asarray(robot.gravity, float)
+        r = ts.ratios(limits.task, coef.p_s, coef.p_ss, coef.c, g)
+        out["task"] = ts.worst_ratio(r)
+        out["task_k"] = ts.time_scale(limits.task, coef.p_s, coef.p_ss, coef.c, g)
+        for key in ("tool_speed", "tool_acc", "tilt"):
+            if r[key] is not None:
+                bad |= r[key] > 1.0
     out["bad_s"] = seg.s_of_t(t[bad])
     return out
 
 
 def slow_down_factor(r: dict) -> float:
     """The time scaling k >= 1 that brings every ratio of ``check_ratios`` to 1."""
-    return max(1.0, r["v"], np.sqrt(r["a"]), np.cbrt(r["j"]), np.sqrt(max(r["tau_dyn"], 0.0)))
+    return max(1.0, r["v"], np.sqrt(r["a"]), np.cbrt(r["j"]), np.sqrt(max(r["tau_dyn"], 0.0)), r.get("task_k", 1.0))
 
 
 def solve_segment(path, limits: Limits, robot, payload: float, segment: int, n_grid: int = N_GRID,
@@ -145,6 +157,7 @@ def solve_segment(path, limits: Limits, robot, payload: float, segment: int, n_g
     t0 = time.perf_counter()
     if limits.tau_max is not None:
         static_torque_check(robot, path, limits.tau_max, payload, segment)
+    static_tilt_check(robot, path, limits.task, segment)
     s = jerk_grid(path, limits, n_grid)
     start, _ = parameterize(path, limits, robot, payload, s, segment)
     sd0 = np.append(start.c[2], 0.0)  # TOPPRA's s_dot at the grid points (its pieces are the grid intervals)
@@ -232,7 +245,7 @@ class ToppJerk(Planner):
                 continue
             t0 = time.perf_counter()
             row = dict.fromkeys(keys)
-            if exact_lines and isinstance(path, JointLine) and lim.tau_max is None:
+            if exact_lines and isinstance(path, JointLine) and lim.tau_max is None and lim.task is None:
                 seg, row["method"] = joint_line_segment(path, lim), "ruckig_1dof"
             else:
                 try:
@@ -251,17 +264,21 @@ class ToppJerk(Planner):
         if not segs:
             raise InfeasibleError("the motion has no segment of non-zero length")
         torque = ", jerk and torque" if lim.tau_max is not None else " and jerk"
+        if lim.task is not None:
+            torque += f", and task-space ({task_limit_names(lim.task)})"
         msg = "; ".join([f"time-optimal along the path under velocity, acceleration{torque} limits"] + notes)
         return Trajectory(tuple(segs), jerk_defined=True), msg, extras
 
 
 def _fallback(path, ctx: PlanContext, segment: int):
     """The ``ruckig`` planner's segment (uniform path-parameter limits, torque by time scaling)."""
-    from planner.timing.ruckig_ import Ruckig, _segment, torque_ratio
+    from planner.timing.ruckig_ import Ruckig, _segment, meet_task_limits, torque_ratio
 
     seg, _ = _segment(path, ctx.limits)
     if ctx.limits.tau_max is not None and torque_ratio(seg, ctx.robot, ctx.limits, ctx.payload) > 1.0:
         seg, _ = Ruckig()._scale_for_torque(path, ctx, segment)
+    if ctx.limits.task is not None:
+        seg, _ = meet_task_limits(seg, ctx.robot, ctx.limits, segment)
     return seg
 
 
