@@ -163,3 +163,19 @@ def _plots(problem, result, rows, robot, limits, samples: dict, d: Path) -> None
     plot_tool_path(paths, d / "tool_path.png", waypoints=None if m is None else m.cart_waypoints,
                    obstacles=obstacles, reference=None if m is None else m.reference, title=problem.name)
     plot_comparison(rows, d / "comparison.png", title=problem.name)
+    if limits.task is not None:
+        _plot_task_space(problem, robot, limits, samples, d)
+
+
+def _plot_task_space(problem, robot, limits, samples: dict, d: Path) -> None:
+    """``task_space.png``: tool speed, acceleration and tilt of every planner's samples, with the limits."""
+    from planner.plot.task_space import plot_task_space
+    from planner.verify_task import tool_motion
+
+    curves = {}
+    for name, (t, q, qd, qdd, *_) in samples.items():
+        v, a, c = tool_motion(robot, q, qd, qdd, limits.task.container_axis)
+        e = a - np.asarray(robot.gravity, float)
+        tilt = np.degrees(np.arctan2(np.linalg.norm(np.cross(e, c), axis=1), np.einsum("ij,ij->i", e, c)))
+        curves[name] = (t, np.linalg.norm(v, axis=1), np.linalg.norm(a, axis=1), tilt)
+    plot_task_space(curves, limits.task, d / "task_space.png", title=f"{problem.name}: task space")
