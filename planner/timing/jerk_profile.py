@@ -134,7 +134,9 @@ class JerkProfile:
                 rows.append(_Rows(self.p_cols, vals, (-self.tau_max[j] - c[:, j]) / self.tau_max[j],
                                   (self.tau_max[j] - c[:, j]) / self.tau_max[j]))
         if limits.task is not None:
-            rows += _task_rows(robot, path, s_pts, limits.task, k, self.p_cols, self.p_x, self.p_y,
+            from planner.timing.jerk_task import joint_box, task_rows
+
+            rows += task_rows(robot, path, s_pts, limits.task, k, self.p_cols, self.p_x, self.p_y,
                                joint_box(d1, d2, self.v_max, self.a_max))
         self.lin = _Rows.stack(rows)
         self.lin = _Rows(*(getattr(self.lin, k)[np.abs(self.lin.vals).max(axis=1) > 0]
@@ -197,7 +199,9 @@ class JerkProfile:
                 bounds.append(np.where(k > 0, (self.tau_max - c) / k, (self.tau_max + c) / -k))
         x1 = float(np.nanmin(np.where(np.concatenate(bounds) > 0, np.concatenate(bounds), np.nan)))
         if self.task is not None:
-            x1 = float(np.min(_task_end_bounds(robot, path, s, tau, h, sign, self.task, 1.0 - self.margin, x1)))
+            from planner.timing.jerk_task import task_end_bounds
+
+            x1 = float(np.min(task_end_bounds(robot, path, s, tau, h, sign, self.task, 1.0 - self.margin, x1)))
         return x1
 
     # -- the travel time and its second-order model ------------------------------------------------
@@ -271,60 +275,6 @@ class JerkProfile:
         bnd = max(v[1] / self.ub[1], v[N - 1] / self.ub[N - 1])
         neg = -min(0.0, float(v[: N + 1].min())) / max(1e-300, float(v[: N + 1].max()))
         return float(max(lin, jer, bnd, 1.0 + neg))
-
-
-def joint_box(d1: np.ndarray, d2: np.ndarray, v_max: np.ndarray, a_max: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """A box |u| <= u_max, 0 <= x <= x_top holding every (s_ddot, s_dot^2) the joint limits allow at each point
-    (q', q'' of shape (P, n)): x_top = min v^2 / q'^2, u_max = min (a + |q''| x_top) / |q'|. Shapes (P,)."""
-    with np.errstate(divide="ignore"):
-        x_top = np.min(np.where(np.abs(d1) > 1e-9, v_max**2 / d1**2, np.inf), axis=1)
-        u_max = np.min(np.where(np.abs(d1) > 1e-9, (a_max + np.abs(d2) * x_top[:, None]) / np.abs(d1), np.inf),
-                       axis=1)
-    return u_max, x_top
-
-
-def _task_rows(robot, path, s_pts: np.ndarray, lim, k: float, cols: np.ndarray, px: np.ndarray,
-               py: np.ndarray, box: tuple[np.ndarray, np.ndarray]) -> list[_Rows]:
-    """The task-space limits at the constraint points, linear in (x, y) with u = y / 2: the inner polyhedra of
-    the tool-acceleration and tilt cones, and the tool speed's bound on x (each limit times k). Rows that hold
-    on the whole joint-limit ``box`` (u_max, x_top) are left out."""
-    from planner.timing.task_space import cone_rows, essential_rows, path_coefficients, x_max
-
-    coef = path_coefficients(robot, path, s_pts, lim.container_axis)
-    au, ax, c0 = cone_rows(coef, lim, np.asarray(robot.gravity, float), k)
-    keep = essential_rows(au, ax, c0, *box)
-    out = []
-    for r in range(au.shape[1]):
-        live = keep[:, r]
-        vals = ax[live, r, None] * px[live] + 0.5 * au[live, r, None] * py[live]
-        out.append(_Rows(cols[live], vals, np.full(live.sum(), -np.inf), -c0[live, r]))
-    xm = x_max(coef, lim, k)
-    fin = np.isfinite(xm)
-    if fin.any():
-        out.append(_Rows(cols[fin], px[fin] / xm[fin, None], np.zeros(fin.sum()), np.ones(fin.sum())))
-    return out
-
-
-def _task_end_bounds(robot, path, s: np.ndarray, tau: np.ndarray, h: float, sign: float, lim, k: float,
-                     cap: float) -> np.ndarray:
-    """Largest x at the inner end of a jerk phase (see ``JerkProfile._end_bound``) under the task-space limits:
-    v = p_s sqrt(x) tau^2 and a = x alpha with alpha = +-(2/3) p_s tau / h + p_ss tau^4; the tilt of
-    x alpha - g by bisection on x in [0, cap]."""
-    from planner.timing.task_space import path_coefficients, tilt_lambda_max
-
-    coef = path_coefficients(robot, path, s, lim.container_axis)
-    t = tau[:, 0]
-    alpha = sign * coef.p_s * (2 / 3) * t[:, None] / h + coef.p_ss * t[:, None] ** 4
-    out = [np.full(len(s), cap)]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        if lim.tool_speed is not None:
-            out.append((k * lim.tool_speed) ** 2 / (np.einsum("ij,ij->i", coef.p_s, coef.p_s) * t**4))
-        if lim.tool_acceleration is not None:
-            out.append(k * lim.tool_acceleration / np.linalg.norm(alpha, axis=1))
-    if lim.liquid_tilt is not None:
-        theta = float(np.arctan(k * np.tan(lim.liquid_tilt)))
-        out.append(tilt_lambda_max(alpha, coef.c, np.asarray(robot.gravity, float), theta, cap))
-    return np.min(np.vstack(out), axis=0)
 
 
 def _solve_qp(prof: JerkProfile, v_lin: np.ndarray, v_k: np.ndarray, floor: float, mu: float, rho: float,
