@@ -1,5 +1,5 @@
 # A straight line under task-space limits only: the tool point at most 0.5 m/s and 2 m/s^2
-# (issue 12); unlimited, toppra moves it at up to 0.9 m/s and 4.6 m/s^2 (numbers from the README).
+# (issue 12); unlimited, toppra moves it at up to 1.04 m/s and 5.36 m/s^2.
 name: line_tool_limits
 robot: lynxmotion
 task:

@@ -1,5 +1,5 @@
 # The M of m_line carrying the 0.9 kg pint, its beer kept from spilling: the liquid's surface may
-# tilt at most 10 deg against the glass (issue 12). Unlimited, toppra tilts it 20.8 deg.
+# tilt at most 10 deg against the glass (issue 12). Unlimited, toppra tilts it 20.7 deg.
 name: m_pint
 robot: lynxmotion
 task:

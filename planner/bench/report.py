@@ -6,6 +6,7 @@ from planner.bench.aggregate import GAP_TARGET_PCT
 from planner.bench.methods import FIXED, FIXED_TORQUE, README, README_TORQUE
 from planner.bench.reading import reading
 from planner.bench.table import Row, fmt, md_table, one, pick
+from planner.bench.task_space import task_space_section
 
 LABELS = {
     "toppra": "toppra (ours)", "ruckig": "ruckig (ours)", "topp_jerk": "topp_jerk (ours)",
@@ -13,6 +14,16 @@ LABELS = {
     FIXED: "(b') (b) + ParametrizeConstAccel", FIXED_TORQUE: "(c') (c) + Interpolation + ParametrizeConstAccel",
     "lspb": "lspb (2 s/segment)", "cubic": "cubic (2 s/segment)", "spline": "spline (2 s/segment)",
 }
+
+
+TASK_SPACE_TEXT = (
+    "Tool speed, tool acceleration and liquid tilt (issue 12). No other time-parameterisation tool has a "
+    "liquid-tilt constraint, so the peer is what a user does today: the unconstrained time-optimal trajectory "
+    "slowed down uniformly (one time factor k for the whole trajectory, the smallest after which every "
+    "segment holds the exact limits). Ours imposes the cones as inner 32-gons; its conservatism is measured "
+    "as the duration against 256-gons. Drake's Toppra (frame acceleration limits: a box on the spatial "
+    "acceleration, not a cone) is not compared: it needs a MultibodyPlant of the arm, which the DH-defined "
+    "Lynxmotion does not have.")
 
 
 def label(method: str) -> str:
@@ -52,6 +63,9 @@ def to_markdown(rows: list[Row], header: dict) -> str:
         "## 5. Reading",
         "Each statement below is computed from the rows above.",
         "\n".join(f"- {line}" for line in reading(rows)),
+        "## 6. Task-space limits",
+        TASK_SPACE_TEXT,
+        task_space_section(rows),
     ]
     return "\n\n".join(parts) + "\n"
 

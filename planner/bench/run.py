@@ -124,6 +124,11 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
         rows += convergence_rows(label, c.motion.segments[k], c.limits, c.robot, c.payload, list(settings.grid_sizes),
                                  settings.repeats, n_conv, opt)
 
+    clock.section("task-space limits against uniform slowing")
+    from planner.bench.task_space import task_space_rows
+
+    rows += task_space_rows(settings.repeats)
+
     clock.section(f"batch scaling, {settings.batch_problems} problems")
     from planner.bench.scaling import run_scaling
 

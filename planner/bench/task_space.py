@@ -1,0 +1,116 @@
+"""Section 6, task-space limits (issue 12): ours against what a user of today's tools would do.
+
+Today's time-parameterisation tools have no liquid-tilt constraint (and toppra no tool-speed or
+tool-acceleration one), so a user takes the unconstrained time-optimal trajectory and slows it
+down uniformly until the limits hold: one time factor k for the whole trajectory (v / k,
+a / k^2), the smallest that passes the exact check of every segment. Per problem and planner:
+our duration, the unconstrained one, the slowed one with its k, solve times (ours against the
+unconstrained solve plus the search for k), the verifier's task-space ratios, and the measured
+conservatism of the 32-gons: the duration against a 256-gon (0.0075% from the exact cones).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+
+import numpy as np
+
+from planner.bench.table import Row, fmt, md_table, one, pick, ratio
+
+PROBLEMS = {"m_pint": ("toppra",), "m_pint_jerk": ("topp_jerk",),
+            "line_tool_limits": ("toppra", "topp_jerk"), "panda_glass": ("toppra", "topp_jerk")}
+FINE_POLYGON = 256
+
+
+def _timed(plan, repeats: int):
+    """The result of ``plan()`` and its median wall time over ``repeats`` runs in [ms]."""
+    times, res = [], None
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        res = plan()
+        times.append((time.perf_counter() - t0) * 1e3)
+    return res, float(np.median(times))
+
+
+def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
+    """The section's rows for every problem of ``PROBLEMS`` that exists in ``problems_dir``."""
+    import planner
+    from planner.bench.cases import PROBLEMS_DIR
+    from planner.problem import limits_for
+    from planner.solve import build_motion
+    from planner.timing import PlanContext, get_planner
+    from planner.timing.task_space import segment_time_scale
+    from planner.verify import verify
+
+    folder = problems_dir or PROBLEMS_DIR
+    rows: list[Row] = []
+    for case, planners in PROBLEMS.items():
+        f = folder / f"{case}.yaml"
+        if not f.exists():
+            continue
+        problem = planner.load_problem(f)
+        robot = problem.robot_model()
+        motion = build_motion(problem, robot)
+        lim = limits_for(problem, robot)
+        payload = robot.payload if problem.payload is None else problem.payload
+        free_lim = dataclasses.replace(lim, task=None)
+        for name in planners:
+            p = get_planner(name)
+            ours, ours_ms = _timed(lambda: p.plan(PlanContext(robot, motion, lim, payload)), repeats)  # noqa: B023
+            free, free_ms = _timed(lambda: p.plan(PlanContext(robot, motion, free_lim, payload)), repeats)  # noqa: B023
+            if ours.trajectory is None or free.trajectory is None:
+                continue
+            t0 = time.perf_counter()
+            k = max(segment_time_scale(s, robot, lim.task) for s in free.trajectory.segments)
+            scale_ms = (time.perf_counter() - t0) * 1e3
+            slowed = k * free.trajectory.duration
+            rep = verify(ours.trajectory, robot, lim, payload, motion, judge_jerk=ours.claims_jerk, judge_path=True)
+            free_rep = verify(free.trajectory, robot, lim, payload, motion)
+            d = ours.trajectory.duration
+            rows += [
+                Row("task_space", case, name, "duration_s", d, ratio(d, slowed), "uniformly slowed"),
+                Row("task_space", case, name, "unconstrained_s", free.trajectory.duration),
+                Row("task_space", case, name, "slowed_s", slowed, k, "time factor k"),
+                Row("task_space", case, name, "solve_ms", ours_ms, ratio(ours_ms, free_ms + scale_ms),
+                    "unconstrained solve + finding k"),
+                Row("task_space", case, name, "unconstrained_solve_ms", free_ms),
+                Row("task_space", case, name, "feasible", float(rep.feasible)),
+                Row("task_space", case, name, "unconstrained_tilt_deg", free_rep.max_tilt_deg),
+            ]
+            for metric in ("max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio", "max_tilt_deg"):
+                if getattr(rep, metric) is not None:
+                    rows.append(Row("task_space", case, name, metric, getattr(rep, metric)))
+            if name == "toppra":
+                fine = p.plan(PlanContext(robot, motion, lim, payload, options={"toppra": {"polygon": FINE_POLYGON}}))
+                if fine.trajectory is not None:
+                    gap = (d / fine.trajectory.duration - 1) * 100
+                    rows.append(Row("task_space", case, name, "polygon_gap_pct", gap, None, f"{FINE_POLYGON}-gon"))
+    return rows
+
+
+def task_space_section(rows: list[Row]) -> str:
+    """The Markdown table of :func:`task_space_rows`."""
+    body = []
+    cases = list(dict.fromkeys(r.case for r in pick(rows, section="task_space")))
+    for case in cases:
+        for name in dict.fromkeys(r.method for r in pick(rows, section="task_space", case=case)):
+            def get(metric, case=case, name=name):
+                return one(rows, section="task_space", case=case, method=name, metric=metric)
+
+            d, slowed, solve = get("duration_s"), get("slowed_s"), get("solve_ms")
+            ratios = [get(m) for m in ("max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio")]
+            gap = get("polygon_gap_pct")
+            body.append([case, name, fmt(d.value), fmt(get("unconstrained_s").value),
+                         f"{fmt(slowed.value)} (k = {fmt(slowed.ratio, '.3f')})", fmt(d.ratio, ".3f"),
+                         fmt(solve.value, ".0f"), fmt(get("unconstrained_solve_ms").value, ".0f"),
+                         fmt(solve.ratio, ".2f"),
+                         " / ".join("–" if r is None else fmt(r.value, ".4f") for r in ratios),
+                         fmt(get("unconstrained_tilt_deg").value, ".1f"),
+                         "" if gap is None else fmt(gap.value, ".3f")])
+    return md_table(["case", "planner", "ours s", "unconstrained s", "slowed uniformly s", "ours / slowed",
+                     "solve ms", "unconstrained solve ms", "solve ratio", "v / a / tilt ratio",
+                     "unconstrained tilt deg", "32-gon vs 256-gon %"], body)
+
+
+__all__ = ["task_space_rows", "task_space_section"]
