@@ -21,9 +21,10 @@ TASK_SPACE_TEXT = (
     "liquid-tilt constraint, so the peer is what a user does today: the unconstrained time-optimal trajectory "
     "slowed down uniformly (one time factor k for the whole trajectory, the smallest after which every "
     "segment holds the exact limits). Ours imposes the cones as inner 32-gons; its conservatism is measured "
-    "as the duration against 256-gons. Drake's Toppra (frame acceleration limits: a box on the spatial "
-    "acceleration, not a cone) is not compared: it needs a MultibodyPlant of the arm, which the DH-defined "
-    "Lynxmotion does not have.")
+    "as the duration against 256-gons. Where Drake is installed (`pip install drake`, the optional extra), "
+    "Drake's Toppra runs with its frame acceleration limit: a box on the tool's acceleration, here the box "
+    "inside the tilt cone of an upright glass (|a_x|, |a_y| <= tan(theta) (g - c) / sqrt(2), a_z >= -c), the "
+    "shortest verified over c in {0.02, 0.05, 0.1, 0.2} g, on the same 400-interval grids.")
 
 
 def label(method: str) -> str:

@@ -81,12 +81,68 @@ def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
             for metric in ("max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio", "max_tilt_deg"):
                 if getattr(rep, metric) is not None:
                     rows.append(Row("task_space", case, name, metric, getattr(rep, metric)))
+            if name == "toppra" and lim.task.liquid_tilt is not None:
+                rows += _drake_rows(case, robot, motion, lim, payload, d, ours_ms)
             if name == "toppra":
                 fine = p.plan(PlanContext(robot, motion, lim, payload, options={"toppra": {"polygon": FINE_POLYGON}}))
                 if fine.trajectory is not None:
                     gap = (d / fine.trajectory.duration - 1) * 100
                     rows.append(Row("task_space", case, name, "polygon_gap_pct", gap, None, f"{FINE_POLYGON}-gon"))
     return rows
+
+
+def _upright(robot, motion, lim) -> bool:
+    """Whether the container stays upright (within 1e-6 rad) along the whole motion: the boxes assume it."""
+    from planner.timing.task_space import path_coefficients
+
+    up = -np.asarray(robot.gravity, float) / np.linalg.norm(robot.gravity)
+    for path in motion.segments:
+        c = path_coefficients(robot, path, np.linspace(0, path.length, 101), lim.task.container_axis).c
+        if np.min(c @ up) < np.cos(1e-6):
+            return False
+    return True
+
+
+def _drake_rows(case, robot, motion, lim, payload, ours_s: float, ours_ms: float) -> list[Row]:
+    """Drake's Toppra under the acceleration box inside the tilt cone, the box's a_z floor -c swept over
+    c in {0.02, 0.05, 0.1, 0.2} g and the shortest verified trajectory kept; [] without Drake."""
+    try:
+        from planner.bench.drake_ import drake_plant, drake_segment, tilt_box
+    except ImportError:
+        return []
+    try:
+        cache = drake_plant(robot)
+    except (ImportError, ValueError, AttributeError):
+        return []
+    if not _upright(robot, motion, lim):
+        return []
+    from planner.trajectory import Trajectory
+    from planner.verify import verify
+
+    best = None
+    g = float(np.linalg.norm(robot.gravity))
+    for share in (0.02, 0.05, 0.1, 0.2):
+        t0 = time.perf_counter()
+        try:
+            segs = [drake_segment(robot, p, lim, np.linspace(0.0, p.length, 401), tilt_box(lim.task.liquid_tilt, g,
+                                                                                           share), cache)
+                    for p in motion.segments if p.length > 1e-12]
+        except RuntimeError:
+            continue
+        ms = (time.perf_counter() - t0) * 1e3
+        if any(seg is None for seg in segs):
+            continue
+        traj = Trajectory(tuple(segs), jerk_defined=False)
+        rep = verify(traj, robot, lim, payload, motion, judge_path=True)
+        if rep.feasible and (best is None or traj.duration < best[0]):
+            best = (traj.duration, ms, share, rep.max_tilt_ratio)
+    if best is None:
+        return []
+    d, ms, share, tilt = best
+    method = f"Drake Toppra, box (a_z >= -{share:g} g)"
+    return [Row("task_space", case, method, "duration_s", d, ratio(d, ours_s), "toppra (ours)"),
+            Row("task_space", case, method, "solve_ms", ms, ratio(ms, ours_ms), "toppra (ours)"),
+            Row("task_space", case, method, "max_tilt_ratio", tilt)]
 
 
 def task_space_section(rows: list[Row]) -> str:
@@ -101,6 +157,11 @@ def task_space_section(rows: list[Row]) -> str:
             d, slowed, solve = get("duration_s"), get("slowed_s"), get("solve_ms")
             ratios = [get(m) for m in ("max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio")]
             gap = get("polygon_gap_pct")
+            if slowed is None:  # a peer (Drake): its duration and solve time against ours
+                body.append([case, name, fmt(d.value), "", "", f"x{fmt(d.ratio, '.3f')} ours", fmt(solve.value, ".0f"),
+                             "", f"x{fmt(solve.ratio, '.2f')} ours",
+                             " / ".join("–" if r is None else fmt(r.value, ".4f") for r in ratios), "", ""])
+                continue
             body.append([case, name, fmt(d.value), fmt(get("unconstrained_s").value),
                          f"{fmt(slowed.value)} (k = {fmt(slowed.ratio, '.3f')})", fmt(d.ratio, ".3f"),
                          fmt(solve.value, ".0f"), fmt(get("unconstrained_solve_ms").value, ".0f"),
