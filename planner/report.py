@@ -67,11 +67,12 @@ def task_space_lines(group: list[dict]) -> list[str]:
     rows = [r for r in group if r.get("max_tilt_deg") is not None]
     if not rows:
         return []
-    names = (("max_tool_speed_ratio", "tool speed"), ("max_tool_acc_ratio", "tool acc."), ("max_tilt_ratio", "tilt"))
-    out = ["Task space (largest liquid tilt; peak / limit):", ""]
+    names = (("max_tool_speed_ratio", "tool speed"), ("max_tool_acc_ratio", "tool acceleration"),
+             ("max_tilt_ratio", "tilt"))
+    out = ["Task space: the largest liquid tilt, and peak / limit of the task-space limits set:", ""]
     for r in rows:
         ratios = ", ".join(f"{words} {r[key]:.4f}" for key, words in names if r.get(key) is not None)
-        out.append(f"- {r['planner']}: tilt {r['max_tilt_deg']:.2f}°" + (f"; {ratios}" if ratios else ""))
+        out.append(f"- {r['planner']}: largest tilt {r['max_tilt_deg']:.2f}°" + (f"; {ratios}" if ratios else ""))
     return out + [""]
 
 

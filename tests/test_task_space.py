@@ -180,3 +180,21 @@ def test_a_zero_container_axis_is_a_file_error(tmp_path):
     f.write_text(text)
     with pytest.raises(ProblemFileError, match=r"task\.container_axis: must be a non-zero direction"):
         planner.load_problem(f)
+
+
+def test_summary_gains_the_task_space_columns_and_the_tilt_in_degrees():
+    """summary.csv keeps its 14 leading columns and adds the three ratios after them; summary.md shows each
+    planner's largest tilt in degrees (the baselines tilt the glass of pint_tilted past 20 deg)."""
+    from planner.report import COLUMNS, read_csv, rows_for, to_csv, to_markdown
+
+    problem = planner.load_problem(PROBLEMS / "pint_tilted.yaml")
+    rows = rows_for(planner.solve(problem, planners=["cubic", "toppra"]), problem.expected)
+    text = to_csv(rows)
+    header = text.splitlines()[0].split(",")
+    assert header[:14] == COLUMNS
+    assert {"max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio"} <= set(header[14:])
+    cubic = next(r for r in read_csv(text) if r["planner"] == "cubic")
+    assert float(cubic["max_tilt_ratio"]) > 2.0 and cubic["max_tool_speed_ratio"] == ""
+    md = to_markdown(rows)
+    deg = float(md.split("- cubic: largest tilt ")[1].split("°")[0])
+    assert deg == pytest.approx(float(cubic["max_tilt_ratio"]) * 10.0, abs=0.01)
