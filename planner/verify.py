@@ -15,6 +15,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from planner.limits import Limits
+from planner.verify_task import check_task_space
 
 RATIO_TOL = 1e-6      # feasible <=> every ratio <= 1 + RATIO_TOL
 PATH_TOL = 1e-3       # [m] allowed deviation from the intended path for path-following planners
@@ -66,6 +67,10 @@ class Report:
     violations: list = field(default_factory=list)
     orientation_error_rad: float | None = None
     orientation_judged: bool = False
+    max_tool_speed_ratio: float | None = None  # |v| / v_max of the tool point (limits.tool_speed)
+    max_tool_acc_ratio: float | None = None    # |a| / a_max of the tool point (limits.tool_acceleration)
+    max_tilt_ratio: float | None = None        # liquid tilt / theta (limits.liquid_tilt)
+    max_tilt_deg: float | None = None          # the largest liquid tilt in [deg], where a task limit is set
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -158,6 +163,8 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
         orient_err, orient_viol = _orientation(trajectory, robot, q, t, motion, judge_path)
         viol.extend(orient_viol)
 
+    task, task_viol = check_task_space(robot, limits.task, t, q, qd, qdd, RATIO_TOL)
+    viol.extend(task_viol)
     power = np.abs(tau * qd)
     sizing = Sizing(
         peak_torque=np.abs(tau).max(axis=0).tolist(), rms_torque=np.sqrt(np.mean(tau**2, axis=0)).tolist(),
@@ -170,7 +177,7 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
         min_clearance_arm_m=clear_arm, clearance_link=clear_link, continuity_ok=continuity,
         jerk_judged=bool(judge_jerk and limits.j_max is not None), path_judged=judge_path, sizing=sizing,
         violations=viol, orientation_error_rad=orient_err,
-        orientation_judged=bool(judge_path and orient_err is not None),
+        orientation_judged=bool(judge_path and orient_err is not None), **task,
     )
 
 

@@ -109,6 +109,7 @@ class JerkProfile:
         k = 1.0 - margin
         self.v_max, self.a_max, self.j_max = limits.v_max * k, limits.a_max * k, limits.j_max * k
         self.tau_max = None if limits.tau_max is None else limits.tau_max * k
+        self.task, self.margin = limits.task, margin
         h, inner, grid = self.h, np.arange(1, N - 1), np.arange(1, N)
         # points: grid point g as the end of interval g - 1, then the middles of the inner intervals
         iv = np.concatenate([grid - 1, inner])
@@ -132,6 +133,11 @@ class JerkProfile:
                 vals = (b[:, j, None] * self.p_x + 0.5 * a[:, j, None] * self.p_y) / self.tau_max[j]
                 rows.append(_Rows(self.p_cols, vals, (-self.tau_max[j] - c[:, j]) / self.tau_max[j],
                                   (self.tau_max[j] - c[:, j]) / self.tau_max[j]))
+        if limits.task is not None:
+            from planner.timing.jerk_task import joint_box, task_rows
+
+            rows += task_rows(robot, path, s_pts, limits.task, k, self.p_cols, self.p_x, self.p_y,
+                               joint_box(d1, d2, self.v_max, self.a_max))
         self.lin = _Rows.stack(rows)
         self.lin = _Rows(*(getattr(self.lin, k)[np.abs(self.lin.vals).max(axis=1) > 0]
                            for k in ("cols", "vals", "lo", "up")))
@@ -191,7 +197,12 @@ class JerkProfile:
                 a, b, c = torque_coefficients(robot, path, s, payload)
                 k = sign * a * (2 / 3) * tau / h + b * tau**4
                 bounds.append(np.where(k > 0, (self.tau_max - c) / k, (self.tau_max + c) / -k))
-        return float(np.nanmin(np.where(np.concatenate(bounds) > 0, np.concatenate(bounds), np.nan)))
+        x1 = float(np.nanmin(np.where(np.concatenate(bounds) > 0, np.concatenate(bounds), np.nan)))
+        if self.task is not None:
+            from planner.timing.jerk_task import task_end_bounds
+
+            x1 = float(np.min(task_end_bounds(robot, path, s, tau, h, sign, self.task, 1.0 - self.margin, x1)))
+        return x1
 
     # -- the travel time and its second-order model ------------------------------------------------
     def duration(self, x: np.ndarray) -> float:
