@@ -26,12 +26,12 @@ from dataclasses import replace
 
 import numpy as np
 import ruckig
-from scipy.interpolate import PPoly
 
 from planner import deadline
 from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.paths.base import JointLine
+from planner.ppoly import PPoly
 from planner.timing.base import PlanContext, Planner, merge_ppolys
 from planner.trajectory import JointPolySegment, PathSegment, Trajectory
 
@@ -176,7 +176,21 @@ def _segment(path, limits: Limits):
 
         return joint_line_segment(path, replace(limits, j_max=j)), "line"
     bounds, s_t = best_path_bounds(path, limits)
+    pieces = _pieces_segment(path, limits)
+    if pieces is not None and pieces[0].x[-1] < s_t.x[-1]:
+        return PathSegment(path, pieces[0]), pieces[1]
     return PathSegment(path, s_t), bounds
+
+
+def _pieces_segment(path, limits: Limits):
+    """s(t) along the path cut into pieces with their own limits (:mod:`planner.timing.ruckig_pieces`), or None."""
+    from planner.timing.ruckig_pieces import piecewise_s_of_t
+
+    j = limits.j_max if limits.j_max is not None else np.full_like(limits.v_max, UNLIMITED_JERK)
+    try:
+        return piecewise_s_of_t(path, limits, j)
+    except (InfeasibleError, SolverError):
+        return None
 
 
 def torque_ratio(segment, robot, limits: Limits, payload: float, rate: float = 2000.0) -> float:
