@@ -85,10 +85,12 @@ def test_duration_between_toppra_and_ruckig(results, problem):
         assert d["topp_jerk"] == pytest.approx(d["ruckig"], rel=1e-9)
 
 
-def test_blend_dramatically_faster_than_uniform(results):
-    """On the blended M (2 mm corner radii throttle uniform limits to ~300 s) topp_jerk takes < 2 toppra times."""
+def test_blend_within_reach_of_toppra_and_piecewise_ruckig(results):
+    """On the blended M (2 mm corner radii) topp_jerk takes < 2 toppra times, and ruckig cut into pieces with
+    their own limits (one uniform set took ~300 s) stays within 1.5 topp_jerk times."""
     d = {n: r.trajectory.duration for n, r in results["m_line_blend"].items()}
-    assert d["ruckig"] > 50 * d["topp_jerk"] and d["topp_jerk"] < 2 * d["toppra"]
+    assert d["topp_jerk"] < 2 * d["toppra"]
+    assert d["topp_jerk"] < d["ruckig"] <= 1.5 * d["topp_jerk"]
 
 
 def test_scp_on_joint_line_matches_closed_form(arm):
