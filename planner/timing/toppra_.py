@@ -162,10 +162,9 @@ def parameterize(path, limits: Limits, robot=None, payload: float = 0.0, gridpoi
         static_torque_check(robot, path, limits.tau_max, payload, segment, gridpoints, coefficients[2])
         cons.append(CasadiTorqueConstraint(robot, limits.tau_max * k, payload, (gridpoints, *coefficients)))
     if limits.task is not None and robot is not None:
-        from planner.timing.task_space import POLYGON, static_tilt_check
+        from planner.timing.task_space import POLYGON
         from planner.timing.toppra_task import TaskSpaceConstraint
 
-        static_tilt_check(robot, path, limits.task, segment)
         cons.append(TaskSpaceConstraint(robot, limits.task, k, polygon or POLYGON))
     tpath = ToppraPath(path)
     try:
@@ -198,6 +197,10 @@ def solve_segment(path, limits: Limits, robot, payload: float, grid: np.ndarray,
     Between grid points the constraints are not imposed; on tight curves the limits can be
     exceeded by ~1e-4 there. Each round widens the margin by the overshoot seen.
     """
+    if limits.task is not None:
+        from planner.timing.task_space import static_tilt_check
+
+        static_tilt_check(robot, path, limits.task, segment)
     margin, coefficients = MARGIN, None
     for _ in range(rounds):
         s_t, ex = parameterize(path, limits, robot, payload, grid, segment, margin, coefficients, polygon)
