@@ -5,6 +5,7 @@ from __future__ import annotations
 from planner.bench.aggregate import GAP_TARGET_PCT
 from planner.bench.methods import FIXED, FIXED_TORQUE, README, README_TORQUE
 from planner.bench.reading import reading
+from planner.bench.speed import speed_table
 from planner.bench.table import Row, fmt, md_table, one, pick
 from planner.bench.task_space import task_space_section
 
@@ -61,7 +62,11 @@ def to_markdown(rows: list[Row], header: dict) -> str:
         "`grid_for(path, N)`: N uniform intervals merged with the spline's knots (grid points below). Duration as "
         "a gap to the converged optimum; time as a ratio to N = 400, the planner's default for spline paths.",
         _convergence_tables(rows),
-        "## 5. Reading",
+        "## 5. Speed at the limit",
+        "Wall times of `planner` in fresh interpreters (medians) and our solvers against their peers, all from "
+        "this run; `results/` as committed at HEAD.",
+        speed_table(rows),
+        "## 6. Reading",
         "Each statement below is computed from the rows above.",
         "\n".join(f"- {line}" for line in reading(rows)),
         "## 6. Task-space limits",
@@ -177,6 +182,13 @@ def _solve_tables(rows: list[Row]) -> str:
     parts.append("m_line end to end (load, IK and joint paths, every planner, verification, outputs with figures "
                  "to a temp dir; verification is the rest of `solve`):\n\n"
                  + md_table(["part", "ms", "share of total"], body))
+    body = []
+    for r in pick(rows, section="micro", method=lambda m: m in ("ik_path", "per_point")):
+        body.append([f"{r.method}: {r.metric}", r.case, fmt(r.value, ".3g"), fmt(r.ratio, ".3f"), r.ratio_to])
+    if body:
+        parts.append("IK along a Panda line (the full pose at every sample; `per_point`: one robust solve per "
+                     "sample, seeded by the previous one):\n\n"
+                     + md_table(["piece", "measured on", "value", "ratio", "ratio to"], body))
     return "\n\n".join(parts)
 
 

@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 
 from planner.robot.chain import Chain, Payload, chain_from_dh, transform, xyz_rpy
+from planner.robot.ik_api import ArmIK
 from planner.robot.spec import SerialSpec
 
 BUCKET = 64   # mapped calls take a multiple of this many samples (the rest padded)
@@ -29,14 +30,15 @@ N_PAYLOAD = 10  # [m, com (3), inertia (6)]: the payload argument of the dynamic
 class ArmData:
     """A serial arm as its source compiled it: the chain and every per-joint number (shapes (n,)).
 
-    ``a_max`` is None only for a bare URDF, whose acceleration limits the problem must give.
+    ``a_max`` is None only for a bare URDF, whose acceleration limits the problem must give; ``v_max``
+    is never None once compiled (the type admits it for the compilers' per-joint helper).
     """
 
     name: str
     chain: Chain
     q_min: np.ndarray
     q_max: np.ndarray
-    v_max: np.ndarray
+    v_max: np.ndarray | None
     a_max: np.ndarray | None
     j_max: np.ndarray | None
     tau_max: np.ndarray | None
@@ -47,6 +49,9 @@ class ArmData:
     tool_pose: np.ndarray
     ik: str = "numeric"
     seed_ranges: object = None
+    urdf: str | None = None
+    base_link: str | None = None
+    tool_link: str | None = None
 
 
 def tool_pose_of(tool) -> np.ndarray:
@@ -104,7 +109,7 @@ def _clean_small(v: np.ndarray) -> np.ndarray:
     return v
 
 
-class SerialRobot:
+class SerialRobot(ArmIK):
     """A serial arm modelled symbolically in CasADi from its :class:`~planner.robot.chain.Chain`.
 
     Satisfies :class:`~planner.robot.interface.SerialArm` (the IK through ``ik``).
@@ -127,6 +132,7 @@ class SerialRobot:
         tool_pose: Tool frame in the last link's frame, as the file gives it. Shape (4, 4).
         tool: Its origin, the tool point, in [m]. Shape (3,).
         radii: Capsule radius of each link in [m] (clearance checks). Shape (n,).
+        urdf, base_link, tool_link: The URDF file and the links the chain runs between (None for DH).
         base_point: Origin of joint 1's frame in the base frame in [m]. Shape (3,).
         reach: Upper bound on the tool's distance from ``base_point`` in [m].
     """
@@ -151,6 +157,7 @@ class SerialRobot:
         self.tool = data.tool_pose[:3, 3].copy()
         self.radii = data.radii
         self.seed_ranges = data.seed_ranges
+        self.urdf, self.base_link, self.tool_link = data.urdf, data.base_link, data.tool_link
         self._ik_kind = data.ik
         self.base_point = self.chain.joints[0].origin[:3, 3].copy()
         self.reach = self.chain.reach(self.q_min, self.q_max)
@@ -202,8 +209,12 @@ class SerialRobot:
         self.jacobian_fun = ca.Function("jacobian", [q], [ca.horzcat(*cols)], ["q"], ["J"])
 
         self._q, self._local_sx = q, local
-        for key, fun in self._dynamics(point=True).items():
-            setattr(self, key, fun)
+        # the symbolic Newton-Euler build is most of a robot's start-up: cached on disk per model
+        from planner.robot.fcache import cache_key, cached_functions
+
+        key = cache_key("point-payload dynamics", self.chain, np.asarray(self.gravity, float))
+        for name, fun in cached_functions(key, lambda: self._dynamics(point=True)).items():
+            setattr(self, name, fun)
 
     def _dynamics(self, point: bool) -> dict[str, ca.Function]:
         """The dynamics Functions; their ``payload`` argument is a mass [kg] at the tool point if ``point``,
@@ -407,55 +418,3 @@ class SerialRobot:
         """Joint-space inertia matrix M(q). Shape (n, n)."""
         fun, pl = self._dyn("mass_fun", payload)
         return np.asarray(fun(self._joints(q), pl))
-
-    # ------------------------------------------------------------------ IK
-    @property
-    def ik_orients(self) -> bool:
-        """Whether IK honours a tool pitch and roll (the analytic Lynxmotion IK); numeric IK is position-only."""
-        return self._ik_kind == "lynxmotion"
-
-    @cached_property
-    def _ik(self):
-        if self.ik_orients:
-            from planner.robot.ik_lynxmotion import LynxmotionIK
-
-            return LynxmotionIK(self)
-        from planner.robot.ik_numeric import NumericIK
-
-        return NumericIK(self)
-
-    def ik(self, position, pitch: float | None = None, roll: float = 0.0, near=None) -> list[np.ndarray]:
-        """Every inverse-kinematics branch within the joint limits.
-
-        Args:
-            position: Tool point in the base frame in [m]. Shape (3,).
-            pitch: Tool pitch psi = q2 + q3 + q4 in [rad] (Lynxmotion); None lets IK choose it.
-            roll: Tool roll q5 in [rad].
-            near: Configuration in [rad], shape (n,), used where the solution is not unique
-                (theta1 on the base axis) and to order numeric solutions.
-
-        Returns:
-            Joint configurations in [rad], each shape (n,), in the documented branch order.
-
-        Raises:
-            UnreachableError: the target is out of reach or blocked by a joint limit.
-        """
-        return self._ik.solve(np.asarray(position, float), pitch, roll, near)
-
-    def ik_nearest(self, position, q_ref, pitch: float | None = None, roll: float = 0.0) -> np.ndarray:
-        """The IK branch nearest ``q_ref`` (continuity along a path). Shapes (3,), (n,) -> (n,)."""
-        sols = self.ik(position, pitch, roll, near=q_ref)
-        q_ref = np.asarray(q_ref, float)
-        return min(sols, key=lambda s: float(np.sum((s - q_ref) ** 2)))
-
-    def choose_pitch(self, position) -> float:
-        """Tool pitch that keeps IK farthest from joint limits and the reach boundary [rad]."""
-        return self._ik.choose_pitch(np.asarray(position, float))
-
-    def choose_common_pitch(self, points) -> tuple[float, np.ndarray] | None:
-        """One tool pitch and IK branch for every point (k, 3): the pair that keeps the worst of them farthest
-        from the joint limits and the reach boundary. Returns the pitch [rad] and the branch's configuration
-        at the first point, or None if no pair reaches them all (or IK is position-only)."""
-        if not self.ik_orients:
-            return None
-        return self._ik.choose_common_pitch(np.asarray(points, float))
