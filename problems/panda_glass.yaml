@@ -1,17 +1,17 @@
-# The Franka Panda carries an open glass, flange pointing down (issue 12): the glass's axis is the
-# tool's -z (container_axis [0, 0, -1]), its liquid may tilt 15 deg, the TCP moves at most 1.0 m/s
-# and 5 m/s^2. Joint moves that keep -q2 + q4 + q6 and q3 = q5 = 0 (the arm's pitch chain) keep
-# the flange pointing straight down along every joint line: from Franka's "ready" posture swing
-# out to the left, then across to the right.
+# The Franka Panda carries an open glass, flange pointing down (issue 12): the hand's z-axis is held
+# along -z, so the glass's axis is the tool's -z (container_axis [0, 0, -1]); its liquid may tilt
+# 15 deg, the TCP moves at most 1.0 m/s and 5 m/s^2. Two straight lines 0.3 m above the base plate,
+# resting at the corner; Franka's published joint limits (models/panda.yaml).
 name: panda_glass
 robot: panda
 task:
-  kind: free
-  joint_waypoints:
-    - [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
-    - [1.2, -0.385, 0.0, -1.956, 0.0, 1.571, 0.785]
-    - [-0.9, -0.985, 0.0, -2.556, 0.0, 1.571, 0.785]
-  container_axis: [0, 0, -1]
+  kind: line
+  waypoints:
+    - [0.5, -0.4, 0.3]
+    - [0.5, 0.4, 0.3]
+    - [0.3, 0.4, 0.5]
+  tool_axis: [0, 0, -1]             # the flange points straight down
+  container_axis: [0, 0, -1]        # the glass stands on the hand: up in the world
 limits:
   tool_speed: 1.0                   # m/s
   tool_acceleration: 5.0            # m/s^2
