@@ -58,6 +58,13 @@ def _parser() -> argparse.ArgumentParser:
     v = sub.add_parser("validate", help="check problem files without solving them")
     v.add_argument("paths", nargs="+", metavar="PATH")
 
+    c = sub.add_parser("verify", help="re-check a trajectory CSV against a problem's robot, limits and task "
+                                      "(exit 0 feasible, 1 violates, 2 usage, 3 invalid problem or CSV)")
+    c.add_argument("trajectory", metavar="TRAJECTORY", help="a trajectory CSV (.csv or .csv.gz)")
+    c.add_argument("--problem", required=True, metavar="FILE", help="the problem file (.yaml)")
+    c.add_argument("--judge-jerk", action="store_true", help="count the jerk limit in the verdict")
+    c.add_argument("--judge-path", action="store_true", help="count the deviation from the task's path")
+
     r = sub.add_parser("report", help="print the summary table of an output folder")
     r.add_argument("dir", metavar="DIR")
 
@@ -153,6 +160,12 @@ def _validate(args) -> int:
     return 3 if bad else 0
 
 
+def _verify(args) -> int:
+    from planner.checks.command import run_verify
+
+    return run_verify(args.trajectory, args.problem, args.judge_jerk, args.judge_path)
+
+
 def _report(args) -> int:
     d = Path(args.dir)
     md = d / "summary.md"
@@ -202,7 +215,8 @@ def _print_table(rows: list[dict]) -> None:
     Console().print(table)
 
 
-_COMMANDS = {"solve": _solve, "validate": _validate, "report": _report, "workspace": _workspace, "bench": _bench}
+_COMMANDS = {"solve": _solve, "validate": _validate, "verify": _verify, "report": _report, "workspace": _workspace,
+             "bench": _bench}
 
 
 class _Progress:

@@ -1,8 +1,9 @@
 """Per-problem outputs under ``DIR/<problem>/``, written atomically.
 
 ``problem.json`` (the resolved problem), ``<planner>.csv`` (1 ms samples:
-``t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun``), plots, and last ``result.json`` — its presence
-(with the problem file's hash) marks the outputs complete for ``--resume``.
+``t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun``, positions at ``%.17g``, the rest to 9 digits), plots,
+and last ``result.json`` — its presence (with the problem file's hash) marks the outputs complete
+for ``--resume``.
 """
 
 from __future__ import annotations
@@ -69,7 +70,10 @@ def trajectory_csv(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
     header = ["t"] + [f"{p}{j + 1}" for p in ("q", "qd", "qdd", "tau") for j in range(n)]
     data = np.column_stack([t, q, qd, qdd, tau]) + 0.0  # + 0.0: no "-0" in the file
     buf = io.StringIO()
-    np.savetxt(buf, data, fmt="%.9g", delimiter=",", header=",".join(header), comments="")
+    # Positions at full precision: the verifier differentiates them (at 9 digits, rounding alone moves
+    # a 1 kHz second difference by ~1e-3 of a 7 rad/s^2 limit).
+    fmt = ["%.9g"] + ["%.17g"] * n + ["%.9g"] * (3 * n)
+    np.savetxt(buf, data, fmt=fmt, delimiter=",", header=",".join(header), comments="")
     return buf.getvalue()
 
 

@@ -39,7 +39,7 @@ def rows_for(result, expected=None) -> list[dict]:
             "speedup": (result.baseline_s / d) if (d and result.baseline_s) else None,
             "solve_ms": o.solve_ms, "expected": exp, "met_expected": met, "baseline": o.baseline,
             "problem_message": result.message,
-            "message": "; ".join(r.violations[:3]) if (r is not None and r.violations) else o.message,
+            "message": "; ".join(r.messages[:3]) if (r is not None and r.violations) else o.message,
         }
         if r is not None:
             row.update(

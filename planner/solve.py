@@ -196,7 +196,7 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
 
 def _why(o: PlannerOutcome) -> str:
     if o.report is not None and o.report.violations:
-        return ", ".join(o.report.violations[:2])
+        return ", ".join(o.report.messages[:2])
     return o.message or o.status.value
 
 

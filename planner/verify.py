@@ -1,11 +1,15 @@
 """The independent feasibility check of a trajectory.
 
-The verifier never reads a planner's internal state: it samples the trajectory on a uniform
-grid (1 kHz by default), recomputes torques by inverse dynamics of the sampled states, the tool
-and link positions by forward kinematics, and compares them with the problem's limits,
-waypoints, intended path and obstacles. Jerk comes from finite differences of the sampled
-acceleration (its mean over each step, never above the true peak); continuity from the sampled
-positions and velocities themselves (a step larger than the peak rate allows is a jump).
+The verifier trusts nothing the planner says. It samples the trajectory (1 kHz by default) or
+reads the samples of a CSV, and takes velocity, acceleration and jerk from the sampled positions
+by divided differences (:mod:`planner.checks.fd`); the trajectory's own derivatives, or a CSV's
+derivative columns, are checked against them and rejected when they disagree beyond a tolerance
+derived from the step. A rate is judged by the larger of the two readings, so honest claimed
+derivatives can only make a verdict stricter. Torques come from inverse dynamics of the sampled
+states; tool and link positions from forward kinematics, judged against the problem's limits,
+waypoints, intended path and obstacles with the verifier's own geometry
+(:mod:`planner.checks.geometry`). Continuity: a step in q or q_dot larger than the rates explain
+is a jump. Violations are typed records (:class:`~planner.checks.records.Violation`).
 """
 
 from __future__ import annotations
@@ -14,6 +18,8 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
+from planner.checks import dynamics, fd, geometry
+from planner.checks.records import Violation, messages
 from planner.limits import Limits
 
 RATIO_TOL = 1e-6      # feasible <=> every ratio <= 1 + RATIO_TOL
@@ -37,7 +43,12 @@ class Report:
 
     Attributes:
         feasible: Every judged ratio <= 1 + 1e-6 and every geometric check within tolerance.
-        violations: Each failed check in words, naming the joint (1-based) and the time.
+        violations: Each failed check as a :class:`~planner.checks.records.Violation`
+            (``str(v)`` says it in words, naming the joint (1-based) and the time).
+        derivatives: ``"claimed"`` (the trajectory's or CSV's own, checked against the positions)
+            or ``"positions"`` (computed from them, none being given).
+        max_mismatch_ratio: Worst disagreement of a claimed derivative or torque with the
+            positions, over its tolerance (> 1 rejects), or None when nothing was claimed.
     """
 
     feasible: bool
@@ -60,9 +71,19 @@ class Report:
     path_judged: bool
     sizing: Sizing
     violations: list = field(default_factory=list)
+    derivatives: str = "claimed"
+    max_mismatch_ratio: float | None = None
+
+    @property
+    def messages(self) -> list[str]:
+        """The violations in words, as the summary shows them."""
+        return messages(self.violations)
 
     def to_dict(self) -> dict:
-        return asdict(self)
+        out = asdict(self)
+        out["violations"] = [v.to_dict() if isinstance(v, Violation) else {"message": str(v)}
+                             for v in self.violations]
+        return out
 
 
 def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, judge_jerk: bool = False,
@@ -82,77 +103,115 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
         path_tol: Allowed path deviation in [m] when judged.
     """
     t, q, qd, qdd, _ = trajectory.sample(dt)
-    viol: list[str] = []
+    # Segment boundaries are exact rest points: the waypoint check looks there as well as on the grid.
+    q_extra = trajectory.evaluate(trajectory.boundaries())[0]
+    return verify_samples(t, q, robot, limits, payload, motion, qd=qd, qdd=qdd, judge_jerk=judge_jerk,
+                          judge_path=judge_path, dt=dt, path_tol=path_tol, q_extra=q_extra)
 
-    def ratio(name: str, x: np.ndarray, xmax: np.ndarray, judged: bool = True, unit: str = "") -> float:
-        r = np.abs(x) / xmax
-        k, j = np.unravel_index(int(np.argmax(r)), r.shape)
-        worst = float(r[k, j])
+
+def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload: float, motion=None, *,
+                   qd: np.ndarray | None = None, qdd: np.ndarray | None = None, tau: np.ndarray | None = None,
+                   delta: np.ndarray | None = None, judge_jerk: bool = False, judge_path: bool = False,
+                   dt: float = 1e-3, path_tol: float = PATH_TOL, q_extra: np.ndarray | None = None) -> Report:
+    """Check sampled positions, and any claimed derivatives and torques, against limits and task.
+
+    Args:
+        t: Sample times in [s], increasing, steps up to about 1 ms (uniform or not). Shape (N,), N >= 4.
+        q: Joint positions in [rad]. Shape (N, n).
+        qd, qdd: Claimed velocities [rad/s] and accelerations [rad/s^2], or None to compute them
+            from the positions. Shape (N, n).
+        tau: Claimed torques in [N m], checked against inverse dynamics, or None. Shape (N, n).
+        delta: Rounding of the positions per joint in [rad] (default: float64's). Shape (n,).
+        q_extra: Further configurations the tool passes through exactly (segment boundaries), for
+            the waypoint check. Shape (M, n).
+        robot, limits, payload, motion, judge_jerk, judge_path, dt, path_tol: As :func:`verify`.
+    """
+    keep = fd.keep_steps(np.asarray(t, float))
+    t, q = np.asarray(t, float)[keep], np.asarray(q, float)[keep]
+    qd, qdd, tau = (None if x is None else np.asarray(x, float)[keep] for x in (qd, qdd, tau))
+    delta = fd.rounding(q) if delta is None else np.asarray(delta, float)
+    d = fd.differences(t, q)
+    qd_fd, qdd_fd = fd.node_derivatives(t, q, d)
+    claimed = (qd is not None, qdd is not None)
+    source = "claimed" if all(claimed) else "positions" if not any(claimed) else "partly claimed"
+    qd = qd_fd if qd is None else qd
+    qdd = qdd_fd if qdd is None else qdd
+    viol: list[Violation] = []
+
+    def rate(kind: str, readings, xmax: np.ndarray, judged: bool = True) -> float:
+        """Worst |x| / x_max over the readings [(values (M, n), times (M,)), ...]; the first wins a tie."""
+        best = (-1.0, 0.0, 0, 0.0)
+        for x, tx in readings:
+            if not len(x):
+                continue
+            r = np.abs(x) / xmax
+            kk, jj = np.unravel_index(int(np.argmax(r)), r.shape)
+            if r[kk, jj] > best[0]:
+                best = (float(r[kk, jj]), float(x[kk, jj]), int(jj), float(tx[kk]))
+        worst, value, j, tk = best
         if judged and worst > 1 + RATIO_TOL:
-            viol.append(f"{name} on joint {j + 1} at t = {t[k]:.3f} s: |{x[k, j]:.4g}| {unit} exceeds "
-                        f"{xmax[j]:.4g} {unit} (ratio {worst:.4f})")
+            viol.append(Violation(kind, j + 1, tk, value, float(xmax[j])))
         return worst
 
-    # Velocity and acceleration: the analytic values and finite differences of the samples.
     step = np.diff(t)[:, None]
-    vel_fd = np.diff(q, axis=0) / step if len(t) > 1 else np.zeros((0, q.shape[1]))
-    acc_fd = np.diff(qd, axis=0) / step if len(t) > 1 else np.zeros((0, q.shape[1]))
-    v_ratio = ratio("velocity", qd, limits.v_max, unit="rad/s")
-    a_ratio = ratio("acceleration", qdd, limits.a_max, unit="rad/s^2")
-    jerk = np.diff(qdd, axis=0) / step if len(t) > 1 else np.zeros((1, q.shape[1]))
+    v_ratio = rate("velocity", [(qd, t), (d.v, d.t_v)], limits.v_max)
+    a_ratio = rate("acceleration", [(qdd, t), (d.a, t[1:-1])], limits.a_max)
     j_ratio = None
-    if limits.j_max is not None and len(jerk):
-        j_ratio = ratio("jerk", jerk, limits.j_max, judged=judge_jerk, unit="rad/s^3")
-    # Continuity: no step in q or q_dot beyond what the sampled rates explain.
+    if limits.j_max is not None:
+        j_ratio = rate("jerk", [(np.diff(qdd, axis=0) / step, t[:-1]), (d.j, d.t_j)], limits.j_max,
+                       judged=judge_jerk)
+    mismatch = [m for m, c in zip((fd.velocity_mismatch(t, d, qd, qdd, delta, limits.v_max),
+                                                fd.acceleration_mismatch(t, d, qdd, delta, limits.a_max)),
+                                  claimed) if c]  # derivatives computed from the positions are no claim
+    # Continuity: no step in q or q_dot beyond what the rates explain.
     continuity = True
-    if len(t) > 1:
-        v_peak = np.maximum(np.abs(qd[:-1]), np.abs(qd[1:])) + np.abs(qdd).max(axis=0) * step
-        a_peak = np.abs(qdd).max(axis=0)
-        jump_q = np.abs(vel_fd) - v_peak * 1.5 - 1e-7 / step
-        jump_qd = np.abs(acc_fd) - a_peak * 1.5 - 1e-7 / step
-        for name, jump in (("position", jump_q), ("velocity", jump_qd)):
-            if np.any(jump > 0):
-                k, j = np.unravel_index(int(np.argmax(jump)), jump.shape)
-                viol.append(f"{name} jump on joint {j + 1} at t = {t[k]:.3f} s")
-                continuity = False
+    v_peak = np.maximum(np.abs(qd[:-1]), np.abs(qd[1:])) + np.abs(qdd).max(axis=0) * step
+    a_peak = np.abs(qdd).max(axis=0)
+    jump_q = np.abs(d.v) - v_peak * 1.5 - 1e-7 / step
+    jump_qd = np.abs(np.diff(qd, axis=0) / step) - a_peak * 1.5 - 1e-7 / step
+    for name, jump in (("position", jump_q), ("velocity", jump_qd)):
+        if np.any(jump > 0):
+            k, j = np.unravel_index(int(np.argmax(jump)), jump.shape)
+            viol.append(Violation(f"{name}_jump", int(j) + 1, float(t[k]), float(jump[k, j]), 0.0))
+            continuity = False
     # Torque by inverse dynamics of the sampled states.
-    tau = robot.inverse_dynamics(q, qd, qdd, payload)
+    tau_id = robot.inverse_dynamics(q, qd, qdd, payload)
     tau_ratio = None
+    if tau is not None:
+        e_v, e_a = dynamics.derivative_errors(t, d, qd, qdd, delta, *claimed)
+        mismatch.append(dynamics.torque_mismatch(robot, t, q, qd, qdd, payload, tau, tau_id, e_v, e_a))
     if limits.tau_max is not None:
-        tau_ratio = ratio("torque", tau, limits.tau_max, unit="N m")
+        tau_ratio = rate("torque", [(tau_id, t)] + ([] if tau is None else [(tau, t)]), limits.tau_max)
+    worst_mismatch = max((m.ratio for m in mismatch), default=None)
+    for m in mismatch:
+        if m.ratio > 1:
+            viol.append(Violation("derivative_mismatch", m.joint, m.t, m.residual, m.tol, m.name))
     margin = float(np.min(np.minimum(q - limits.q_min, limits.q_max - q)))
     if margin < -1e-9:
         k, j = np.unravel_index(int(np.argmin(np.minimum(q - limits.q_min, limits.q_max - q))), q.shape)
-        viol.append(f"position limit on joint {j + 1} at t = {t[k]:.3f} s: q = {q[k, j]:.4f} rad outside "
-                    f"[{limits.q_min[j]:.4f}, {limits.q_max[j]:.4f}]")
-    rest_start = bool(np.all(np.abs(qd[0]) <= REST_TOL))
-    rest_end = bool(np.all(np.abs(qd[-1]) <= REST_TOL))
-    if not rest_start:
-        viol.append(f"not at rest at the start: |qd| = {np.abs(qd[0]).max():.3g} rad/s")
-    if not rest_end:
-        viol.append(f"not at rest at the end: |qd| = {np.abs(qd[-1]).max():.3g} rad/s")
+        bad = limits.q_min[j] if q[k, j] < limits.q_min[j] else limits.q_max[j]
+        viol.append(Violation("position_limit", int(j) + 1, float(t[k]), float(q[k, j]), float(bad),
+                              f"[{limits.q_min[j]:.4f}, {limits.q_max[j]:.4f}]"))
+    rest_start, rest_end = _rest(t, d, qd, qd_fd, delta, viol)
 
     wp_err = path_err = clear_tool = clear_arm = None
     clear_link = None
     if motion is not None:
         tool = robot.tool_positions(q)
         if motion.cart_waypoints is not None:
-            wp_err, wp_viol = _waypoints(trajectory, robot, tool, t, motion)
-            viol.extend(wp_viol)
+            extra = tool if q_extra is None else np.vstack([tool, robot.tool_positions(q_extra)])
+            wp_err = _waypoints(extra, motion, viol)
         if motion.reference is not None:
-            d = _distance_to_polyline(tool, motion.reference)
-            path_err = float(d.max())
+            dist = _distance_to_polyline(tool, motion.reference)
+            path_err = float(dist.max())
             if judge_path and path_err > path_tol:
-                k = int(np.argmax(d))
-                viol.append(f"path deviation {path_err * 1e3:.2f} mm at t = {t[k]:.3f} s exceeds "
-                            f"{path_tol * 1e3:.2f} mm")
+                viol.append(Violation("path", None, float(t[int(np.argmax(dist))]), path_err, path_tol))
         if motion.obstacles:
-            clear_tool, clear_arm, clear_link, cviol = _clearance(robot, q, t, motion)
-            viol.extend(cviol)
+            clear_tool, clear_arm, clear_link = _clearance(robot, q, t, motion, viol)
 
-    power = np.abs(tau * qd)
+    power = np.abs(tau_id * qd)
     sizing = Sizing(
-        peak_torque=np.abs(tau).max(axis=0).tolist(), rms_torque=np.sqrt(np.mean(tau**2, axis=0)).tolist(),
+        peak_torque=np.abs(tau_id).max(axis=0).tolist(), rms_torque=np.sqrt(np.mean(tau_id**2, axis=0)).tolist(),
         peak_speed=np.abs(qd).max(axis=0).tolist(), peak_power=power.max(axis=0).tolist(),
     )
     return Report(
@@ -161,25 +220,37 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
         rest_end=rest_end, waypoint_error_m=wp_err, path_error_m=path_err, min_clearance_tool_m=clear_tool,
         min_clearance_arm_m=clear_arm, clearance_link=clear_link, continuity_ok=continuity,
         jerk_judged=bool(judge_jerk and limits.j_max is not None), path_judged=judge_path, sizing=sizing,
-        violations=viol,
+        violations=viol, derivatives=source, max_mismatch_ratio=worst_mismatch,
     )
 
 
-def _waypoints(trajectory, robot, tool, t, motion):
-    """Distance from each waypoint to the nearest sampled tool point (in order along the trajectory)."""
+def _rest(t, d, qd, qd_fd, delta, viol) -> tuple[bool, bool]:
+    """At rest at both ends: the claimed speed within REST_TOL, the positions' within REST_TOL and
+    the end stencils' error bound."""
+    b0, b1 = fd.start_end_velocity_bound(t, d, delta)
+    out = []
+    for kind, i, bound in (("rest_start", 0, b0), ("rest_end", -1, b1)):
+        excess = np.maximum(np.abs(qd[i]) - REST_TOL, np.abs(qd_fd[i]) - REST_TOL - bound)
+        ok = bool(np.all(excess <= 0))
+        if not ok:
+            j = int(np.argmax(excess))
+            speed = max(float(np.abs(qd[i]).max()), float(np.max(np.abs(qd_fd[i]) - bound)))
+            viol.append(Violation(kind, j + 1, float(t[i]), speed, REST_TOL))
+        out.append(ok)
+    return out[0], out[1]
+
+
+def _waypoints(tool: np.ndarray, motion, viol: list) -> float:
+    """Largest distance from a waypoint to the nearest tool point ``tool`` (M, 3) in [m]."""
     P = motion.cart_waypoints
     tol = motion.waypoint_tol if motion.waypoint_tol is not None else np.full(len(P), 1e-6)
-    # Segment boundaries are exact rest points: evaluate there as well as on the grid.
-    tb = trajectory.boundaries()
-    qb = trajectory.evaluate(tb)[0]
-    pts = np.vstack([tool, robot.tool_positions(qb)])
-    errs, viol = [], []
+    errs = []
     for i, p in enumerate(P):
-        e = float(np.min(np.linalg.norm(pts - p, axis=1)))
+        e = float(np.min(np.linalg.norm(tool - p, axis=1)))
         errs.append(e)
         if e > tol[i]:
-            viol.append(f"waypoint {i + 1} missed by {e * 1e3:.3f} mm (allowed {tol[i] * 1e3:.3f} mm)")
-    return float(max(errs)), viol
+            viol.append(Violation("waypoint", None, None, e, float(tol[i]), f"waypoint {i + 1}"))
+    return float(max(errs))
 
 
 def _distance_to_polyline(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
@@ -220,39 +291,30 @@ def _densify(poly: np.ndarray, step: float) -> np.ndarray:
 
 def segment_circle_clearance(A: np.ndarray, B: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:
     """Distance in the xy plane from segments A->B (..., 3) to a vertical cylinder's surface, in [m]."""
-    a, b = A[..., :2], B[..., :2]
-    ab = b - a
-    L2 = np.einsum("...j,...j->...", ab, ab)
-    u = np.where(L2 > 0, np.einsum("...j,...j->...", center - a, ab) / np.maximum(L2, 1e-300), 0.0)
-    u = np.clip(u, 0.0, 1.0)
-    closest = a + u[..., None] * ab
-    return np.linalg.norm(closest - center, axis=-1) - radius
+    return geometry.axis_distance(A, B, np.asarray(center, float)) - radius
 
 
-def link_names(robot) -> list[str]:
-    """Names of the capsules between chain points: the base column, then link 1..n."""
-    return ["base"] + [f"link {i + 1}" for i in range(robot.n_joints)]
+link_names = geometry.capsule_names
 
 
-def _clearance(robot, q, t, motion):
+def _clearance(robot, q, t, motion, viol: list):
     """Tool and whole-arm clearance to every pillar; capsules between consecutive chain points."""
     pts = robot.chain_points(q)  # (N, n + 2, 3)
-    radii = np.concatenate([[robot.radii[0]], robot.radii])
-    names = link_names(robot)
-    tool_min, arm_min, arm_where, viol = np.inf, np.inf, None, []
+    radii = geometry.capsule_radii(robot)
+    names = geometry.capsule_names(robot)
+    tool_min, arm_min, arm_where = np.inf, np.inf, None
     for o, (center, radius) in enumerate(motion.obstacles):
-        center = np.asarray(center, float)
-        dtool = np.linalg.norm(pts[:, -1, :2] - center, axis=1) - radius
+        dtool = geometry.point_clearance(pts[:, -1], center, radius)
         k = int(np.argmin(dtool))
         tool_min = min(tool_min, float(dtool[k]))
         if dtool[k] < motion.clearance - 1e-6:
-            viol.append(f"tool {dtool[k] * 1e3:.1f} mm from pillar {o} at t = {t[k]:.3f} s "
-                        f"(margin {motion.clearance * 1e3:.1f} mm)")
-        d = segment_circle_clearance(pts[:, :-1], pts[:, 1:], center, radius) - radii
-        k, link = np.unravel_index(int(np.argmin(d)), d.shape)
-        if d[k, link] < arm_min:
-            arm_min, arm_where = float(d[k, link]), names[link]
-        if d[k, link] < -1e-9:
-            viol.append(f"{names[link]} hits pillar {o} at t = {t[k]:.3f} s "
-                        f"(penetration {-d[k, link] * 1e3:.1f} mm)")
-    return tool_min, arm_min, arm_where, viol
+            viol.append(Violation("clearance_tool", None, float(t[k]), float(dtool[k]), motion.clearance,
+                                  f"pillar {o}"))
+        dist = geometry.capsule_clearance(pts[:, :-1], pts[:, 1:], radii, center, radius)
+        ka, link = np.unravel_index(int(np.argmin(dist)), dist.shape)
+        if dist[ka, link] < arm_min:
+            arm_min, arm_where = float(dist[ka, link]), names[link]
+        if dist[ka, link] < -1e-9:
+            viol.append(Violation("clearance_arm", None, float(t[ka]), float(dist[ka, link]), 0.0,
+                                  f"{names[link]} / pillar {o}"))
+    return tool_min, arm_min, arm_where

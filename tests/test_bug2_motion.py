@@ -88,7 +88,7 @@ def test_every_path_follower_keeps_tool_and_arm_clear(name):
     pillars = result.motion.obstacles
     for planner_name in PATH_FOLLOWERS:
         o = result.outcomes[planner_name]
-        assert o.feasible, (planner_name, o.message, o.report and o.report.violations)
+        assert o.feasible, (planner_name, o.message, o.report and o.report.messages)
         _, q, *_ = o.trajectory.sample(1e-3)
         tool, arm_clear = _clearances(robot, q, pillars)
         assert tool.min() >= problem.task.clearance - 1e-6, planner_name
@@ -97,7 +97,7 @@ def test_every_path_follower_keeps_tool_and_arm_clear(name):
         o = result.outcomes[planner_name]
         _, q, *_ = o.trajectory.sample(1e-3)
         assert _clearances(robot, q, pillars)[1].min() < 0.0, planner_name  # a link inside a pillar
-        assert not o.feasible and any("hits pillar" in v for v in o.report.violations), planner_name
+        assert not o.feasible and any("hits pillar" in v for v in o.report.messages), planner_name
 
 
 def test_omitted_pitch_takes_the_first_candidate_that_clears(arm):

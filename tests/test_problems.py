@@ -20,7 +20,7 @@ def test_problem_meets_expected(path):
         for name in ("toppra", "ruckig"):
             if name in result.outcomes:
                 o = result.outcomes[name]
-                assert o.feasible, (name, o.message, o.report and o.report.violations)
+                assert o.feasible, (name, o.message, o.report and o.report.messages)
         toppra = result.outcomes.get("toppra")
         if toppra is not None:
             for o in result.outcomes.values():

@@ -28,8 +28,8 @@ def test_squeezed_cubic_is_flagged(arm):
     assert not rep.feasible
     assert rep.max_acc_ratio == pytest.approx(24 / 7, rel=1e-6)
     assert rep.max_vel_ratio == pytest.approx(1.5 / 0.5 / 2, rel=1e-6)
-    acc = [v for v in rep.violations if v.startswith("acceleration")][0]
-    vel = [v for v in rep.violations if v.startswith("velocity")][0]
+    acc = [v for v in rep.messages if v.startswith("acceleration")][0]
+    vel = [v for v in rep.messages if v.startswith("velocity")][0]
     assert "joint 1" in acc and re.search(r"t = 0\.000 s", acc)  # cubic's acceleration peaks at the ends
     assert "joint 1" in vel and "t = 0.250 s" in vel               # and its speed at mid-time
 
@@ -45,7 +45,7 @@ def test_torque_below_static_gravity_is_flagged(arm):
     hold = Trajectory((cubic_segment(q, q, 1.0),))
     rep = verify(hold, arm, lim, 0.9)
     assert not rep.feasible and rep.max_torque_ratio == pytest.approx(2.0, rel=1e-12)
-    assert "torque on joint 2 at t = 0.000 s: |35.51| N m exceeds 17.76 N m (ratio 2.0000)" in rep.violations
+    assert "torque on joint 2 at t = 0.000 s: |35.51| N m exceeds 17.76 N m (ratio 2.0000)" in rep.messages
     q2 = q.copy()
     q2[0] = 0.5
     m = free_motion(arm, np.array([q, q2]))
@@ -58,10 +58,10 @@ def test_position_jump_and_missed_waypoint_are_flagged(arm):
     a = cubic_segment(np.zeros(5), np.full(5, 0.1), 1.0)
     b = cubic_segment(np.full(5, 0.2), np.full(5, 0.3), 1.0)
     rep = verify(Trajectory((a, b)), arm, Limits.from_robot(arm), 0.9)
-    assert not rep.continuity_ok and any("position jump" in v for v in rep.violations)
+    assert not rep.continuity_ok and any("position jump" in v for v in rep.messages)
     m = free_motion(arm, np.array([np.zeros(5), np.full(5, 0.3)]))
     rep = verify(Trajectory((cubic_segment(np.zeros(5), np.full(5, 0.29), 1.0),)), arm, Limits.from_robot(arm), 0.9, m)
-    assert any("waypoint 2 missed" in v for v in rep.violations)
+    assert any("waypoint 2 missed" in v for v in rep.messages)
 
 
 def test_not_at_rest_and_position_limit(arm):
@@ -70,7 +70,7 @@ def test_not_at_rest_and_position_limit(arm):
     c[2, 0, 2] = 1.0  # constant 1 rad/s on joint 3
     c[3, 0, 2] = 2.5
     rep = verify(Trajectory((JointPolySegment(PPoly(c, [0.0, 0.5])),)), arm, Limits.from_robot(arm), 0.9)
-    assert not rep.rest_end and any("joint 3" in v and "position limit" in v for v in rep.violations)
+    assert not rep.rest_end and any("joint 3" in v and "position limit" in v for v in rep.messages)
 
 
 def test_baseline_path_error_is_reported_not_judged(arm):

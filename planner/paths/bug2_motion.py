@@ -10,7 +10,7 @@ Bug2 keeps only the tool clear. A floor-to-ceiling pillar can also hit the links
 "Bug2"): with the arm reaching out from its base, walking round the far side of a pillar puts the
 pillar between the base and the tool. With ``turn="auto"`` both directions are built and their
 whole-arm clearance computed at every IK sample, with the capsules of the verifier (one per pair
-of consecutive chain points, radii from the model file, :func:`planner.verify.segment_circle_clearance`);
+of consecutive chain points, radii from the model file, :func:`planner.paths.capsules.segment_circle_clearance`);
 the direction whose arm stays clear is taken, the shorter if both are.
 """
 
@@ -25,9 +25,9 @@ from planner.errors import InfeasibleError, PathError, PlannerError
 from planner.paths.base import SplinePath
 from planner.paths.bug2 import TURNS, plan_both, plan_bug2
 from planner.paths.bug2_geometry import Arc, Bug2Path, Circle
+from planner.paths.capsules import link_names, segment_circle_clearance
 from planner.paths.cartesian import Arc3, Curve, Line3, joint_path
 from planner.paths.motion import Motion, ik_waypoints
-from planner.verify import link_names, segment_circle_clearance
 
 REST_TOL = 1e-6      # [m] m1 and m2 must be reached this closely
 _ARM_TOL = 1e-9      # [m] a link this close to a pillar still counts as clear
@@ -47,7 +47,7 @@ class ArmClearance:
 
     Attributes:
         arm_m: Smallest distance of any link capsule from any pillar surface in [m] (< 0: inside).
-        link: Name of that capsule ("base", "link 1", ...), as :func:`planner.verify.link_names`.
+        link: Name of that capsule ("base", "link 1", ...), as :func:`planner.paths.capsules.link_names`.
         pillar: 0-based pillar index.
         tool_at: Tool position at that moment in [m]. Shape (3,).
         s: Arc length along the Bug2 path at that moment in [m].
@@ -238,7 +238,7 @@ def arm_clearance(robot, segments: Sequence[SplinePath], piece_s: np.ndarray, pi
     Q = np.vstack([seg.q_knots for seg in segments]) if segments else np.zeros((1, robot.n_joints))
     s = np.concatenate([piece_s[i] + seg.s_knots for i, seg in enumerate(segments)]) if segments else np.zeros(1)
     pts = robot.chain_points(Q)
-    radii = np.concatenate([[robot.radii[0]], robot.radii])  # the base column takes link 1's radius (verify._clearance)
+    radii = np.concatenate([[robot.radii[0]], robot.radii])  # the base column takes link 1's radius
     names = link_names(robot)
     best = (np.inf, "", -1, 0)
     tool_min = np.inf
@@ -274,7 +274,7 @@ def _describe(robot, c: ArmClearance) -> str:
 def _hint(robot, margin: float) -> str:
     """Why no detour can do: the capsules at the tool are thicker than the tool's margin."""
     pts = robot.chain_points(np.zeros((1, robot.n_joints)))[0]
-    radii = np.concatenate([[robot.radii[0]], robot.radii])  # base column, then link 1..n (verify.link_names)
+    radii = np.concatenate([[robot.radii[0]], robot.radii])  # base column, then link 1..n (capsules.link_names)
     at_tool = np.linalg.norm(pts[1:] - pts[-1], axis=1) < 1e-9  # capsules ending at the tool point
     r_tool = float(np.max(radii[at_tool], initial=0.0))
     if r_tool > margin:

@@ -1,0 +1,76 @@
+"""``planner verify TRAJECTORY.csv --problem FILE.yaml``: re-check a trajectory CSV.
+
+The CSV (ours, from ``planner solve``, or any other tool's in the same columns) is judged against
+the problem's robot, limits and task by the same verifier ``planner solve`` uses. Exit codes:
+0 feasible, 1 violates, 2 usage, 3 invalid problem or CSV.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from planner.checks.csv_io import TrajectoryFileError, read_trajectory_csv
+from planner.errors import PlannerError
+
+TRAJECTORY_TASKS = ("free", "line", "bug2")
+
+
+def _setup(problem_path: Path):
+    """Robot, limits, payload and motion of a problem file (PlannerError if it has none)."""
+    from planner.problem import limits_for, load_problem
+    from planner.solve import build_motion
+
+    problem = load_problem(problem_path)
+    if problem.task.kind not in TRAJECTORY_TASKS:
+        raise PlannerError(f"{problem_path}: a {problem.task.kind} task has no trajectory to verify "
+                           f"(trajectory tasks: {', '.join(TRAJECTORY_TASKS)})")
+    robot = problem.robot_model()
+    payload = robot.payload if problem.payload is None else problem.payload
+    return problem, robot, limits_for(problem, robot), payload, build_motion(problem, robot)
+
+
+def _ratio(name: str, value: float | None, judged: bool = True) -> str:
+    if value is None:
+        return f"  {name:<14} -"
+    return f"  {name:<14} {value:.6g}{'' if judged else '  (reported, not judged)'}"
+
+
+def run_verify(csv_path: str | Path, problem_path: str | Path, judge_jerk: bool = False,
+               judge_path: bool = False, out=sys.stdout, err=sys.stderr) -> int:
+    """Verify a trajectory CSV against a problem; print the ratios and each violation; the exit code."""
+    from planner.verify import verify_samples
+
+    csv_path, problem_path = Path(csv_path), Path(problem_path)
+    for p in (csv_path, problem_path):
+        if not p.is_file():
+            print(f"planner: error: no such file: {p}", file=err)
+            return 2
+    try:
+        traj = read_trajectory_csv(csv_path)
+        problem, robot, limits, payload, motion = _setup(problem_path)
+        if traj.n_joints != robot.n_joints:
+            raise TrajectoryFileError(csv_path, f"{traj.n_joints} joints, but {problem.robot} has {robot.n_joints}")
+    except PlannerError as e:
+        print(f"planner: error: {e}", file=err)
+        return 3
+    rep = verify_samples(traj.t, traj.q, robot, limits, payload, motion, qd=traj.qd, qdd=traj.qdd, tau=traj.tau,
+                         delta=traj.delta, judge_jerk=judge_jerk, judge_path=judge_path)
+    steps = traj.t[1:] - traj.t[:-1]
+    print(f"{csv_path} against {problem.name} ({problem.robot}, {robot.n_joints} joints): {len(traj.t)} samples "
+          f"over {rep.duration_s:.6g} s, steps {steps.min() * 1e3:.4g}-{steps.max() * 1e3:.4g} ms", file=out)
+    mm = "" if rep.max_mismatch_ratio is None else f" (worst mismatch {rep.max_mismatch_ratio:.3g} of tolerance)"
+    print(f"  derivatives    {rep.derivatives}{mm}", file=out)
+    print(_ratio("velocity", rep.max_vel_ratio), file=out)
+    print(_ratio("acceleration", rep.max_acc_ratio), file=out)
+    print(_ratio("jerk", rep.max_jerk_ratio, rep.jerk_judged), file=out)
+    print(_ratio("torque", rep.max_torque_ratio), file=out)
+    print(f"  joint margin   {rep.joint_margin_rad:.6g} rad", file=out)
+    for name, value in (("waypoint error", rep.waypoint_error_m), ("path error", rep.path_error_m),
+                        ("tool clearance", rep.min_clearance_tool_m), ("arm clearance", rep.min_clearance_arm_m)):
+        if value is not None:
+            print(f"  {name:<14} {value * 1e3:.4g} mm", file=out)
+    for m in rep.messages:
+        print(f"  violation: {m}", file=out)
+    print("feasible" if rep.feasible else f"violates ({len(rep.violations)} violation(s))", file=out)
+    return 0 if rep.feasible else 1
