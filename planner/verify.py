@@ -192,7 +192,7 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
         bad = limits.q_min[j] if q[k, j] < limits.q_min[j] else limits.q_max[j]
         viol.append(Violation("position_limit", int(j) + 1, float(t[k]), float(q[k, j]), float(bad),
                               f"[{limits.q_min[j]:.4f}, {limits.q_max[j]:.4f}]"))
-    rest_start, rest_end = _rest(t, d, qd, qd_fd, delta, viol)
+    rest_start, rest_end = _rest(t, d, qd if claimed[0] else None, qd_fd, delta, viol)
 
     wp_err = path_err = clear_tool = clear_arm = None
     clear_link = None
@@ -225,17 +225,19 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
 
 
 def _rest(t, d, qd, qd_fd, delta, viol) -> tuple[bool, bool]:
-    """At rest at both ends: the claimed speed within REST_TOL, the positions' within REST_TOL and
-    the end stencils' error bound."""
+    """At rest at both ends: the claimed speed (if any) within REST_TOL, the positions' within
+    REST_TOL and the end stencils' error bound."""
     b0, b1 = fd.start_end_velocity_bound(t, d, delta)
     out = []
     for kind, i, bound in (("rest_start", 0, b0), ("rest_end", -1, b1)):
-        excess = np.maximum(np.abs(qd[i]) - REST_TOL, np.abs(qd_fd[i]) - REST_TOL - bound)
+        excess = np.abs(qd_fd[i]) - REST_TOL - bound
+        speed = float(np.max(np.abs(qd_fd[i]) - bound))
+        if qd is not None:
+            excess = np.maximum(excess, np.abs(qd[i]) - REST_TOL)
+            speed = max(speed, float(np.abs(qd[i]).max()))
         ok = bool(np.all(excess <= 0))
         if not ok:
-            j = int(np.argmax(excess))
-            speed = max(float(np.abs(qd[i]).max()), float(np.max(np.abs(qd_fd[i]) - bound)))
-            viol.append(Violation(kind, j + 1, float(t[i]), speed, REST_TOL))
+            viol.append(Violation(kind, int(np.argmax(excess)) + 1, float(t[i]), speed, REST_TOL))
         out.append(ok)
     return out[0], out[1]
 

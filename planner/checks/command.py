@@ -37,10 +37,13 @@ def _ratio(name: str, value: float | None, judged: bool = True) -> str:
 
 
 def run_verify(csv_path: str | Path, problem_path: str | Path, judge_jerk: bool = False,
-               judge_path: bool = False, out=sys.stdout, err=sys.stderr) -> int:
-    """Verify a trajectory CSV against a problem; print the ratios and each violation; the exit code."""
+               judge_path: bool = False, out=None, err=None) -> int:
+    """Verify a trajectory CSV against a problem; print the ratios and each violation; the exit code.
+
+    ``out`` and ``err`` default to the standard streams."""
     from planner.verify import verify_samples
 
+    out, err = out or sys.stdout, err or sys.stderr
     csv_path, problem_path = Path(csv_path), Path(problem_path)
     for p in (csv_path, problem_path):
         if not p.is_file():
@@ -61,6 +64,11 @@ def run_verify(csv_path: str | Path, problem_path: str | Path, judge_jerk: bool 
           f"over {rep.duration_s:.6g} s, steps {steps.min() * 1e3:.4g}-{steps.max() * 1e3:.4g} ms", file=out)
     mm = "" if rep.max_mismatch_ratio is None else f" (worst mismatch {rep.max_mismatch_ratio:.3g} of tolerance)"
     print(f"  derivatives    {rep.derivatives}{mm}", file=out)
+    h = float(steps.max())
+    noise = 4 * traj.delta / h**2 / limits.a_max
+    if noise.max() > 1e-6:  # positions written with fewer digits than %.17g
+        print(f"  rounding       positions to +-{traj.delta.max():.2g} rad: the acceleration read from them is "
+              f"uncertain by up to {noise.max():.2g} of its limit (write positions with %.17g)", file=out)
     print(_ratio("velocity", rep.max_vel_ratio), file=out)
     print(_ratio("acceleration", rep.max_acc_ratio), file=out)
     print(_ratio("jerk", rep.max_jerk_ratio, rep.jerk_judged), file=out)

@@ -4,7 +4,9 @@ Header ``t,q1..qn`` then, each group optional, ``qd1..qdn``, ``qdd1..qddn``, ``t
 (other columns are ignored); one row per sample, times increasing, steps up to 1 ms, uniform or
 not. A ``.csv.gz`` file is read through gzip. The rounding of each position column is read from
 the text itself (half a unit of the last digit written), so that the verifier's tolerances know
-how far finite differences of the file can be trusted.
+how far finite differences of the file can be trusted. Times are taken as exact: write them as
+the stamps they are (``planner solve`` writes multiples of 1 ms, and the end time), not rounded
+from other values, since a time off by e makes a position look off by q_dot e.
 """
 
 from __future__ import annotations
@@ -73,11 +75,27 @@ def _text(path: Path) -> str:
         raise TrajectoryFileError(path, f"cannot read: {e}") from e
 
 
-def _half_unit(cell: str) -> float:
-    """Half a unit of the last digit written in ``cell`` ("0.125" -> 5e-4, "1.5e-3" -> 5e-5)."""
-    mant, _, exp = cell.strip().lower().partition("e")
-    decimals = len(mant.split(".")[1]) if "." in mant else 0
-    return 0.5 * 10.0 ** (-decimals + (int(exp) if exp else 0))
+def _digits(cell: str) -> tuple[int, int, float]:
+    """(significant digits, decimal exponent of the last digit, value) of a number as written."""
+    mant, _, exp = cell.strip().lower().lstrip("+-").partition("e")
+    whole, _, frac = mant.partition(".")
+    sig = (whole + frac).lstrip("0")
+    return len(sig), -len(frac) + (int(exp) if exp else 0), float(cell)
+
+
+def _rounding(cells: list[str]) -> float:
+    """Rounding of a column as written, in its unit: the largest half unit of the last digit over
+    its cells, a cell being taken at the column's most significant digits when it has fewer (``%g``
+    drops trailing zeros: "1.5" from ``%.9g`` is good to 5e-9, not 5e-2)."""
+    parsed = [_digits(c) for c in cells]
+    most = max(p[0] for p in parsed)
+    worst = 0.0
+    for sig, last, value in parsed:
+        if value == 0.0:
+            continue
+        full = np.floor(np.log10(abs(value))) - most + 1  # last digit's exponent at ``most`` digits
+        worst = max(worst, 0.5 * 10.0 ** min(last, full))
+    return worst
 
 
 def _columns(path: Path, header: list[str]) -> tuple[int, dict[str, list[int]]]:
@@ -135,6 +153,6 @@ def read_trajectory_csv(path: str | Path) -> SampledTrajectory:
         raise TrajectoryFileError(path, f"a {step[k] * 1e3:.4g} ms step after t = {t[k]:.9g} s; samples must be at "
                                         f"most {MAX_STEP * 1e3:g} ms apart", k + 3)
     cols = {p: data[:, idx] for p, idx in groups.items()}
-    half = np.array([[_half_unit(r[i]) for i in groups["q"]] for r in rows]).max(axis=0)
+    half = np.array([_rounding([r[i] for r in rows]) for i in groups["q"]])
     delta = np.maximum(half, EPS_REL * np.maximum(np.abs(cols["q"]).max(axis=0), 1.0))
     return SampledTrajectory(t, cols["q"], cols.get("qd"), cols.get("qdd"), cols.get("tau"), delta)

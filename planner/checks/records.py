@@ -70,8 +70,9 @@ class Violation:
             link, pillar = self.where.split(" / ")
             return f"{link} hits {pillar} at t = {t:.3f} s (penetration {-self.value * 1e3:.1f} mm)"
         if k == "derivative_mismatch":
-            return (f"claimed {self.where} on joint {j} at t = {t:.3f} s disagrees with the positions' finite "
-                    f"differences by {abs(self.value):.4g} (tolerance {self.limit:.4g})")
+            ref = "inverse dynamics of the samples" if self.where == "tau" else "the positions' finite differences"
+            return (f"claimed {self.where} on joint {j} at t = {t:.3f} s disagrees with {ref} by "
+                    f"{abs(self.value):.4g} (tolerance {self.limit:.4g})")
         return f"{k} on joint {j} at t = {t}: {self.value:.4g} (limit {self.limit:.4g}) {self.where}".strip()
 
 
