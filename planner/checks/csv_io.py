@@ -90,7 +90,7 @@ def _rounding(cells: list[str]) -> float:
     parsed = [_digits(c) for c in cells]
     most = max(p[0] for p in parsed)
     worst = 0.0
-    for sig, last, value in parsed:
+    for _, last, value in parsed:
         if value == 0.0:
             continue
         full = np.floor(np.log10(abs(value))) - most + 1  # last digit's exponent at ``most`` digits
