@@ -1,5 +1,7 @@
 """Trajectory and comparison figures: each function writes a non-empty PNG from small synthetic
-data, with missing limits, infeasible rows and pillars, without numerical warnings."""
+data, with missing limits, infeasible rows and pillars, without numerical warnings, and the
+figure it saved draws what it should: its panels, the limit lines at the limits, the data as
+given (within the axes), the pillars where they stand, the bars at the durations."""
 
 from __future__ import annotations
 
@@ -20,6 +22,49 @@ def _no_numeric_warnings():
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
         yield
+
+
+@pytest.fixture
+def drawn(monkeypatch):
+    """The figures saved during the test, in order (``Figure.savefig`` is recorded, then called)."""
+    from matplotlib.figure import Figure
+
+    figures = []
+    save = Figure.savefig
+
+    def record(self, *args, **kwargs):
+        figures.append(self)
+        return save(self, *args, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", record)
+    return figures
+
+
+def _hlines(ax) -> list[float]:
+    """The y of every horizontal line across the axes (``axhline``), sorted."""
+    return sorted(float(ln.get_ydata()[0]) for ln in ax.get_lines()
+                  if list(ln.get_xdata()) == [0, 1] and ln.get_ydata()[0] == ln.get_ydata()[1])
+
+
+def _vlines(ax) -> list[float]:
+    return sorted(float(ln.get_xdata()[0]) for ln in ax.get_lines()
+                  if list(ln.get_ydata()) == [0, 1] and ln.get_xdata()[0] == ln.get_xdata()[1])
+
+
+def _curves(ax) -> dict[str, np.ndarray]:
+    """The joint curves of a panel by label ("q1", ...): their y data."""
+    return {ln.get_label(): np.asarray(ln.get_ydata(), float) for ln in ax.get_lines()
+            if ln.get_label().startswith("q")}
+
+
+def _texts(ax) -> str:
+    return " | ".join(t.get_text() for t in ax.texts)
+
+
+def _bars(ax) -> list:
+    from matplotlib.patches import Rectangle
+
+    return [p for p in ax.patches if isinstance(p, Rectangle)]
 
 
 def _is_png(path) -> bool:
@@ -46,26 +91,60 @@ def _limits(n: int = 3, jerk: bool = True, torque: bool = True, equal: bool = Fa
                   j_max=400.0 * scale if jerk else None, tau_max=20.0 * scale if torque else None)
 
 
-def test_joints_with_all_limits(tmp_path):
-    """Five panels with per-joint position, velocity, acceleration, jerk and torque limits."""
-    out = plot_joints(*_joint_samples(), _limits(), tmp_path / "joints.png", title="toppra")
+def test_joints_with_all_limits(tmp_path, drawn):
+    """Five panels with per-joint position, velocity, acceleration, jerk and torque limits: each rate
+    panel has its +-limit lines, every joint's curve spans exactly its data, within the axes."""
+    samples = _joint_samples()
+    lim = _limits()
+    out = plot_joints(*samples, lim, tmp_path / "joints.png", title="toppra")
     assert out == tmp_path / "joints.png" and _is_png(out)
+    (fig,) = drawn
+    axes = fig.axes
+    assert len(axes) == 5 and fig._suptitle.get_text() == "toppra"
+    assert [a.get_ylabel()[:6] for a in axes] == ["$q$ [r", r"$\dot{", r"$\ddot", r"$\dddo", r"$\tau$"]
+    for ax, bound in zip(axes[1:], (lim.v_max, lim.a_max, lim.j_max, lim.tau_max)):
+        np.testing.assert_allclose(_hlines(ax), sorted(np.r_[-bound, bound]))
+    for ax, data in zip(axes, samples[1:]):
+        curves = _curves(ax)
+        assert sorted(curves) == ["q1", "q2", "q3"]
+        lo, hi = ax.get_ylim()
+        for j in range(3):
+            y = curves[f"q{j + 1}"]
+            assert y.min() == pytest.approx(data[:, j].min()) and y.max() == pytest.approx(data[:, j].max())
+            if ax in axes[:3]:  # q, qd, qdd hold their data; jerk is clipped, the torque exceeds its limit
+                assert lo <= y.min() and y.max() <= hi
+    assert "clipped at ±1.8e+03" in _texts(axes[3])  # 3 j_max: np.gradient's end spikes are cut
+    assert axes[1].get_lines()[0].get_ydata().max() < lim.v_max.min()  # the speed stays under its limit lines
+    assert axes[-1].get_xlim() == (0.0, 1.0)
 
 
-def test_joints_without_jerk_or_torque_limits(tmp_path):
-    """No jerk or torque limit and acceleration jumps (clipped jerk spikes); equal limits in grey."""
+def test_joints_without_jerk_or_torque_limits(tmp_path, drawn):
+    """No jerk or torque limit and acceleration jumps (clipped jerk spikes); equal limits in grey:
+    one pair of grey lines per rate panel, none on jerk and torque, the jerk axis clipped at
+    10 a_max with the jumps marked."""
     samples = _joint_samples(n=2, jumps=True)
     out = plot_joints(*samples, _limits(n=2, jerk=False, torque=False, equal=True), tmp_path / "j.png")
     assert _is_png(out)
+    q_ax, v_ax, a_ax, j_ax, tau_ax = drawn[0].axes
+    assert _hlines(v_ax) == [-4.0, 4.0] and _hlines(a_ax) == [-30.0, 30.0]
+    assert {ln.get_color() for ln in v_ax.get_lines() if ln.get_label() not in ("q1", "q2")} == {"0.45"}
+    assert _hlines(j_ax) == [] and _hlines(tau_ax) == []
+    assert j_ax.get_ylim() == pytest.approx((-315.0, 315.0))  # 10 a_max, +5 %
+    assert "clipped at ±300" in _texts(j_ax) and "acceleration jump" in _texts(j_ax)
+    marks = [ln for ln in j_ax.get_lines() if ln.get_marker() == "v"]
+    assert marks and all(np.allclose(m.get_xdata(), 0.5, atol=2e-3) for m in marks)
 
 
-def test_joints_without_torque_samples(tmp_path):
-    """A missing torque array leaves its panel empty instead of failing."""
+def test_joints_without_torque_samples(tmp_path, drawn):
+    """A missing torque array leaves its panel empty ("not computed") instead of failing."""
     t, q, qd, qdd, qddd, _ = _joint_samples()
     assert _is_png(plot_joints(t, q, qd, qdd, qddd, None, _limits(), tmp_path / "j.png"))
+    tau_ax = drawn[0].axes[4]
+    assert tau_ax.get_lines() == [] and _texts(tau_ax) == "not computed"
+    assert len(_curves(drawn[0].axes[3])) == 3
 
 
-def test_tool_path_with_pillars(tmp_path):
+def test_tool_path_with_pillars(tmp_path, drawn):
     """Two planners around two pillars with waypoints and a reference: 3-D plus top view."""
     s = np.linspace(0.0, 1.0, 200)
     ref = np.column_stack([0.2 + 0.4 * s, 0.3 * np.sin(np.pi * s), np.full_like(s, 0.3)])
@@ -74,16 +153,38 @@ def test_tool_path_with_pillars(tmp_path):
                          obstacles=[((0.4, 0.0), 0.08), (np.array([0.55, 0.25]), 0.05)], reference=ref,
                          title="bug2")
     assert _is_png(out)
+    (fig,) = drawn
+    view, side = fig.axes
+    assert side.get_title() == "top view (x-y)" and fig._suptitle.get_text() == "bug2"
+    circles = sorted((p.center, p.radius) for p in side.patches)
+    assert circles == [((0.4, 0.0), 0.08), ((0.55, 0.25), 0.05)]
+    lines = side.get_lines()
+    np.testing.assert_allclose(lines[0].get_xydata(), ref[:, :2])        # toppra, in x-y
+    np.testing.assert_allclose(lines[1].get_xydata(), paths["ruckig"][:, :2])
+    np.testing.assert_allclose(lines[2].get_xydata(), ref[:, :2])        # the dashed reference
+    assert lines[2].get_linestyle() == "--"
+    np.testing.assert_allclose(lines[3].get_xydata(), ref[[0, -1], :2])  # the waypoints
+    x0, x1 = side.get_xlim()
+    y0, y1 = side.get_ylim()
+    assert x0 < 0.2 and x1 > 0.6 and y0 < -0.08 and y1 > 0.3  # the paths and both pillars in view
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels == ["toppra", "ruckig", "reference", "waypoints", "pillars"]
 
 
-def test_tool_path_in_a_plane(tmp_path):
-    """A path in the x = 0 plane (the M) draws without pillars, waypoints or reference."""
+def test_tool_path_in_a_plane(tmp_path, drawn):
+    """A path in the x = 0 plane (the M) draws without pillars, waypoints or reference, in its own plane."""
     s = np.linspace(0.0, 1.0, 100)
     m = np.column_stack([np.zeros_like(s), 0.3 + 0.5 * s, 0.45 + 0.25 * np.abs(np.sin(2 * np.pi * s))])
     assert _is_png(plot_tool_path({"lspb": m}, tmp_path / "m.png"))
+    view, side = drawn[0].axes
+    assert side.get_title() == "side view (y-z)" and len(side.patches) == 0
+    (line,) = side.get_lines()
+    np.testing.assert_allclose(line.get_xydata(), m[:, 1:])
+    (line3,) = [ln for ln in view.get_lines() if ln.get_label() == "lspb"]
+    np.testing.assert_allclose(np.column_stack(line3.get_data_3d()), m)
 
 
-def test_comparison_with_infeasible_and_missing(tmp_path):
+def test_comparison_with_infeasible_and_missing(tmp_path, drawn):
     """Baselines, a feasible planner, an infeasible one and one without a trajectory."""
     rows = [
         {"planner": "toppra", "duration_s": 1.52, "feasible": True, "baseline": False, "status": "ok"},
@@ -95,15 +196,26 @@ def test_comparison_with_infeasible_and_missing(tmp_path):
          "status": "not_applicable"},
     ]
     assert _is_png(plot_comparison(rows, tmp_path / "cmp.png", title="m_line"))
+    (ax,) = drawn[0].axes
+    assert [t.get_text() for t in ax.get_yticklabels()] == ["lspb", "cubic", "toppra", "ruckig", "ruckig_online"]
+    bars = _bars(ax)
+    assert [b.get_width() for b in bars] == [8.0, 8.0, 1.52, 1.1]  # baselines first; none for ruckig_online
+    assert [b.get_hatch() for b in bars] == [None, None, None, "///"]  # the infeasible one hatched
+    assert _vlines(ax) == [8.0] and ax.get_title() == "m_line"
+    text = _texts(ax)
+    assert "×5.3" in text and "torque 1.3x limit" in text and "not_applicable" in text
 
 
-def test_comparison_without_baseline(tmp_path):
+def test_comparison_without_baseline(tmp_path, drawn):
     """Without a baseline row there is no speed-up and no baseline line, but still a figure."""
     rows = [{"planner": "toppra", "duration_s": 2.0, "feasible": True, "baseline": False, "status": "ok"}]
     assert _is_png(plot_comparison(rows, tmp_path / "cmp.png"))
+    (ax,) = drawn[0].axes
+    assert [b.get_width() for b in _bars(ax)] == [2.0] and _vlines(ax) == []
+    assert "×" not in _texts(ax) and ax.get_xlim() == (0.0, 2.0 * 1.45)
 
 
-def test_overview(tmp_path):
+def test_overview(tmp_path, drawn):
     """Grouped speed-ups over three problems with an infeasible and a missing entry."""
     table = [
         {"problem": "m_line", "planner": "toppra", "speedup": 4.2, "feasible": True},
@@ -114,9 +226,16 @@ def test_overview(tmp_path):
         {"problem": "bug2", "planner": "ruckig", "speedup": 2.0, "feasible": True},
     ]
     assert _is_png(plot_overview(table, tmp_path / "overview.png"))
+    (ax,) = drawn[0].axes
+    bars = _bars(ax)
+    assert sorted(b.get_height() for b in bars) == [2.0, 3.1, 4.2, 5.0, 6.3]  # bug2's toppra has none
+    assert [b.get_height() for b in bars if b.get_hatch()] == [6.3]  # m_free's ruckig is infeasible
+    assert "n/a" in _texts(ax) and _hlines(ax) == [1.0]
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["m_line", "m_free", "bug2"]
+    assert ax.get_ylim() == pytest.approx((0.0, 6.3 * 1.12))
 
 
-def test_nan_entries_are_skipped(tmp_path):
+def test_nan_entries_are_skipped(tmp_path, drawn):
     """A NaN tool sample, a NaN duration and a NaN speed-up are left out rather than drawn or warned about."""
     s = np.linspace(0.0, 1.0, 50)
     p = np.column_stack([s, s**2, np.ones_like(s)])
@@ -128,6 +247,11 @@ def test_nan_entries_are_skipped(tmp_path):
     assert _is_png(plot_comparison(rows, tmp_path / "cmp.png"))
     table = [{"problem": "p", "planner": "toppra", "speedup": float("nan"), "feasible": False}]
     assert _is_png(plot_overview(table, tmp_path / "overview.png"))
+    tool, cmp, overview = drawn
+    xy = tool.axes[1].get_lines()[0].get_xydata()
+    np.testing.assert_allclose(xy, np.delete(p, 10, axis=0)[:, :2])  # the NaN sample left out, the rest drawn
+    assert [b.get_width() for b in _bars(cmp.axes[0])] == [4.0] and "error" in _texts(cmp.axes[0])
+    assert len(_bars(overview.axes[0])) == 0 and "n/a" in _texts(overview.axes[0])
 
 
 def test_coincident_paths_share_one_line():
