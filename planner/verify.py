@@ -192,7 +192,7 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
         bad = limits.q_min[j] if q[k, j] < limits.q_min[j] else limits.q_max[j]
         viol.append(Violation("position_limit", int(j) + 1, float(t[k]), float(q[k, j]), float(bad),
                               f"[{limits.q_min[j]:.4f}, {limits.q_max[j]:.4f}]"))
-    rest_start, rest_end = _rest(t, d, qd if claimed[0] else None, qd_fd, delta, viol)
+    rest_start, rest_end = _rest(t, d, qd if claimed[0] else None, qd_fd, qdd, delta, viol)
 
     wp_err = path_err = clear_tool = clear_arm = None
     clear_link = None
@@ -224,10 +224,10 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
     )
 
 
-def _rest(t, d, qd, qd_fd, delta, viol) -> tuple[bool, bool]:
+def _rest(t, d, qd, qd_fd, qdd, delta, viol) -> tuple[bool, bool]:
     """At rest at both ends: the claimed speed (if any) within REST_TOL, the positions' within
     REST_TOL and the end stencils' error bound."""
-    b0, b1 = fd.start_end_velocity_bound(t, d, delta)
+    b0, b1 = fd.start_end_velocity_bound(t, d, qdd, delta)
     out = []
     for kind, i, bound in (("rest_start", 0, b0), ("rest_end", -1, b1)):
         excess = np.abs(qd_fd[i]) - REST_TOL - bound

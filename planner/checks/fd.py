@@ -190,12 +190,21 @@ def acceleration_mismatch(t: np.ndarray, d: Differences, qdd: np.ndarray, delta:
     return _worst("qdd", t[1:-1], r, tol)
 
 
-def start_end_velocity_bound(t: np.ndarray, d: Differences, delta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Error bounds of :func:`node_derivatives`' end velocities in [rad/s], each of shape (n,):
-    the quadratic's derivative misses q_dot(t_0) by h_1 (h_1 + h_2) / 6 |q_dddot|."""
+def start_end_velocity_bound(t: np.ndarray, d: Differences, qdd: np.ndarray,
+                             delta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Error bounds of :func:`node_derivatives`' end velocities in [rad/s], each of shape (n,).
+
+    The quadratic's derivative misses q_dot(t_0) by h_1 (h_1 + h_2) / 6 |q_dddot|. The jerk bound
+    is the larger of the positions' third differences and the steps of q_ddot (N, n) over the two
+    end steps: a jerk burst shorter than the stencil (a jerk-limited start) is averaged down by
+    the former, not by the latter.
+    """
     def bound(h1: float, h2: float, jerk: np.ndarray) -> np.ndarray:
         return SAFETY * h1 * (h1 + h2) / 6 * jerk + 4 * delta / h1 + 1e-12
-    j0, j1 = np.abs(d.j[:2]).max(axis=0), np.abs(d.j[-2:]).max(axis=0)
+    h = np.diff(t)[:, None]
+    steps = np.abs(np.diff(qdd, axis=0)) / h
+    j0 = np.maximum(np.abs(d.j[:2]).max(axis=0), steps[:2].max(axis=0))
+    j1 = np.maximum(np.abs(d.j[-2:]).max(axis=0), steps[-2:].max(axis=0))
     return bound(t[1] - t[0], t[2] - t[1], j0), bound(t[-1] - t[-2], t[-2] - t[-3], j1)
 
 
