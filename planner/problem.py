@@ -153,6 +153,7 @@ class Baseline(_Frozen):
 class Expected(_Frozen):
     status: Literal["feasible", "unreachable", "infeasible", "invalid"]
     max_duration: Positive | None = None  # [s] best feasible duration must not exceed this
+    min_area_mm2: Positive | None = None  # [mm^2] a parallel_workspace's area must not fall below this
     message: str | None = None            # a substring the message must contain
 
 
@@ -274,6 +275,9 @@ def _check_task(problem: Problem, path: Path, lines: dict) -> None:
         pts = [list(map(float, p)) for p in getattr(task, name)]
         if all(len(p) == len(pts[0]) and max(abs(a - b) for a, b in zip(p, pts[0])) <= 1e-12 for p in pts[1:]):
             fail(name, f"every waypoint is {pts[0]}: there is no motion to plan")
+    if problem.expected.min_area_mm2 is not None and task.kind != "parallel_workspace":
+        raise ProblemFileError(str(path), "expected.min_area_mm2", f"only a parallel_workspace task has an area; "
+                               f"this task is {task.kind}", lines.get(("expected", "min_area_mm2")))
     if task.kind == "free" and not task.stop_at_waypoints:
         fail("stop_at_waypoints", "free motion rests at every waypoint (joint-space corners are sharp); for a motion "
              "that does not stop, use kind: line with stop_at_waypoints: false and a blend_tolerance")

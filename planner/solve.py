@@ -81,6 +81,10 @@ class SolveResult:
             best = self.best_duration()
             if best is None or best > expected.max_duration:
                 return False, f"expected a feasible duration <= {expected.max_duration} s, best {best}"
+        if getattr(expected, "min_area_mm2", None) is not None:
+            area = (self.extras.get("parallel") or {}).get("area_mm2")
+            if area is None or area < expected.min_area_mm2:
+                return False, f"expected a workspace area >= {expected.min_area_mm2} mm^2, got {area}"
         return True, ""
 
     def best_duration(self) -> float | None:

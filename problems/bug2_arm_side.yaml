@@ -19,4 +19,5 @@ obstacles:
   - cylinder: {center: [0.58, 0.0], radius: 0.1}
 expected:
   status: feasible
+  max_duration: 1.9317  # [s] today's best 1.9297 s + 0.1 %
   message: "turn left: forearm (link 3) would pass"

@@ -19,4 +19,6 @@ task:
   sensing_range: 0.15
 obstacles:
   - cylinder: {center: [0.7, 0.0], radius: 0.08}
-expected: {status: feasible}
+expected:
+  status: feasible
+  max_duration: 1.8637  # [s] today's best 1.8618 s + 0.1 %

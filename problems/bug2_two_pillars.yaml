@@ -17,4 +17,6 @@ task:
 obstacles:
   - cylinder: {center: [0.77, -0.25], radius: 0.07}
   - cylinder: {center: [0.76, 0.22], radius: 0.06}
-expected: {status: feasible}
+expected:
+  status: feasible
+  max_duration: 3.1424  # [s] today's best 3.1392 s + 0.1 %

@@ -12,4 +12,6 @@ task:
   tool_pitch: 0.0
   stop_at_waypoints: true
 baseline: {segment_time: 2.0}
-expected: {status: feasible}
+expected:
+  status: feasible
+  max_duration: 3.122  # [s] today's best 3.1189 s + 0.1 %

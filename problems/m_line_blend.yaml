@@ -12,4 +12,6 @@ task:
   tool_pitch: 0.0
   stop_at_waypoints: false
   blend_tolerance: 0.01
-expected: {status: feasible}
+expected:
+  status: feasible
+  max_duration: 3.0232  # [s] today's best 3.0202 s + 0.1 %

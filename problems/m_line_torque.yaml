@@ -16,4 +16,6 @@ task:
 limits:
   torque: [10, 33, 15, 5, 5]   # N m per joint
 payload: 0.9
-expected: {status: feasible}
+expected:
+  status: feasible
+  max_duration: 3.3819  # [s] today's best 3.3785 s + 0.1 %

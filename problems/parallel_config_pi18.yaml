@@ -5,4 +5,6 @@ task:
   kind: parallel_workspace
   orientation: 0.17453292519943295  # pi/18
   grid: 25
-expected: {status: feasible}
+expected:
+  status: feasible
+  min_area_mm2: 63447  # today's 63511 mm^2 - 0.1 %

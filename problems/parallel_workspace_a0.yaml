@@ -6,4 +6,6 @@ task:
   kind: parallel_workspace
   orientation: 0.0
   grid: 25
-expected: {status: feasible}
+expected:
+  status: feasible
+  min_area_mm2: 64976  # today's 65042 mm^2 - 0.1 %

@@ -7,4 +7,6 @@ task:
   orientation: 0.2243994752564138   # pi/14
   grid: 25
   center: [251.14736709748726, 165.0]   # B + (0, 20) mm
-expected: {status: feasible}
+expected:
+  status: feasible
+  min_area_mm2: 61536  # today's 61598 mm^2 - 0.1 %
