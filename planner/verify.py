@@ -24,6 +24,7 @@ from planner.limits import Limits
 
 RATIO_TOL = 1e-6      # feasible <=> every ratio <= 1 + RATIO_TOL
 PATH_TOL = 1e-3       # [m] allowed deviation from the intended path for path-following planners
+ORIENTATION_TOL = 1e-3  # [rad] allowed tool orientation (or axis) error where the task fixes one
 REST_TOL = 1e-6       # [rad/s] speed counted as rest
 
 
@@ -45,6 +46,9 @@ class Report:
         feasible: Every judged ratio <= 1 + 1e-6 and every geometric check within tolerance.
         violations: Each failed check as a :class:`~planner.checks.records.Violation`
             (``str(v)`` says it in words, naming the joint (1-based) and the time).
+        orientation_error_rad: Largest angle between the tool orientation (or z-axis) and the one
+            the task fixes, along the path (Cartesian lines) or at the waypoints (joint lines), or None.
+        orientation_judged: Whether it counted in the verdict (path-following planners).
         derivatives: ``"claimed"`` (the trajectory's or CSV's own, checked against the positions)
             or ``"positions"`` (computed from them, none being given).
         max_mismatch_ratio: Worst disagreement of a claimed derivative or torque with the
@@ -71,6 +75,8 @@ class Report:
     path_judged: bool
     sizing: Sizing
     violations: list = field(default_factory=list)
+    orientation_error_rad: float | None = None
+    orientation_judged: bool = False
     derivatives: str = "claimed"
     max_mismatch_ratio: float | None = None
 
@@ -104,15 +110,16 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
     """
     t, q, qd, qdd, _ = trajectory.sample(dt)
     # Segment boundaries are exact rest points: the waypoint check looks there as well as on the grid.
-    q_extra = trajectory.evaluate(trajectory.boundaries())[0]
+    tb = trajectory.boundaries()
+    rests = (tb, trajectory.evaluate(tb)[0])
     return verify_samples(t, q, robot, limits, payload, motion, qd=qd, qdd=qdd, judge_jerk=judge_jerk,
-                          judge_path=judge_path, dt=dt, path_tol=path_tol, q_extra=q_extra)
+                          judge_path=judge_path, dt=dt, path_tol=path_tol, rests=rests)
 
 
 def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload: float, motion=None, *,
                    qd: np.ndarray | None = None, qdd: np.ndarray | None = None, tau: np.ndarray | None = None,
                    delta: np.ndarray | None = None, judge_jerk: bool = False, judge_path: bool = False,
-                   dt: float = 1e-3, path_tol: float = PATH_TOL, q_extra: np.ndarray | None = None) -> Report:
+                   dt: float = 1e-3, path_tol: float = PATH_TOL, rests: tuple | None = None) -> Report:
     """Check sampled positions, and any claimed derivatives and torques, against limits and task.
 
     Args:
@@ -122,8 +129,9 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
             from the positions. Shape (N, n).
         tau: Claimed torques in [N m], checked against inverse dynamics, or None. Shape (N, n).
         delta: Rounding of the positions per joint in [rad] (default: float64's). Shape (n,).
-        q_extra: Further configurations the tool passes through exactly (segment boundaries), for
-            the waypoint check. Shape (M, n).
+        rests: The segment boundaries, where the arm rests exactly: (times (M,) in [s],
+            configurations (M, n) in [rad]), for the waypoint and orientation checks, or None
+            (a CSV: the samples stand for them).
         robot, limits, payload, motion, judge_jerk, judge_path, dt, path_tol: As :func:`verify`.
     """
     keep = fd.keep_steps(np.asarray(t, float))
@@ -194,12 +202,12 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
                               f"[{limits.q_min[j]:.4f}, {limits.q_max[j]:.4f}]"))
     rest_start, rest_end = _rest(t, d, qd if claimed[0] else None, qd_fd, qdd, delta, viol)
 
-    wp_err = path_err = clear_tool = clear_arm = None
+    wp_err = path_err = clear_tool = clear_arm = orient_err = None
     clear_link = None
     if motion is not None:
         tool = robot.tool_positions(q)
         if motion.cart_waypoints is not None:
-            extra = tool if q_extra is None else np.vstack([tool, robot.tool_positions(q_extra)])
+            extra = tool if rests is None else np.vstack([tool, robot.tool_positions(rests[1])])
             wp_err = _waypoints(extra, motion, viol)
         if motion.reference is not None:
             dist = _distance_to_polyline(tool, motion.reference)
@@ -208,6 +216,7 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
                 viol.append(Violation("path", None, float(t[int(np.argmax(dist))]), path_err, path_tol))
         if motion.obstacles:
             clear_tool, clear_arm, clear_link = _clearance(robot, q, t, motion, viol)
+        orient_err = _orientation(rests, robot, q, qd, t, motion, judge_path, viol)
 
     power = np.abs(tau_id * qd)
     sizing = Sizing(
@@ -220,7 +229,9 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
         rest_end=rest_end, waypoint_error_m=wp_err, path_error_m=path_err, min_clearance_tool_m=clear_tool,
         min_clearance_arm_m=clear_arm, clearance_link=clear_link, continuity_ok=continuity,
         jerk_judged=bool(judge_jerk and limits.j_max is not None), path_judged=judge_path, sizing=sizing,
-        violations=viol, derivatives=source, max_mismatch_ratio=worst_mismatch,
+        violations=viol, orientation_error_rad=orient_err,
+        orientation_judged=bool(judge_path and orient_err is not None), derivatives=source,
+        max_mismatch_ratio=worst_mismatch,
     )
 
 
@@ -253,6 +264,42 @@ def _waypoints(tool: np.ndarray, motion, viol: list) -> float:
         if e > tol[i]:
             viol.append(Violation("waypoint", None, None, e, float(tol[i]), f"waypoint {i + 1}"))
     return float(max(errs))
+
+
+def _orientation(rests, robot, q, qd, t, motion, judged: bool, viol: list) -> float | None:
+    """Largest angle [rad] between the sampled tool frame and the orientation (or z-axis) the task fixes.
+
+    Along the whole trajectory for Cartesian lines; at the segment boundaries (the waypoints, where the
+    arm rests) for joint lines, which hold the orientation only there: ``rests`` = (times (M,),
+    configurations (M, n)), or None to take the samples at rest (|qd| <= REST_TOL). The angle is atan2 of the sine
+    and cosine parts (accurate near 0): for a rotation, |vee(M - M^T)| / 2 and (tr M - 1) / 2 with
+    M = R_task^T R; for an axis, |z x a| and z . a.
+    """
+    R_task, axis = getattr(motion, "tool_rotation", None), getattr(motion, "tool_axis", None)
+    if R_task is None and axis is None:
+        return None
+    if getattr(motion, "orientation_on_path", False):
+        times, Q = t, q
+    elif rests is not None:
+        times, Q = rests
+    else:
+        still = np.all(np.abs(qd) <= REST_TOL, axis=1)
+        times, Q = t[still], q[still]
+    F = robot.fk_fun.map(len(Q))
+    T = np.asarray(F(Q.T)).reshape(4, len(Q), 4).transpose(1, 0, 2)  # (N, 4, 4)
+    R = T[:, :3, :3]
+    if R_task is not None:
+        M = np.einsum("ji,njk->nik", np.asarray(R_task, float), R)
+        w = np.stack([M[:, 2, 1] - M[:, 1, 2], M[:, 0, 2] - M[:, 2, 0], M[:, 1, 0] - M[:, 0, 1]], axis=1)
+        err = np.arctan2(0.5 * np.linalg.norm(w, axis=1), 0.5 * (np.trace(M, axis1=1, axis2=2) - 1.0))
+    else:
+        z, a = R[:, :, 2], np.asarray(axis, float) / np.linalg.norm(axis)
+        err = np.arctan2(np.linalg.norm(np.cross(z, a), axis=1), z @ a)
+    k = int(np.argmax(err))
+    if judged and err[k] > ORIENTATION_TOL:
+        what = "orientation" if R_task is not None else "tool axis"
+        viol.append(Violation("orientation", None, float(times[k]), float(err[k]), ORIENTATION_TOL, what))
+    return float(err[k])
 
 
 def _distance_to_polyline(points: np.ndarray, poly: np.ndarray) -> np.ndarray:

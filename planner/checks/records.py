@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass
 RATE_UNITS = {"velocity": "rad/s", "acceleration": "rad/s^2", "jerk": "rad/s^3", "torque": "N m"}
 
 KINDS = (*RATE_UNITS, "position_limit", "position_jump", "velocity_jump", "rest_start", "rest_end",
-         "waypoint", "path", "clearance_tool", "clearance_arm", "derivative_mismatch")
+         "waypoint", "path", "clearance_tool", "clearance_arm", "orientation", "derivative_mismatch")
 
 
 @dataclass(frozen=True)
@@ -28,7 +28,8 @@ class Violation:
             rad/s as the kind implies).
         limit: The bound it broke (a clearance's margin, a range's violated end).
         where: What the record is about beyond the joint: ``"link 3"``, ``"pillar 0"``,
-            ``"waypoint 2"``, the derivative a mismatch concerns (``"qd"``), or a range
+            ``"waypoint 2"``, ``"orientation"`` or ``"tool axis"``, the derivative a mismatch
+            concerns (``"qd"``), or a range
             ``"[lo, hi]"`` for a position limit.
     """
 
@@ -69,6 +70,8 @@ class Violation:
         if k == "clearance_arm":
             link, pillar = self.where.split(" / ")
             return f"{link} hits {pillar} at t = {t:.3f} s (penetration {-self.value * 1e3:.1f} mm)"
+        if k == "orientation":
+            return f"tool {self.where} error {self.value:.4g} rad at t = {t:.3f} s exceeds {self.limit:g} rad"
         if k == "derivative_mismatch":
             ref = "inverse dynamics of the samples" if self.where == "tau" else "the positions' finite differences"
             return (f"claimed {self.where} on joint {j} at t = {t:.3f} s disagrees with {ref} by "
