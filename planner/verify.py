@@ -146,42 +146,8 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
     qdd = qdd_fd if qdd is None else qdd
     viol: list[Violation] = []
 
-    def rate(kind: str, readings, xmax: np.ndarray, judged: bool = True) -> float:
-        """Worst |x| / x_max over the readings [(values (M, n), times (M,)), ...]; the first wins a tie."""
-        best = (-1.0, 0.0, 0, 0.0)
-        for x, tx in readings:
-            if not len(x):
-                continue
-            r = np.abs(x) / xmax
-            kk, jj = np.unravel_index(int(np.argmax(r)), r.shape)
-            if r[kk, jj] > best[0]:
-                best = (float(r[kk, jj]), float(x[kk, jj]), int(jj), float(tx[kk]))
-        worst, value, j, tk = best
-        if judged and worst > 1 + RATIO_TOL:
-            viol.append(Violation(kind, j + 1, tk, value, float(xmax[j])))
-        return worst
-
-    step = np.diff(t)[:, None]
-    v_ratio = rate("velocity", [(qd, t), (d.v, d.t_v)], limits.v_max)
-    a_ratio = rate("acceleration", [(qdd, t), (d.a, t[1:-1])], limits.a_max)
-    j_ratio = None
-    if limits.j_max is not None:
-        j_ratio = rate("jerk", [(np.diff(qdd, axis=0) / step, t[:-1]), (d.j, d.t_j)], limits.j_max,
-                       judged=judge_jerk)
-    mismatch = [m for m, c in zip((fd.velocity_mismatch(t, d, qd, qdd, delta, limits.v_max),
-                                                fd.acceleration_mismatch(t, d, qdd, delta, limits.a_max)),
-                                  claimed) if c]  # derivatives computed from the positions are no claim
-    # Continuity: no step in q or q_dot beyond what the rates explain.
-    continuity = True
-    v_peak = np.maximum(np.abs(qd[:-1]), np.abs(qd[1:])) + np.abs(qdd).max(axis=0) * step
-    a_peak = np.abs(qdd).max(axis=0)
-    jump_q = np.abs(d.v) - v_peak * 1.5 - 1e-7 / step
-    jump_qd = np.abs(np.diff(qd, axis=0) / step) - a_peak * 1.5 - 1e-7 / step
-    for name, jump in (("position", jump_q), ("velocity", jump_qd)):
-        if np.any(jump > 0):
-            k, j = np.unravel_index(int(np.argmax(jump)), jump.shape)
-            viol.append(Violation(f"{name}_jump", int(j) + 1, float(t[k]), float(jump[k, j]), 0.0))
-            continuity = False
+    v_ratio, a_ratio, j_ratio, mismatch = _rates(t, d, qd, qdd, limits, delta, claimed, judge_jerk, viol)
+    continuity = _continuity(t, d, qd, qdd, viol)
     # Torque by inverse dynamics of the sampled states.
     tau_id = robot.inverse_dynamics(q, qd, qdd, payload)
     tau_ratio = None
@@ -189,7 +155,7 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
         e_v, e_a = dynamics.derivative_errors(t, d, qd, qdd, delta, *claimed)
         mismatch.append(dynamics.torque_mismatch(robot, t, q, qd, qdd, payload, tau, tau_id, e_v, e_a))
     if limits.tau_max is not None:
-        tau_ratio = rate("torque", [(tau_id, t)] + ([] if tau is None else [(tau, t)]), limits.tau_max)
+        tau_ratio = _rate("torque", [(tau_id, t)] + ([] if tau is None else [(tau, t)]), limits.tau_max, True, viol)
     worst_mismatch = max((m.ratio for m in mismatch), default=None)
     for m in mismatch:
         if m.ratio > 1:
@@ -233,6 +199,54 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
         orientation_judged=bool(judge_path and orient_err is not None), derivatives=source,
         max_mismatch_ratio=worst_mismatch,
     )
+
+
+def _rate(kind: str, readings, xmax: np.ndarray, judged: bool, viol: list) -> float:
+    """Worst |x| / x_max over the readings [(values (M, n), times (M,)), ...]; the first wins a tie."""
+    best = (-1.0, 0.0, 0, 0.0)
+    for x, tx in readings:
+        if not len(x):
+            continue
+        r = np.abs(x) / xmax
+        k, j = np.unravel_index(int(np.argmax(r)), r.shape)
+        if r[k, j] > best[0]:
+            best = (float(r[k, j]), float(x[k, j]), int(j), float(tx[k]))
+    worst, value, jj, tk = best
+    if judged and worst > 1 + RATIO_TOL:
+        viol.append(Violation(kind, jj + 1, tk, value, float(xmax[jj])))
+    return worst
+
+
+def _rates(t, d, qd, qdd, limits: Limits, delta, claimed: tuple[bool, bool], judge_jerk: bool, viol: list):
+    """Velocity, acceleration and jerk ratios, each the larger of the claim's and the positions'
+    reading, and the claims' mismatches with the positions (claims only: derivatives computed from
+    the positions are none)."""
+    step = np.diff(t)[:, None]
+    v_ratio = _rate("velocity", [(qd, t), (d.v, d.t_v)], limits.v_max, True, viol)
+    a_ratio = _rate("acceleration", [(qdd, t), (d.a, t[1:-1])], limits.a_max, True, viol)
+    j_ratio = None
+    if limits.j_max is not None:
+        j_ratio = _rate("jerk", [(np.diff(qdd, axis=0) / step, t[:-1]), (d.j, d.t_j)], limits.j_max, judge_jerk,
+                        viol)
+    checks = (fd.velocity_mismatch(t, d, qd, qdd, delta, limits.v_max),
+              fd.acceleration_mismatch(t, d, qdd, delta, limits.a_max))
+    return v_ratio, a_ratio, j_ratio, [m for m, c in zip(checks, claimed) if c]
+
+
+def _continuity(t, d, qd, qdd, viol: list) -> bool:
+    """No step in q or q_dot beyond what the rates explain."""
+    step = np.diff(t)[:, None]
+    v_peak = np.maximum(np.abs(qd[:-1]), np.abs(qd[1:])) + np.abs(qdd).max(axis=0) * step
+    a_peak = np.abs(qdd).max(axis=0)
+    jump_q = np.abs(d.v) - v_peak * 1.5 - 1e-7 / step
+    jump_qd = np.abs(np.diff(qd, axis=0) / step) - a_peak * 1.5 - 1e-7 / step
+    ok = True
+    for name, jump in (("position", jump_q), ("velocity", jump_qd)):
+        if np.any(jump > 0):
+            k, j = np.unravel_index(int(np.argmax(jump)), jump.shape)
+            viol.append(Violation(f"{name}_jump", int(j) + 1, float(t[k]), float(jump[k, j]), 0.0))
+            ok = False
+    return ok
 
 
 def _rest(t, d, qd, qd_fd, qdd, delta, viol) -> tuple[bool, bool]:
