@@ -21,6 +21,7 @@ import numpy as np
 from planner.checks import dynamics, fd, geometry
 from planner.checks.records import Violation, messages
 from planner.limits import Limits
+from planner.verify_task import check_task_space
 
 RATIO_TOL = 1e-6      # feasible <=> every ratio <= 1 + RATIO_TOL
 PATH_TOL = 1e-3       # [m] allowed deviation from the intended path for path-following planners
@@ -77,6 +78,10 @@ class Report:
     violations: list = field(default_factory=list)
     orientation_error_rad: float | None = None
     orientation_judged: bool = False
+    max_tool_speed_ratio: float | None = None  # |v| / v_max of the tool point (limits.tool_speed)
+    max_tool_acc_ratio: float | None = None    # |a| / a_max of the tool point (limits.tool_acceleration)
+    max_tilt_ratio: float | None = None        # liquid tilt / theta (limits.liquid_tilt)
+    max_tilt_deg: float | None = None          # the largest liquid tilt in [deg], where a task limit is set
     derivatives: str = "claimed"
     max_mismatch_ratio: float | None = None
 
@@ -184,6 +189,8 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
             clear_tool, clear_arm, clear_link = _clearance(robot, q, t, motion, viol)
         orient_err = _orientation(rests, robot, q, qd, t, motion, judge_path, viol)
 
+    task, task_viol = check_task_space(robot, limits.task, t, q, qd, qdd, RATIO_TOL)
+    viol.extend(task_viol)
     power = np.abs(tau_id * qd)
     sizing = Sizing(
         peak_torque=np.abs(tau_id).max(axis=0).tolist(), rms_torque=np.sqrt(np.mean(tau_id**2, axis=0)).tolist(),
@@ -196,7 +203,7 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
         min_clearance_arm_m=clear_arm, clearance_link=clear_link, continuity_ok=continuity,
         jerk_judged=bool(judge_jerk and limits.j_max is not None), path_judged=judge_path, sizing=sizing,
         violations=viol, orientation_error_rad=orient_err,
-        orientation_judged=bool(judge_path and orient_err is not None), derivatives=source,
+        orientation_judged=bool(judge_path and orient_err is not None), **task, derivatives=source,
         max_mismatch_ratio=worst_mismatch,
     )
 

@@ -15,7 +15,7 @@ from planner.bench.cases import PROBLEMS_DIR, m_cases
 from planner.bench.convergence import convergence_rows
 from planner.bench.machine import machine_info, package_versions
 from planner.bench.methods import README, README_TORQUE
-from planner.bench.micro import end_to_end, ruckig_us_per_calc
+from planner.bench.micro import end_to_end, ik_path_rows, ruckig_us_per_calc
 from planner.bench.quality import case_rows, random_pair, run_case
 from planner.bench.table import Row, ratio, to_csv
 
@@ -101,7 +101,7 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
     per_path = list(rows)
     rows += aggregate(per_path, "random", plain, README) + aggregate(per_path, "random+tau", torque, README_TORQUE)
 
-    clock.section("ruckig per calculation, verifier cost, m_line end to end")
+    clock.section("ruckig per calculation, verifier cost, m_line end to end, IK along a Panda line")
     us, worked = ruckig_us_per_calc(settings.ruckig_calls)
     seg_ms = [res.runs["toppra"].median_ms / len(res.case.motion.segments) for res in results
               if res.case.kind == "random" and "toppra" in res.runs]
@@ -113,6 +113,7 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
     if vc is not None:
         rows.append(vc)
     rows += end_to_end(PROBLEMS_DIR / "m_line.yaml", settings.e2e_repeats)
+    rows += ik_path_rows(settings.repeats)
 
     clock.section("convergence against the grid size")
     for label, res, k in (("m_line segment 2", by_name["m_line"], 1), ("m_line_blend", by_name["m_line_blend"], 0)):
@@ -124,10 +125,20 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
         rows += convergence_rows(label, c.motion.segments[k], c.limits, c.robot, c.payload, list(settings.grid_sizes),
                                  settings.repeats, n_conv, opt)
 
+    clock.section("task-space limits against uniform slowing")
+    from planner.bench.task_space import task_space_rows
+
+    rows += task_space_rows(settings.repeats)
+
     clock.section(f"batch scaling, {settings.batch_problems} problems")
     from planner.bench.scaling import run_scaling
 
     rows += run_scaling(settings.batch_problems)
+    clock.section("speed at the limit: start-up, whole solves, peers, results/ size")
+    from planner.bench.speed import speed_rows
+
+    segments = {name: len(res.case.motion.segments) for name, res in by_name.items()}
+    rows += speed_rows(rows, segments, settings.e2e_repeats + 2, whole_suite=not settings.quick)
     clock.section(None)
     header["sections_s"] = clock.times
     header["wall_s"] = time.perf_counter() - t_start
@@ -135,14 +146,18 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
 
 
 def run_bench(out: Path, quick: bool = False) -> Path:
-    """Measure everything and write ``out/benchmarks.md`` and ``out/benchmarks.csv``; returns the .md path."""
+    """Measure everything and write ``out/benchmarks.md`` and ``out/benchmarks.csv`` (``--quick``:
+    ``benchmarks_quick.*``, leaving the full run's files alone); prints the speed table; returns the .md path."""
     from planner.bench.report import to_markdown
+    from planner.bench.speed import speed_table
     from planner.outputs import atomic_write
 
     rows, header = measure(QUICK if quick else FULL)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    atomic_write(out / "benchmarks.csv", to_csv(rows))
-    md = out / "benchmarks.md"
+    stem = "benchmarks_quick" if quick else "benchmarks"
+    atomic_write(out / f"{stem}.csv", to_csv(rows))
+    md = out / f"{stem}.md"
     atomic_write(md, to_markdown(rows, header))
+    print(speed_table(rows))
     return md

@@ -12,6 +12,8 @@
   in closed form; beta is searched for the shortest duration.
 - Torque bounds (Ruckig knows none): the kinematic limits are time-scaled by kappa (v kappa, a kappa^2,
   j kappa^3), kappa found by bisection until the torque check passes; the result says so.
+- Task-space limits (tool speed, tool acceleration, liquid tilt; Ruckig knows none): each segment is
+  slowed uniformly in time by the factor its samples need (v / k, a / k^2), and the result says so.
 
 Community Ruckig sends intermediate waypoints to a remote service: ``intermediate_positions`` is
 never set here. Ruckig does not enforce position limits: the verifier checks them.
@@ -24,12 +26,12 @@ from dataclasses import replace
 
 import numpy as np
 import ruckig
-from scipy.interpolate import PPoly
 
 from planner import deadline
 from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.paths.base import JointLine
+from planner.ppoly import PPoly
 from planner.timing.base import PlanContext, Planner, merge_ppolys
 from planner.trajectory import JointPolySegment, PathSegment, Trajectory
 
@@ -174,7 +176,21 @@ def _segment(path, limits: Limits):
 
         return joint_line_segment(path, replace(limits, j_max=j)), "line"
     bounds, s_t = best_path_bounds(path, limits)
+    pieces = _pieces_segment(path, limits)
+    if pieces is not None and pieces[0].x[-1] < s_t.x[-1]:
+        return PathSegment(path, pieces[0]), pieces[1]
     return PathSegment(path, s_t), bounds
+
+
+def _pieces_segment(path, limits: Limits):
+    """s(t) along the path cut into pieces with their own limits (:mod:`planner.timing.ruckig_pieces`), or None."""
+    from planner.timing.ruckig_pieces import piecewise_s_of_t
+
+    j = limits.j_max if limits.j_max is not None else np.full_like(limits.v_max, UNLIMITED_JERK)
+    try:
+        return piecewise_s_of_t(path, limits, j)
+    except (InfeasibleError, SolverError):
+        return None
 
 
 def torque_ratio(segment, robot, limits: Limits, payload: float, rate: float = 2000.0) -> float:
@@ -182,6 +198,23 @@ def torque_ratio(segment, robot, limits: Limits, payload: float, rate: float = 2
     t = np.linspace(0.0, segment.duration, min(20001, max(2, int(segment.duration * rate) + 1)))
     q, qd, qdd, _ = segment.evaluate(t)
     return float(np.max(np.abs(robot.inverse_dynamics(q, qd, qdd, payload)) / limits.tau_max))
+
+
+def meet_task_limits(seg, robot, lim: Limits, segment: int):
+    """The segment slowed uniformly in time until it holds the task-space limits, and a note saying by how much
+    ("" when it already holds them). Raises InfeasibleError where the tilt fails at rest."""
+    from planner.timing.task_space import segment_time_scale, slow_segment, static_tilt_check
+
+    path = getattr(seg, "path", None)
+    if path is None:  # a joint line: the same path as a JointLine
+        q0, q1 = seg.poly(seg.poly.x[0]), seg.poly(seg.poly.x[-1])
+        path = JointLine(np.asarray(q0, float), np.asarray(q1, float))
+    static_tilt_check(robot, path, lim.task, segment)
+    k = segment_time_scale(seg, robot, lim.task)
+    if k <= 1.0:
+        return seg, ""
+    return slow_segment(seg, k), (f"segment {segment}: slowed uniformly by {k:.4f} in time to meet the task-space "
+                                  "limits (Ruckig knows none)")
 
 
 class Ruckig(Planner):
@@ -208,6 +241,9 @@ class Ruckig(Planner):
                 seg, kappa = self._scale_for_torque(path, ctx, i + 1)
                 notes.append(f"segment {i + 1}: kinematic limits scaled by {kappa:.4f} (v), "
                              f"{kappa**2:.4f} (a), {kappa**3:.4f} (j) to meet the torque bounds")
+            if lim.task is not None:
+                seg, note = meet_task_limits(seg, ctx.robot, lim, i + 1)
+                notes += [note] if note else []
             segs.append(seg)
             extras["bounds"].append(bounds)
             extras["torque_scale"].append(kappa)
