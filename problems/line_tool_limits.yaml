@@ -12,4 +12,6 @@ task:
 limits:
   tool_speed: 0.5          # m/s
   tool_acceleration: 2.0   # m/s^2
-expected: {status: feasible}
+expected:
+  status: feasible
+  max_duration: 2.0046  # [s] today's best 2.0026 s + 0.1 %

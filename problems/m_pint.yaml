@@ -16,4 +16,6 @@ task:
 limits:
   liquid_tilt: 0.17453292519943295  # rad = 10 deg
 payload: 0.9
-expected: {status: feasible}
+expected:
+  status: feasible
+  max_duration: 3.6925  # [s] today's best 3.6887 s + 0.1 %

@@ -18,4 +18,6 @@ limits:
   liquid_tilt: 0.17453292519943295  # rad = 10 deg
 payload: 0.9
 planners: [ruckig, topp_jerk]
-expected: {status: feasible}
+expected:
+  status: feasible
+  max_duration: 4.3575  # [s] today's best 4.3531 s + 0.1 %

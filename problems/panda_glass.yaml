@@ -17,4 +17,6 @@ limits:
   tool_acceleration: 5.0            # m/s^2
   liquid_tilt: 0.2617993877991494   # rad = 15 deg
 payload: 0.5                        # kg: the glass and its drink
-expected: {status: feasible}
+expected:
+  status: feasible
+  max_duration: 2.1306  # [s] today's best 2.1284 s + 0.1 %

@@ -14,4 +14,6 @@ task:
   tool_orientation: [3.141592653589793, 0.0, 0.0]   # rad [roll, pitch, yaw]: pointing down
   stop_at_waypoints: true
 planners: [lspb, cubic, toppra, topp_jerk, ruckig]
-expected: {status: feasible}
+expected:
+  status: feasible
+  max_duration: 1.191  # [s] today's best 1.1897 s + 0.1 %

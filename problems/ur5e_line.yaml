@@ -17,4 +17,6 @@ payload: 3.0
 limits:
   torque: [150, 54, 40, 28, 28, 28]   # N m per joint
 planners: [lspb, cubic, toppra, topp_jerk, ruckig]
-expected: {status: feasible}
+expected:
+  status: feasible
+  max_duration: 1.9933  # [s] today's best 1.9912 s + 0.1 %
