@@ -75,7 +75,7 @@ def test_one_percent_over_a_limit_is_rejected(robot, line, field):
     for factor, ok in ((1 / 1.01, False), (1.01, True)):
         task = TaskLimits(**{field: peak * factor})
         rep = verify(traj, robot, _joint_limits(robot, task), 0.9)
-        found = [v for v in rep.violations if v.startswith(tuple(words.values()))]
+        found = [v for v in rep.messages if v.startswith(tuple(words.values()))]
         assert (not found) is ok, rep.violations
         if not ok:
             assert len(found) == 1 and found[0].startswith(words[field]) and "ratio 1.0100" in found[0], found
