@@ -7,6 +7,7 @@ from planner.bench.methods import FIXED, FIXED_TORQUE, README, README_TORQUE
 from planner.bench.reading import reading
 from planner.bench.speed import speed_table
 from planner.bench.table import Row, fmt, md_table, one, pick
+from planner.bench.task_space import task_space_section
 
 LABELS = {
     "toppra": "toppra (ours)", "ruckig": "ruckig (ours)", "topp_jerk": "topp_jerk (ours)",
@@ -14,6 +15,17 @@ LABELS = {
     FIXED: "(b') (b) + ParametrizeConstAccel", FIXED_TORQUE: "(c') (c) + Interpolation + ParametrizeConstAccel",
     "lspb": "lspb (2 s/segment)", "cubic": "cubic (2 s/segment)", "spline": "spline (2 s/segment)",
 }
+
+
+TASK_SPACE_TEXT = (
+    "Tool speed, tool acceleration and liquid tilt (issue 12). No other time-parameterisation tool has a "
+    "liquid-tilt constraint, so the peer is what a user does today: the unconstrained time-optimal trajectory "
+    "slowed down uniformly (one time factor k for the whole trajectory, the smallest after which every "
+    "segment holds the exact limits). Ours imposes the cones as inner 32-gons; its conservatism is measured "
+    "as the duration against 256-gons. Where Drake is installed (`pip install drake`, the optional extra), "
+    "Drake's Toppra runs with its frame acceleration limit: a box on the tool's acceleration, here the box "
+    "inside the tilt cone of an upright glass (|a_x|, |a_y| <= tan(theta) (g - c) / sqrt(2), a_z >= -c), the "
+    "shortest verified over c in {0.02, 0.05, 0.1, 0.2} g, on the same 400-interval grids.")
 
 
 def label(method: str) -> str:
@@ -57,6 +69,9 @@ def to_markdown(rows: list[Row], header: dict) -> str:
         "## 6. Reading",
         "Each statement below is computed from the rows above.",
         "\n".join(f"- {line}" for line in reading(rows)),
+        "## 6. Task-space limits",
+        TASK_SPACE_TEXT,
+        task_space_section(rows),
     ]
     return "\n\n".join(parts) + "\n"
 
@@ -167,6 +182,13 @@ def _solve_tables(rows: list[Row]) -> str:
     parts.append("m_line end to end (load, IK and joint paths, every planner, verification, outputs with figures "
                  "to a temp dir; verification is the rest of `solve`):\n\n"
                  + md_table(["part", "ms", "share of total"], body))
+    body = []
+    for r in pick(rows, section="micro", method=lambda m: m in ("ik_path", "per_point")):
+        body.append([f"{r.method}: {r.metric}", r.case, fmt(r.value, ".3g"), fmt(r.ratio, ".3f"), r.ratio_to])
+    if body:
+        parts.append("IK along a Panda line (the full pose at every sample; `per_point`: one robust solve per "
+                     "sample, seeded by the previous one):\n\n"
+                     + md_table(["piece", "measured on", "value", "ratio", "ratio to"], body))
     return "\n\n".join(parts)
 
 
