@@ -243,8 +243,7 @@ def time_scale(lim: TaskLimits, v: np.ndarray, a: np.ndarray, c: np.ndarray, gra
 
 def slow_segment(seg, k: float):
     """A trajectory segment run k times slower: q(t / k) (v / k, a / k^2, j / k^3)."""
-    from scipy.interpolate import PPoly
-
+    from planner.ppoly import PPoly
     from planner.trajectory import JointPolySegment, PathSegment
 
     def scaled(poly: PPoly) -> PPoly:
