@@ -61,7 +61,8 @@ def completed_rows(problem_dir: Path, source: str | Path, planners: list[str] | 
 def trajectory_csv(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, tau: np.ndarray) -> str:
     """A sampled trajectory as CSV text, header ``t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun``.
 
-    Every value is written ``%.9g`` (what ``numpy.savetxt(fmt="%.9g")`` writes), all rows by one
+    Positions are written ``%.17g`` (exact doubles, for the verifier's finite differences), the rest ``%.9g``,
+    as ``numpy.savetxt`` writes them, all rows by one
     format operation.
 
     Args:
