@@ -232,7 +232,7 @@ class Ruckig(Planner):
             if path.length <= 1e-12:
                 continue
             seg, bounds = _segment(path, lim)
-            if bounds == "line":
+            if isinstance(bounds, str) and bounds == "line":
                 notes.append(f"segment {i + 1}: Ruckig cannot phase-synchronise this joint line under per-joint "
                              "limits (its time synchronisation would leave the line): the exact jerk-limited 1-DoF "
                              "motion along the line instead")
