@@ -193,3 +193,16 @@ def test_six_number_rows_slerp_along_lines_and_across_a_blend():
     steps = _angle(Rs[1:], Rs[:-1])
     assert steps.max() < 0.004  # rad per mm sample
     assert _angle(Rs[0], R[0]) < 1e-9 and _angle(Rs[-1], R[-1]) < 1e-9
+
+
+def test_line_into_a_joint_limit_is_unreachable(tmp_path):
+    """A PUMA-like line whose ends are within reach but whose middle drives joint 3 into its limit: the task is
+    unreachable and the message names the segment, the sample, its point and the joint."""
+    q0 = [0.3, -0.6, 0.9, 0.2, 0.8, 0.1]
+    path = _write(tmp_path, f"robot: {FIXTURES / 'puma560.yaml'}\ntask:\n  kind: line\n"
+                            f"  start_configuration: {q0}\n  waypoints:\n    - [0.10469389, 0.20436865, -0.22048292]\n"
+                            "    - [0.10469389, 0.85, -0.22048292]\nplanners: [toppra]\n")
+    res = solve(load_problem(path))
+    assert res.status == "unreachable"
+    assert "segment 1: sample" in res.message and "point (" in res.message
+    assert "hits a joint limit (joint 3" in res.message
