@@ -69,15 +69,8 @@ def _waypoint_row(x: Any) -> Any:
     return x
 
 
-def _nonzero(x: list[float]) -> list[float]:
-    if math.hypot(*x) < 1e-9:
-        raise ValueError("the axis must not be zero")
-    return x
-
-
 Waypoint = Annotated[list[Finite], BeforeValidator(_waypoint_row)]
 Rpy = Annotated[list[Finite], _length(3, "[roll, pitch, yaw] in rad")]
-Axis = Annotated[list[Finite], _length(3, "[x, y, z]"), AfterValidator(_nonzero)]
 PerJoint = Positive | Annotated[list[Positive], Field(min_length=1)]
 
 
@@ -131,7 +124,7 @@ class Task(_Frozen):
     tool_pitch: Finite | None = None               # [rad] psi = q2 + q3 + q4; None: IK chooses
     tool_roll: Finite = 0.0                        # [rad] q5
     tool_orientation: Literal["free"] | Rpy | None = None  # [rad] line, free: held; R = Rz(yaw) Ry(pitch) Rx(roll)
-    tool_axis: Axis | None = None                  # line, free: base-frame direction the tool z-axis is held along
+    tool_axis: Direction | None = None                 # line, free: base-frame direction the tool z-axis is held along
     start_configuration: list[Finite] | None = None  # [rad] IK seed of the first waypoint; default the model's home
     stop_at_waypoints: bool = True                 # false: blend the corners
     blend_tolerance: Positive | None = None        # [m] largest deviation at a blended corner

@@ -78,7 +78,7 @@ CASES = [
      9, "task.tool_axis", "give task.tool_orientation or task.tool_axis, not both"),
     ("zero tool axis", _JOINT_ROWS,
      "  waypoints:\n    - [0.5, 0.0, 0.5]\n    - [0.6, 0.0, 0.5]\n  tool_axis: [0, 0, 0]\n", 8,
-     "task.tool_axis", "the axis must not be zero"),
+     "task.tool_axis", "must be a non-zero direction, got [0.0, 0.0, 0.0]"),
     ("tool orientation on joint waypoints", "  kind: free", "  kind: free\n  tool_orientation: [0, 0, 0]", 5,
      "task.tool_orientation", "applies to line tasks and free tasks with Cartesian waypoints, not to free with "
      "joint_waypoints"),

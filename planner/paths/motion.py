@@ -114,7 +114,7 @@ def ik_waypoints(robot, points: np.ndarray, pitch: float | None, q_start: np.nda
     return np.array(Q), pitches, notes
 
 
-def _tool_waypoints(robot, P: np.ndarray, q_start, tool) -> tuple[np.ndarray, list[None], list[str]]:
+def _tool_waypoints(robot, P: np.ndarray, q_start, tool) -> tuple[np.ndarray, list[float | None], list[str]]:
     """IK of each waypoint's position and orientation or axis, seeded by the previous configuration."""
     Q: list[np.ndarray] = []
     q_prev = robot.home if q_start is None else np.asarray(q_start, float)

@@ -11,6 +11,7 @@ arms with fewer are position-only; the Lynxmotion keeps its tool pitch (no ToolT
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 
@@ -69,14 +70,16 @@ class ToolTask:
         held = self.held_rotation
         if held is not None:
             return np.broadcast_to(held, (len(s), 3, 3))
-        key_s, key_R, s0 = [], [], 0.0
+        key_list: list[float] = []
+        key_R: list[np.ndarray] = []
+        s0 = 0.0
         for prim in curve.primitives:
             if hasattr(prim, "p0") and hasattr(prim, "p1"):  # a line: orientation from its waypoint segment
                 for x, sx in ((prim.p0, s0), (prim.p1, s0 + prim.length)):
-                    key_s.append(sx)
+                    key_list.append(sx)
                     key_R.append(self._on_polyline(x, prim))
             s0 += prim.length
-        key_s = np.array(key_s)
+        key_s = np.array(key_list)
         out = np.empty((len(s), 3, 3))
         idx = np.clip(np.searchsorted(key_s, s, side="right") - 1, 0, len(key_s) - 2)
         for i in np.unique(idx):
@@ -88,9 +91,9 @@ class ToolTask:
 
     def _on_polyline(self, x: np.ndarray, line) -> np.ndarray:
         """Slerped waypoint orientation at a point x of the waypoint segment that contains ``line``."""
-        P = self.points
+        P, Rw = self.points, cast(np.ndarray, self.rotations)  # along() returns early without rotations
         d = (line.p1 - line.p0) / max(line.length, 1e-300)
-        best, R = np.inf, self.rotations[0]
+        best, R = np.inf, Rw[0]
         for i in range(len(P) - 1):
             seg = P[i + 1] - P[i]
             L = float(np.linalg.norm(seg))
@@ -99,7 +102,7 @@ class ToolTask:
             u = float(np.clip((x - P[i]) @ seg / L**2, 0.0, 1.0))
             off = float(np.linalg.norm(P[i] + u * seg - x))
             if off < best:
-                best, R = off, slerp(self.rotations[i], self.rotations[i + 1], [u])[0]
+                best, R = off, slerp(Rw[i], Rw[i + 1], [u])[0]
         return R
 
 

@@ -152,11 +152,11 @@ class NumericIK:
         u, s, _ = np.linalg.svd(J)
         rank = int(np.sum(s > 1e-9 * max(s[0], 1.0)))
         self.plane_basis = u[:, :rank]
+        self.plane_normal: np.ndarray | None = None
         if rank < 3:
             self.plane_normal = u[:, -1]
             self._plane_offset = float(self.plane_normal @ robot.fk(self.mid)[:3, 3])
         else:
-            self.plane_normal = None
             self._plane_offset = 0.0
 
     # ------------------------------------------------------------------ tasks and steps
