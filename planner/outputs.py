@@ -1,9 +1,10 @@
 """Per-problem outputs under ``DIR/<problem>/``, written atomically.
 
 ``problem.json`` (the resolved problem), ``<planner>.csv`` (1 ms samples:
-``t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun``; ``<planner>.csv.gz`` instead with ``gzip``), plots,
-and last ``result.json`` — its presence (with the problem file's hash) marks the outputs
-complete for ``--resume``. :func:`read_trajectory_csv` reads either form.
+``t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun``, positions at ``%.17g``, the rest to 9 digits;
+``<planner>.csv.gz`` instead with ``gzip``), plots, and last ``result.json`` — its presence (with
+the problem file's hash) marks the outputs complete for ``--resume``. :func:`read_trajectory_csv`
+reads either form.
 """
 
 from __future__ import annotations
@@ -73,7 +74,9 @@ def trajectory_csv(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
     n = q.shape[1]
     header = ",".join(["t"] + [f"{p}{j + 1}" for p in ("q", "qd", "qdd", "tau") for j in range(n)])
     data = np.column_stack([t, q, qd, qdd, tau]) + 0.0  # + 0.0: no "-0" in the file
-    row = ",".join(["%.9g"] * data.shape[1]) + "\n"
+    # Positions at full precision: the verifier differentiates them (at 9 digits, rounding alone moves
+    # a 1 kHz second difference by ~1e-3 of a 7 rad/s^2 limit).
+    row = ",".join(["%.9g"] + ["%.17g"] * n + ["%.9g"] * (3 * n)) + "\n"
     return header + "\n" + (row * len(data)) % tuple(data.ravel().tolist())
 
 
