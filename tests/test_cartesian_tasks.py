@@ -94,7 +94,7 @@ def test_shipped_lines_feasible_with_the_orientation_held(shipped, planner):
     1e-3 rad and the tool within 0.5 mm of the straight lines, from FK of the samples (computed here)."""
     problem, res = shipped
     o = res.outcomes[planner]
-    assert o.feasible, o.report.violations
+    assert o.feasible, o.report.messages
     assert o.report.dt == 1e-3 and o.report.orientation_judged
     robot = problem.robot_model()
     t, q, *_ = o.trajectory.sample(1e-3)
@@ -156,7 +156,7 @@ def test_ruckig_stays_on_the_joint_lines(tmp_path):
                   + "".join(f"    - {q}\n" for q in Q) + "planners: [ruckig]\n")
     res = solve(load_problem(path))
     o = res.outcomes["ruckig"]
-    assert o.feasible, o.report.violations
+    assert o.feasible, o.report.messages
     assert "cannot phase-synchronise" in o.message
     traj = o.trajectory
     tb = traj.boundaries()
