@@ -19,4 +19,4 @@ limits:
 payload: 0.5                        # kg: the glass and its drink
 expected:
   status: feasible
-  max_duration: 2.1306  # [s] today's best 2.1284 s + 0.1 %
+  max_duration: 1.7786  # [s] today's best 1.7768 s + 0.1 %
