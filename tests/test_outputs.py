@@ -17,12 +17,16 @@ def _samples(rng, N=257, n=5):
 
 
 def test_csv_text_equals_savetxt():
-    """The one-format-call CSV text equals numpy.savetxt with fmt %.9g, header included."""
+    """The one-format-call CSV text equals numpy.savetxt with positions at %.17g and the rest at %.9g,
+    header included; the positions read back exactly."""
     t, q, qd, qdd, tau = _samples(np.random.default_rng(0))
     buf = io.StringIO()
     header = ",".join(["t"] + [f"{p}{j + 1}" for p in ("q", "qd", "qdd", "tau") for j in range(5)])
-    np.savetxt(buf, np.column_stack([t, q, qd, qdd, tau]) + 0.0, fmt="%.9g", delimiter=",", header=header,
+    fmt = ["%.9g"] + ["%.17g"] * 5 + ["%.9g"] * 15
+    np.savetxt(buf, np.column_stack([t, q, qd, qdd, tau]) + 0.0, fmt=fmt, delimiter=",", header=header,
                comments="")
+    back = np.loadtxt(io.StringIO(buf.getvalue()), delimiter=",", skiprows=1)
+    np.testing.assert_array_equal(back[:, 1:6], q + 0.0)
     assert trajectory_csv(t, q, qd, qdd, tau) == buf.getvalue()
     assert ",-0," not in trajectory_csv(t, q, qd, qdd, tau)
 
