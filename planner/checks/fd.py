@@ -74,6 +74,11 @@ class Differences:
 def keep_steps(t: np.ndarray) -> np.ndarray:
     """Indices of the samples kept for differencing: a sample closer than MIN_STEP to the previous
     kept one is dropped, the last sample always kept (it replaces its too-close predecessor)."""
+    step = np.diff(t)
+    if np.all(step >= MIN_STEP):
+        return np.arange(len(t))
+    if np.all(step[:-1] >= MIN_STEP):  # only the end point close to its predecessor (a grid's remainder)
+        return np.r_[np.arange(len(t) - 2), len(t) - 1]
     keep = [0]
     for i in range(1, len(t)):
         if t[i] - t[keep[-1]] >= MIN_STEP:
