@@ -4,7 +4,6 @@ that raises, times out or kills its worker becomes a row with its status while t
 from __future__ import annotations
 
 import os
-import shutil
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
