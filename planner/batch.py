@@ -8,6 +8,8 @@ reported as such).
 
 from __future__ import annotations
 
+import os
+import shutil
 import signal
 import threading
 import time
@@ -34,9 +36,12 @@ class BatchResult:
     met: dict = field(default_factory=dict)       # problem name -> met its expected status
     messages: dict = field(default_factory=dict)  # problem name -> why not
     elapsed_s: float = 0.0
+    interrupted: bool = False                     # Ctrl-C: the rows are those of the problems finished
 
     @property
     def exit_code(self) -> int:
+        if self.interrupted:
+            return 130
         if self.invalid:
             return 3
         return 0 if all(self.met.values()) else 1
@@ -49,11 +54,14 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
     Returns:
         ``{"name", "rows", "met", "why", "status"}`` — plain data, cheap to send back.
     """
-    from planner.outputs import write_problem_outputs
+    from planner.outputs import commit_folder, stage_folder, write_problem_outputs
     from planner.report import rows_for
     from planner.solve import solve
 
     problem = load_problem(path)
+    # Written into a hidden staging folder, renamed into place once complete: an interrupted or
+    # timed-out problem leaves no half-written folder (and an older complete one stays).
+    stage = None if out is None else stage_folder(Path(out), problem.name)
     use_alarm = timeout and threading.current_thread() is threading.main_thread() and hasattr(signal, "SIGALRM")
     alarm = {"armed": True, "fired": False}
     if use_alarm:
@@ -69,11 +77,11 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
     try:
         # Without the alarm (a dask worker's thread), the solver's loops check the deadline themselves.
         with deadline(None if use_alarm else timeout):
-            out_dir = None if out is None else Path(out) / problem.name
-            result = solve(problem, planners, out_dir=out_dir)
+            result = solve(problem, planners, out_dir=stage)
             rows = rows_for(result, problem.expected)
             if out is not None and not alarm["fired"]:  # a timed-out problem must not look complete to --resume
-                write_problem_outputs(problem, result, rows, Path(out), plots=plots, planners=planners)
+                write_problem_outputs(problem, result, rows, Path(out), plots=plots, planners=planners, folder=stage)
+                commit_folder(stage, Path(out) / problem.name)
     except BaseException as e:
         alarm["armed"] = False
         alarm["fired"] |= isinstance(e, Timeout)
@@ -84,17 +92,20 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
         if use_alarm:
             signal.setitimer(signal.ITIMER_REAL, 0)
             signal.signal(signal.SIGALRM, old)
+        if stage is not None and stage.exists():  # not committed: timed out or failed
+            shutil.rmtree(stage, ignore_errors=True)
     if alarm["fired"]:
         return _failure_row(problem.name, "timeout", f"timed out after {timeout:g} s", problem)
     met, why = result.met_expected(problem.expected)
-    return {"name": problem.name, "rows": rows, "met": met, "why": why, "status": result.status}
+    return {"name": problem.name, "rows": rows, "met": met, "why": why, "status": result.status,
+            "expected": problem.expected.status}
 
 
 def _failure_row(name: str, status: str, message: str, problem=None) -> dict:
     exp = problem.expected.status if problem is not None and problem.expected is not None else ""
     row = {"problem": name, "planner": "", "status": status, "feasible": False, "expected": exp,
            "met_expected": False, "message": message}
-    return {"name": name, "rows": [row], "met": False, "why": message, "status": status}
+    return {"name": name, "rows": [row], "met": False, "why": message, "status": status, "expected": exp}
 
 
 def make_executor(workers: int, scheduler: str | None = None) -> tuple[Executor | None, Callable[[], None]]:
@@ -128,8 +139,25 @@ def make_executor(workers: int, scheduler: str | None = None) -> tuple[Executor 
         return executor, close
     if workers <= 0:
         return None, lambda: None
-    pool = ProcessPoolExecutor(max_workers=workers)
+    pool = _pool(workers)
     return pool, lambda: pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _pool(workers: int) -> ProcessPoolExecutor:
+    """A local pool whose workers leave Ctrl-C to the parent, which stops them (:func:`_kill_pool`)."""
+    return ProcessPoolExecutor(max_workers=max(1, workers), initializer=signal.signal,
+                               initargs=(signal.SIGINT, signal.SIG_IGN))
+
+
+def _kill_pool(pool: Executor) -> None:
+    """Stop a process pool's workers now (SIGTERM), not after their current problems."""
+    processes = list(getattr(pool, "_processes", None) or {})  # pid -> Process; private, hence the guard
+    for pid in processes:
+        try:
+            os.kill(pid, signal.SIGTERM)
+        except ProcessLookupError:
+            pass
+    pool.shutdown(wait=False, cancel_futures=True)
 
 
 def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", planners: list[str] | None = None,
@@ -150,7 +178,7 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
         progress: Called as ``progress(path, outcome)`` after each problem.
         executor: An executor to use as is (not shut down here).
     """
-    from planner.outputs import completed_rows
+    from planner.outputs import completed_rows, discard_stages
 
     t0 = time.perf_counter()
     batch = BatchResult()
@@ -190,6 +218,12 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
                 _finish(batch, f, _guarded(f, *args), progress)
         else:
             _run_on(executor, todo, args, batch, progress, workers, rebuild=own and not scheduler)
+    except KeyboardInterrupt:  # Ctrl-C: stop now, keep what finished; the caller writes the summary
+        batch.interrupted = True
+        if own and not scheduler:  # _run_on has stopped the pool's workers
+            close = lambda: None  # noqa: E731
+        if out is not None:
+            discard_stages(Path(out))
     finally:
         if own:
             close()
@@ -217,6 +251,27 @@ def _where(e: Exception) -> str:
 
 def _run_on(executor: Executor, todo: list[str], args: tuple, batch: BatchResult, progress, workers: int,
             rebuild: bool) -> None:
+    """Run ``todo`` on ``executor``. With ``rebuild`` (our own pool) a broken pool is replaced, and Ctrl-C
+    stops the workers of the pool in use before it propagates."""
+    pool = [executor]  # the pool in use: a rebuild replaces it
+    try:
+        _run_pending(pool, todo, args, batch, progress, workers, rebuild)
+    except KeyboardInterrupt:
+        if rebuild:
+            _kill_pool(pool[0])
+        raise
+    if rebuild:
+        pool[0].shutdown(wait=True)
+
+
+def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: BatchResult, progress, workers: int,
+                 rebuild: bool) -> None:
+    def fresh() -> Executor:
+        pool[0].shutdown(wait=False, cancel_futures=True)
+        pool[0] = _pool(workers)
+        return pool[0]
+
+    executor = pool[0]
     pending: dict[Future, str] = {executor.submit(_guarded, f, *args): f for f in todo}
     retried: set[str] = set()
     while pending:
@@ -238,8 +293,7 @@ def _run_on(executor: Executor, todo: list[str], args: tuple, batch: BatchResult
             # Every task still in the broken pool is lost with it: collect them, rebuild, resubmit once.
             for fut in list(pending):
                 broken.append(pending.pop(fut))
-            executor.shutdown(wait=False, cancel_futures=True)
-            executor = ProcessPoolExecutor(max_workers=max(1, workers))
+            executor = fresh()
             # Lost a second time: run each alone, so that only a problem that kills a worker by
             # itself is blamed, not the ones that happened to be in flight beside it.
             for f in [f for f in broken if f in retried]:
@@ -247,13 +301,10 @@ def _run_on(executor: Executor, todo: list[str], args: tuple, batch: BatchResult
                     _finish(batch, f, executor.submit(_guarded, f, *args).result(), progress)
                 except BrokenProcessPool:
                     _finish(batch, f, _failure_row(Path(f).stem, "error", "the worker process died (twice)"), progress)
-                    executor.shutdown(wait=False, cancel_futures=True)
-                    executor = ProcessPoolExecutor(max_workers=max(1, workers))
+                    executor = fresh()
             for f in [f for f in broken if f not in retried]:
                 retried.add(f)
                 pending[executor.submit(_guarded, f, *args)] = f
-    if rebuild:
-        executor.shutdown(wait=True)
 
 
 def _finish(batch: BatchResult, path: str, outcome: dict, progress) -> None:
@@ -269,22 +320,36 @@ def _collect(batch: BatchResult, outcome: dict) -> None:
         batch.messages[outcome["name"]] = outcome["why"]
 
 
+def summary_rows(new_rows: list[dict], out: str | Path) -> list[dict]:
+    """The rows of every problem in the output folder: ``new_rows`` (this run's), and for each other problem
+    folder in ``out`` the rows of its ``result.json``, in problem-name order."""
+    from planner.outputs import folder_rows
+
+    fresh = {r["problem"] for r in new_rows}
+    older = [r for name, rows in folder_rows(Path(out)).items() if name not in fresh for r in rows]
+    return sorted(new_rows + older, key=lambda r: r["problem"])  # stable: each problem's planner order kept
+
+
 def write_summary(batch: BatchResult, out: str | Path, plots: bool = True) -> None:
-    """summary.csv and summary.md under ``out`` (atomic), plus the overview figure if ``plots``."""
+    """summary.csv and summary.md under ``out`` (atomic), plus the overview figure if ``plots``.
+
+    They list every problem folder in ``out``, this run's rows replacing older ones of the same problem.
+    """
     from planner.outputs import atomic_write
     from planner.report import to_csv, to_markdown
 
     out = Path(out)
-    atomic_write(out / "summary.csv", to_csv(batch.rows))
-    atomic_write(out / "summary.md", to_markdown(batch.rows))
+    rows = summary_rows(batch.rows, out)
+    atomic_write(out / "summary.csv", to_csv(rows))
+    atomic_write(out / "summary.md", to_markdown(rows))
     if not plots:
         return
     try:
         from planner.plot.trajectory import plot_overview
 
-        plot_overview([r for r in batch.rows if r.get("duration_s") is not None], out / "overview.png")
+        plot_overview([r for r in rows if r.get("duration_s") is not None], out / "overview.png")
     except ImportError:  # pragma: no cover - plots are optional
         pass
 
 
-__all__ = ["run_batch", "solve_file", "make_executor", "write_summary", "BatchResult"]
+__all__ = ["run_batch", "solve_file", "make_executor", "write_summary", "summary_rows", "BatchResult"]

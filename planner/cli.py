@@ -46,7 +46,8 @@ def _parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("solve", help="solve problem files and write tables, trajectories and plots")
     s.add_argument("paths", nargs="+", metavar="PATH", help="problem files or folders")
-    s.add_argument("--out", default="results", help="output folder (default: results/)")
+    s.add_argument("--out", default="out", help="output folder (default: out/, ignored by git; the committed "
+                   "results/ are regenerated with --out results/)")
     s.add_argument("--planners", help="comma-separated planner names, overriding the problems' lists")
     s.add_argument("--workers", type=_count(0), default=min(2, os.cpu_count() or 1),
                    help="local worker processes (0: in this process; default: up to 2)")
@@ -65,7 +66,7 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("robot", help="model name or path")
     w.add_argument("--seed-ranges", action="store_true", help="the seed's +-90 deg plot ranges (its Figure 2)")
     w.add_argument("--samples", type=_count(2), default=15, help="samples per joint (at least 2)")
-    w.add_argument("--out", default="results/workspace", help="output folder")
+    w.add_argument("--out", default="out/workspace", help="output folder (default: out/workspace/)")
 
     b = sub.add_parser("bench", help="benchmarks: write results/benchmarks.md and .csv")
     b.add_argument("--quick", action="store_true", help="a reduced run (under two minutes)")
@@ -121,6 +122,11 @@ def _solve(args) -> int:
     with _Progress(len(files)) as progress:
         batch = run_batch(files, args.out, planners, args.workers, args.scheduler, args.timeout, args.resume,
                           plots=not args.no_plots, progress=progress)
+    if batch.interrupted:  # Ctrl-C: the finished problems' summary, no figure (it would take seconds)
+        write_summary(batch, args.out, plots=False)
+        print(f"planner: interrupted after {len(batch.met)}/{len(files)} problems; their summary is in "
+              f"{Path(args.out) / 'summary.md'}; add --resume to carry on", file=sys.stderr)
+        return batch.exit_code
     write_summary(batch, args.out, plots=not args.no_plots)
     if sys.stdout.isatty():
         _print_table(batch.rows)
@@ -154,11 +160,17 @@ def _validate(args) -> int:
 
 
 def _report(args) -> int:
+    from planner.outputs import folder_rows
+
     d = Path(args.dir)
     md = d / "summary.md"
     if not md.exists():
-        print(f"planner: error: {md} does not exist (run planner solve ... --out {d})", file=sys.stderr)
-        return 2
+        if not folder_rows(d):
+            print(f"planner: error: {md} does not exist (run planner solve ... --out {d})", file=sys.stderr)
+            return 2
+        from planner.batch import BatchResult, write_summary
+
+        write_summary(BatchResult(), d, plots=False)  # from the problem folders (a run stopped before its summary)
     print(md.read_text())
     return 0
 
@@ -228,8 +240,13 @@ class _Progress:
         self.count += 1
         name = outcome.get("name", Path(path).stem)
         status = outcome.get("status", "")
-        met = outcome.get("met")
-        mark = "" if met is None else (" ok" if met else " NOT as expected")
+        met, expected = outcome.get("met"), outcome.get("expected")
+        if met is None:
+            mark = ""
+        elif met:
+            mark = ", as expected"
+        else:
+            mark = f", expected {expected}" if expected and expected != status else ", NOT as expected"
         if self._bar is not None:
             self._bar.update(self._task, advance=1, description=f"{name}: {status}{mark}")
         else:

@@ -11,7 +11,8 @@ import hashlib
 import io
 import json
 import os
-import tempfile
+import secrets
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -22,11 +23,19 @@ RESULT_FILE = "result.json"
 SAMPLE_DT = 1e-3  # [s] the trajectory CSVs' and figures' sampling step (the verifier's default rate)
 
 
+STAGE_MARK = ".partial-"  # a problem's outputs are written into ``.<name>.partial-<id>`` and renamed into place
+
+
 def atomic_write(path: Path, data: str | bytes) -> None:
-    """Write to a temporary file beside ``path`` and rename it into place."""
+    """Write to a temporary file beside ``path`` and rename it into place.
+
+    The file is created with mode 0666 less the umask (0644 under the usual 022), as ``open``
+    would; ``tempfile.mkstemp`` would give 0600.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    tmp = str(path.parent / f".{path.name}.{secrets.token_hex(4)}.tmp")
+    fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     try:
         with os.fdopen(fd, "wb") as f:
             f.write(data.encode() if isinstance(data, str) else data)
@@ -35,6 +44,45 @@ def atomic_write(path: Path, data: str | bytes) -> None:
         if os.path.exists(tmp):
             os.unlink(tmp)
         raise
+
+
+def stage_folder(out: Path, name: str) -> Path:
+    """A new, empty hidden folder in ``out`` to write problem ``name``'s outputs into (see :func:`commit_folder`)."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    stage = out / f".{name}{STAGE_MARK}{secrets.token_hex(4)}"
+    stage.mkdir(0o777)
+    return stage
+
+
+def commit_folder(stage: Path, final: Path) -> None:
+    """Rename a finished staging folder to ``final``, replacing an older folder of that name."""
+    stage, final = Path(stage), Path(final)
+    old = None
+    if final.exists():
+        old = final.with_name(f".{final.name}{STAGE_MARK}old-{secrets.token_hex(4)}")
+        os.replace(final, old)
+    os.replace(stage, final)
+    if old is not None:
+        shutil.rmtree(old, ignore_errors=True)
+
+
+def discard_stages(out: Path) -> None:
+    """Remove the staging folders left in ``out`` by problems that did not finish (an interrupted run)."""
+    for d in Path(out).glob(f".*{STAGE_MARK}*"):
+        if d.is_dir():
+            shutil.rmtree(d, ignore_errors=True)
+
+
+def display_path(path: str | os.PathLike) -> str:
+    """``path`` relative to the working directory when it lies below it (outputs must not name /tmp/...)."""
+    if not path:
+        return ""
+    p = Path(path).resolve()
+    try:
+        return p.relative_to(Path.cwd().resolve()).as_posix()
+    except ValueError:
+        return str(path)
 
 
 def file_hash(path: str | Path) -> str:
@@ -53,6 +101,19 @@ def completed_rows(problem_dir: Path, source: str | Path, planners: list[str] | 
     if data.get("source_hash") != file_hash(source) or data.get("planners_requested") != planners:
         return None
     return data.get("rows")
+
+
+def folder_rows(out: Path) -> dict[str, list[dict]]:
+    """The summary rows of every complete problem folder in ``out`` (its ``result.json``), by problem name."""
+    found = {}
+    for f in sorted(Path(out).glob(f"*/{RESULT_FILE}")):
+        try:
+            data = json.loads(f.read_text())
+        except (OSError, ValueError):
+            continue
+        if data.get("rows"):
+            found[data.get("problem") or f.parent.name] = data["rows"]
+    return found
 
 
 def trajectory_csv(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, tau: np.ndarray) -> str:
@@ -98,16 +159,19 @@ def _jsonable(x):
 
 
 def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plots: bool = True,
-                          planners: list[str] | None = None) -> Path:
+                          planners: list[str] | None = None, folder: Path | None = None) -> Path:
     """Write everything for one solved problem; returns its folder.
 
     ``planners`` is the planner list the run was asked for (None: the problem's own), recorded so
-    that ``--resume`` re-solves a problem asked for with other planners.
+    that ``--resume`` re-solves a problem asked for with other planners. ``folder`` (default
+    ``out_dir/<name>``) is where the files go: the batch passes a staging folder.
     """
-    d = Path(out_dir) / problem.name
+    d = Path(out_dir) / problem.name if folder is None else Path(folder)
     d.mkdir(parents=True, exist_ok=True)
     try:
         resolved = problem.resolved()
+        if "robot_file" in resolved:
+            resolved["robot_file"] = display_path(resolved["robot_file"])
     except Exception as e:  # a problem whose robot cannot load still gets its result written
         resolved = {"name": problem.name, "error": str(e)}
     atomic_write(d / "problem.json", json.dumps(_jsonable(resolved), indent=2) + "\n")
@@ -132,7 +196,7 @@ def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plot
         if plots:
             _plots(problem, result, rows, robot, limits, samples, d)
     data = {
-        "problem": problem.name, "source": problem.source,
+        "problem": problem.name, "source": display_path(problem.source),
         "source_hash": file_hash(problem.source) if problem.source else None,
         "planners_requested": planners,
         "status": result.status, "message": result.message, "baseline_s": result.baseline_s,

@@ -93,7 +93,7 @@ def test_usage_errors_exit_2(tmp_path, write_problem, capsys, monkeypatch, argv)
     argv = [a.format(good=good, tmp=tmp_path) for a in argv]
     if argv[:1] == ["solve"] and "--out" not in argv:
         argv += ["--out", str(tmp_path / "out")]
-    monkeypatch.chdir(tmp_path)  # the default --out is results/: nothing may appear there either
+    monkeypatch.chdir(tmp_path)  # the default --out is out/: nothing may appear there either
     assert run(argv) == 2
     err = capsys.readouterr().err
     assert err.strip() and "Traceback" not in err
@@ -247,7 +247,7 @@ def test_resume_resolves_a_problem_whose_outputs_are_incomplete(tmp_path, write_
     (out / "a" / "result.json").unlink()
     capsys.readouterr()
     assert solve([src], out, "--resume") == 0
-    assert "a: feasible ok" in capsys.readouterr().out
+    assert "a: feasible, as expected" in capsys.readouterr().out
     assert (out / "a" / "result.json").exists()
 
 

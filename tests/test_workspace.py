@@ -77,7 +77,7 @@ def test_run_workspace_writes_files(tmp_path):
     assert summary["fixed_joints"] == [5]
     assert summary["extent"]["max_reach"] <= REACH + 1e-12
     png, js = (tmp_path / name for name in ("workspace_lynxmotion_seed.png", "workspace_lynxmotion_seed.json"))
-    assert summary["files"] == [str(png), str(js)]
+    assert summary["files"] == [png.name, js.name]
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert json.loads(js.read_text()) == summary
 

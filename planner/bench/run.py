@@ -134,15 +134,21 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
     return rows, header
 
 
+def bench_files(out: Path, quick: bool = False) -> tuple[Path, Path]:
+    """The .md and .csv a run writes: ``benchmarks.*``, or ``benchmarks-quick.*`` for a quick run (which must
+    not overwrite the committed full run)."""
+    stem = "benchmarks-quick" if quick else "benchmarks"
+    return Path(out) / f"{stem}.md", Path(out) / f"{stem}.csv"
+
+
 def run_bench(out: Path, quick: bool = False) -> Path:
-    """Measure everything and write ``out/benchmarks.md`` and ``out/benchmarks.csv``; returns the .md path."""
+    """Measure everything and write ``out/benchmarks.md`` and ``.csv`` (quick: ``benchmarks-quick.*``); returns
+    the .md path."""
     from planner.bench.report import to_markdown
     from planner.outputs import atomic_write
 
     rows, header = measure(QUICK if quick else FULL)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write(out / "benchmarks.csv", to_csv(rows))
-    md = out / "benchmarks.md"
+    md, csv_path = bench_files(out, quick)
+    atomic_write(csv_path, to_csv(rows))
     atomic_write(md, to_markdown(rows, header))
     return md

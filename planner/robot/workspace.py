@@ -138,7 +138,7 @@ def run_workspace(robot_name: str, seed_ranges: bool = False, out_dir: Path | No
 
     Returns:
         A JSON-serialisable summary: robot, ranges, the sampled ranges in [rad], fixed joints
-        (1-based), sample count, the extent in [m] and the written file names under ``files``.
+        (1-based), sample count, the extent in [m] and the written files' names (in ``out_dir``) under ``files``.
 
     Raises:
         UnknownNameError: no such model.
@@ -173,6 +173,6 @@ def run_workspace(robot_name: str, seed_ranges: bool = False, out_dir: Path | No
         stem = f"workspace_{ws.robot}_{ws.ranges}"
         png = plot_workspace(ws, out_dir / f"{stem}.png")
         js = out_dir / f"{stem}.json"
-        summary["files"] = [str(png), str(js)]
+        summary["files"] = [png.name, js.name]  # names in out_dir: the folder may be renamed
         js.write_text(json.dumps(summary, indent=2) + "\n")
     return summary
