@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-# The seed's claimed torques (§6, final results), which SEED_NOTES.md shows are not reproducible.
+# The seed's claimed torques (§6, final results), which docs/seed-errata.md shows are not reproducible.
 SEED_CLAIMED_TORQUE = (9.26, 40.28, 82.0)
 
 

@@ -7,7 +7,6 @@ problem files are invalid (the valid ones are still solved).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from collections.abc import Callable
@@ -178,9 +177,33 @@ def _report(args) -> int:
 def _workspace(args) -> int:
     from planner.robot.workspace import run_workspace
 
-    summary = run_workspace(args.robot, args.seed_ranges, Path(args.out), args.samples)
-    print(json.dumps({k: summary[k] for k in ("robot", "ranges", "n_points", "extent", "files")}, indent=2))
+    out = Path(args.out)
+    summary = run_workspace(args.robot, args.seed_ranges, out, args.samples)
+    print(workspace_text(summary, out))
     return 0
+
+
+def workspace_text(summary: dict, out: Path) -> str:
+    """A workspace summary for people: ranges, extent, reach, hull size and where the figure and numbers are."""
+    ext = summary["extent"]
+    ranges = "the seed's plot ranges (+-90 deg)" if summary["ranges"] == "seed" else "its joint limits"
+    fixed = summary["fixed_joints"]
+    held = ""
+    if fixed:
+        many = len(fixed) > 1
+        held = f"; joint{'s' if many else ''} {', '.join(map(str, fixed))} held ({'they do' if many else 'it does'} " \
+            "not move the tool point)"
+    sh = ", ".join(f"{v:.3g}" for v in ext["shoulder"])
+    size, what = summary["hull_size"], summary["hull_kind"]
+    unit = "m^3" if what == "volume" else "m^2"
+    lines = [f"{summary['robot']} workspace over {ranges}: {summary['n_points']} tool points, "
+             f"{summary['samples_per_joint']} samples per joint{held}",
+             *(f"  {axis}: {ext[axis][0]:+.3f} to {ext[axis][1]:+.3f} m" for axis in ("x", "y", "z")),
+             f"  reach from the shoulder ({sh}) m: {ext['min_reach']:.3f} to {ext['max_reach']:.3f} m",
+             f"  convex-hull {what}: {size:.3f} {unit} (an upper bound of the reachable {what})"]
+    if summary["files"]:
+        lines.append("figure and numbers: " + ", ".join(str(out / f) for f in summary["files"]))
+    return "\n".join(lines)
 
 
 def _bench(args) -> int:

@@ -6,7 +6,9 @@ Every error names the file, the line and the field, e.g.
 
 from __future__ import annotations
 
+import difflib
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -133,7 +135,7 @@ class LimitsSpec(_Frozen):
     velocity: PerJoint | None = None      # [rad/s]
     acceleration: PerJoint | None = None  # [rad/s^2]
     jerk: PerJoint | None = None          # [rad/s^3]
-    torque: PerJoint | None = None        # [N m]; omitted: no torque bound
+    torque: PerJoint | None = None        # [N m]; omitted: the model's (if any); null: no torque bound
 
 
 class Cylinder(_Frozen):
@@ -233,8 +235,11 @@ def limits_for(problem: Problem, robot):
     from planner.limits import Limits
 
     lim = problem.limits
-    return Limits.from_robot(robot, velocity=lim.velocity, acceleration=lim.acceleration, jerk=lim.jerk,
-                             torque=lim.torque)
+    limits = Limits.from_robot(robot, velocity=lim.velocity, acceleration=lim.acceleration, jerk=lim.jerk,
+                               torque=lim.torque)
+    if "torque" in lim.model_fields_set and lim.torque is None:  # `torque: null` switches the model's bound off
+        limits = replace(limits, tau_max=None)
+    return limits
 
 
 def load_problem(path: str | Path) -> Problem:
@@ -253,7 +258,9 @@ def load_problem(path: str | Path) -> Problem:
     try:
         robot = problem.robot_model()
     except UnknownNameError as e:  # the name quoted with repr: a newline in it must not break the line
-        raise ProblemFileError(str(path), "robot", f"robot {e.name!r} does not exist. Available: "
+        close = difflib.get_close_matches(str(e.name), e.available, n=1)
+        hint = f"; did you mean `{close[0]}`?" if close else "."
+        raise ProblemFileError(str(path), "robot", f"robot {e.name!r} does not exist{hint} Available: "
                                f"{', '.join(e.available) or '(none)'}", lines.get(("robot",))) from None
     except PlannerError as e:
         raise ProblemFileError(str(path), "robot", f"bad model file: {e}", lines.get(("robot",))) from None

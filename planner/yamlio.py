@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import difflib
+import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -77,7 +79,12 @@ def validate(model: type[BaseModel], data: Any, path: Path, lines: dict[tuple, i
     try:
         return model.model_validate(data, context=context)
     except ValidationError as e:
-        first, loc = _most_specific(e.errors())
+        errors = e.errors()
+        first, loc = _most_specific(errors)
+        if first["type"] == "missing":  # a required field mistyped is also an unknown one: name the typo
+            typo = [err for err in errors if err["type"] == "extra_forbidden" and tuple(err["loc"][:-1]) == loc[:-1]]
+            if typo:
+                first, loc = typo[0], tuple(typo[0]["loc"])
         field = ".".join(_key_text(x) for x in loc).replace(".[", "[")
         msg = first["msg"]
         if msg.startswith("Value error, "):
@@ -89,8 +96,17 @@ def validate(model: type[BaseModel], data: Any, path: Path, lines: dict[tuple, i
                 msg = f"{msg}, got {first['input']!r}"
         if first["type"] == "extra_forbidden":
             allowed = _allowed_keys(model, loc[:-1])
-            msg = "unknown field" + (f"; allowed: {', '.join(allowed)}" if allowed else "")
+            hint = _did_you_mean(str(loc[-1]), allowed)
+            msg = "unknown field" + hint + (f"{' ' if hint else '; '}allowed: {', '.join(allowed)}" if allowed else "")
+        elif first["type"] == "literal_error" and isinstance(first.get("input"), str):
+            msg += _did_you_mean(first["input"], re.findall(r"'([^']*)'", first.get("ctx", {}).get("expected", "")))
         raise error(str(path), field, msg, line_of(lines, loc)) from None
+
+
+def _did_you_mean(word: str, choices: list[str]) -> str:
+    """``"; did you mean `waypoints`?"`` for the choice closest to a mistyped ``word``, or ""."""
+    close = difflib.get_close_matches(word, choices, n=1, cutoff=0.6)
+    return f"; did you mean `{close[0]}`?" if close else ""
 
 
 def _key_text(x: Any) -> str:

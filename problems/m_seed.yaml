@@ -1,5 +1,5 @@
 # The seed's M points exactly (§4): point 4, (0, 1, 1.0), is 1.2806 m from the shoulder
-# (0, 0, 0.2) but the arm reaches 1.20 m (SEED_NOTES.md), so the task is unreachable.
+# (0, 0, 0.2) but the arm reaches 1.20 m (docs/seed-errata.md), so the task is unreachable.
 name: m_seed
 robot: lynxmotion
 task:

@@ -72,7 +72,7 @@ CASES = [
      "  waypoints:\n    - [0.0, 0.3, 0.45, 1.0]\n    - [0.0, 0.8, 0.45]\n", 6, "task.waypoints[0]",
      "expected 3 values [x, y, z] in m, got 4"),
     ("misspelt planner option", "planners:", "options: {toppra: {gird: 800}}\nplanners:", 11, "options.toppra.gird",
-     "unknown field; allowed: grid"),
+     "unknown field; did you mean `grid`? allowed: grid"),
     ("option of the wrong type", "planners:", "options: {topp_jerk: {grid: abc}}\nplanners:", 11,
      "options.topp_jerk.grid", None),
     ("malformed YAML", "velocity: 2.0", "velocity: 2.0: 3", 9, "",

@@ -99,6 +99,21 @@ def extent_of(points: np.ndarray, shoulder: np.ndarray) -> WorkspaceExtent:
     )
 
 
+def hull_size(points: np.ndarray) -> tuple[float, str]:
+    """Size of the convex hull of tool points (N, 3): (volume in [m^3], "volume"), or (area in [m^2], "area")
+    for a planar arm whose points share one coordinate. The hull encloses the true, possibly non-convex
+    workspace: an upper bound."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    spread = np.ptp(points, axis=0)
+    keep = np.flatnonzero(spread > 1e-9 * max(1.0, float(spread.max())))
+    try:
+        size = float(ConvexHull(points[:, keep]).volume) if len(keep) >= 2 else 0.0
+    except QhullError:  # degenerate (collinear) samples
+        size = 0.0
+    return size, "volume" if len(keep) == 3 else "area"
+
+
 def sample_workspace(robot, samples_per_joint: int = 15, seed_ranges: bool = False) -> Workspace:
     """Tool positions on a regular grid over the joint ranges.
 
@@ -162,6 +177,7 @@ def run_workspace(robot_name: str, seed_ranges: bool = False, out_dir: Path | No
         "fixed_joints": [j + 1 for j in ws.fixed],
         "samples_per_joint": samples_per_joint,
         "n_points": len(ws.points),
+        **dict(zip(("hull_size", "hull_kind"), hull_size(ws.points))),
         "extent": {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(ws.extent).items()},
         "files": [],
     }
