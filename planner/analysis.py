@@ -20,13 +20,13 @@ def run_analysis(problem, robot, out_dir: Path | None = None) -> tuple[str, str,
                                 problem.task.samples_per_joint)
         ext = summary["extent"]
         msg = f"max reach {ext['max_reach']:.4f} m from the shoulder over {summary['n_points']} samples"
-        return "feasible", msg, {"workspace": summary}
+        return "computed", msg, {"workspace": summary}
     if kind == "parallel_workspace":
         from planner.tasks_parallel import run_parallel_workspace
 
         t = problem.task
         summary = run_parallel_workspace(robot, t.orientation, t.grid, out_dir, center=t.center)
-        return "feasible", f"area {summary['area_mm2']:.0f} mm^2 at a = {t.orientation:.4f} rad", {"parallel": summary}
+        return "computed", f"area {summary['area_mm2']:.0f} mm^2 at a = {t.orientation:.4f} rad", {"parallel": summary}
     if kind == "dynamics":
         return dynamics(problem, robot)
     raise ValueError(kind)
@@ -51,4 +51,4 @@ def dynamics(problem, robot) -> tuple[str, str, dict]:
     if claimed is not None:
         msg += "; the seed claims (" + ", ".join(f"{x:g}" for x in claimed) + ") N m"
     extras = {"dynamics": {"q": q.tolist(), "qd": qd.tolist(), "qdd": qdd.tolist(), "payload": payload, "rows": rows}}
-    return "feasible", msg, extras
+    return "computed", msg, extras

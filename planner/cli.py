@@ -151,7 +151,9 @@ def _validate(args) -> int:
     for f in files:
         try:
             p = load_problem(f)
-            print(f"{f}: ok ({p.task.kind}, robot {p.robot})")
+            seen = p.foreseen
+            print(f"{f}: ok ({p.task.kind}, robot {p.robot})" +
+                  ("" if seen is None else f": {seen.status}, as expected — {seen.field}: {seen.message}"))
         except ProblemFileError as e:
             bad += 1
             print(str(e), file=sys.stderr)
@@ -215,25 +217,39 @@ def _bench(args) -> int:
 
 
 def _print_table(rows: list[dict]) -> None:
-    """Per problem on a terminal: its status, the fastest feasible planner and its speed-up over the baseline."""
+    """Per problem on a terminal: its status, the fastest feasible planner with its duration and speed-up, and
+    where the limits include jerk, the fastest feasible trajectory that also holds it."""
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title="fastest feasible trajectory per problem")
-    for col, justify in (("problem", "left"), ("status", "left"), ("as expected", "left"), ("fastest", "left"),
-                         ("duration [s]", "right"), ("speed-up", "right")):
-        table.add_column(col, justify=justify)
+    from planner.report import off_path_mm
+    from planner.verify import RATIO_TOL
+
+    def timing(r: dict) -> str:
+        speed = f" ×{r['speedup']:.2f}" if r.get("speedup") else ""
+        mm = off_path_mm(r)
+        off = f", joint space, {mm:.0f} mm off the lines" if mm is not None else ""
+        return f"{r['planner']} {r['duration_s']:.3f} s{speed}{off}"
+
     problems: dict[str, list[dict]] = {}
     for r in rows:
         problems.setdefault(r["problem"], []).append(r)
+    table = Table(title="fastest feasible trajectory per problem (and within the jerk limit)")
+    table.add_column("problem", min_width=8)
+    for col in ("status", "as expected", "fastest"):
+        table.add_column(col, no_wrap=True)  # a narrow terminal shortens the problem names instead
     for name, group in problems.items():
         timed = [r for r in group if r.get("feasible") and r.get("duration_s") is not None]
         best = min(timed, key=lambda r: r["duration_s"]) if timed else None
+        smooth = [r for r in timed if r.get("max_jerk_ratio") is not None and r["max_jerk_ratio"] <= 1 + RATIO_TOL]
+        best_smooth = min(smooth, key=lambda r: r["duration_s"]) if smooth else None
         status = "feasible" if timed else group[0]["status"] if len(group) == 1 else "infeasible"
         met = all(r.get("met_expected", True) for r in group)
-        table.add_row(name, status, "yes" if met else "[bold red]no[/]", best["planner"] if best else "",
-                      f"{best['duration_s']:.3f}" if best else "",
-                      f"×{best['speedup']:.2f}" if best and best.get("speedup") else "")
+        expected = group[0].get("expected") or "feasible"
+        fastest = timing(best) if best else ""
+        if best_smooth is not None and best_smooth is not best:  # the robot has a jerk limit toppra ignores
+            fastest += f"\nwithin jerk: {best_smooth['planner']} {best_smooth['duration_s']:.3f} s"
+        table.add_row(name, status, "yes" if met else f"[bold red]no[/], expected {expected}", fastest)
     Console().print(table)
 
 

@@ -153,7 +153,8 @@ class Baseline(_Frozen):
 
 
 class Expected(_Frozen):
-    status: Literal["feasible", "unreachable", "infeasible", "invalid"]
+    # computed: an analysis task (workspace, dynamics) ran; feasible is accepted for it as an alias
+    status: Literal["feasible", "unreachable", "infeasible", "invalid", "computed"]
     max_duration: Positive | None = None  # [s] best feasible duration must not exceed this
     message: str | None = None            # a substring the message must contain
 
@@ -206,11 +207,18 @@ class Problem(_Frozen):
     expected: Expected = Expected(status="feasible")  # omitted: the problem is expected to be feasible
     options: Options = Options()  # per-planner back-end options, e.g. {toppra: {grid: 800}}
     _source: str = PrivateAttr(default="")
+    _foreseen: Any = PrivateAttr(default=None)  # the expected outcome validate already sees (precheck.Finding)
 
     @property
     def source(self) -> str:
         """The file this problem was read from, or ""."""
         return self._source
+
+    @property
+    def foreseen(self):
+        """The :class:`~planner.precheck.Finding` that makes this problem end in its expected (unreachable,
+        infeasible) outcome, known without solving; or None."""
+        return self._foreseen
 
     def robot_model(self):
         """The robot (models/NAME.yaml or a path relative to the problem file)."""
@@ -266,6 +274,9 @@ def load_problem(path: str | Path) -> Problem:
         raise ProblemFileError(str(path), "robot", f"bad model file: {e}", lines.get(("robot",))) from None
     _check_task(problem, path, lines)
     _check_against_robot(problem, robot, path, lines)
+    from planner.precheck import check
+
+    problem._foreseen = check(problem, robot, path, lines)  # reach, joint limits, blended reversals
     return problem
 
 
@@ -281,6 +292,10 @@ def _check_task(problem: Problem, path: Path, lines: dict) -> None:
         pts = [list(map(float, p)) for p in getattr(task, name)]
         if all(len(p) == len(pts[0]) and max(abs(a - b) for a, b in zip(p, pts[0])) <= 1e-12 for p in pts[1:]):
             fail(name, f"every waypoint is {pts[0]}: there is no motion to plan")
+    if problem.expected.status == "computed" and task.kind in ("free", "line", "bug2"):
+        raise ProblemFileError(str(path), "expected.status", "computed is the outcome of analysis tasks; a "
+                               f"{task.kind} task is feasible, unreachable, infeasible or invalid",
+                               lines.get(("expected", "status")) or lines.get(("expected",)))
     if task.kind == "free" and not task.stop_at_waypoints:
         fail("stop_at_waypoints", "free motion rests at every waypoint (joint-space corners are sharp); for a motion "
              "that does not stop, use kind: line with stop_at_waypoints: false and a blend_tolerance")

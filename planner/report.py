@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import io
 import math
+import re
 
 from planner.timing.base import Status
 
@@ -37,7 +38,7 @@ def rows_for(result, expected=None) -> list[dict]:
             "status": "feasible" if o.feasible else (o.status.value if o.status != Status.OK else "violates"),
             "feasible": o.feasible, "duration_s": d, "baseline_s": result.baseline_s,
             "speedup": (result.baseline_s / d) if (d and result.baseline_s) else None,
-            "solve_ms": o.solve_ms, "expected": exp, "met_expected": met, "baseline": o.baseline,
+            "solve_ms": o.solve_ms, "expected": exp, "met_expected": met, "baseline": o.baseline, "task": result.kind,
             "problem_message": result.message,
             "message": "; ".join(r.violations[:3]) if (r is not None and r.violations) else o.message,
         }
@@ -48,10 +49,37 @@ def rows_for(result, expected=None) -> list[dict]:
                 min_clearance_m=r.min_clearance_tool_m,
                 min_clearance_arm_m=r.min_clearance_arm_m, clearance_link=r.clearance_link,
                 waypoint_error_m=r.waypoint_error_m, joint_margin_rad=r.joint_margin_rad,
-                peak_torque_Nm=max(r.sizing.peak_torque),
+                peak_torque_Nm=max(r.sizing.peak_torque), path_judged=r.path_judged,
             )
         rows.append(row)
     return rows
+
+
+def common_message(messages: list[str]) -> str | None:
+    """The one message every planner gave, up to the time it names (``at t = 1.436 s``), or None.
+
+    A joint waypoint outside the limits fails every planner, each at its own time: said once, as the
+    problem's, it reads as what it is.
+    """
+    if len(messages) < 2:
+        return None
+    shared = {re.sub(r" at t = [-\d.]+ s", "", m) for m in messages}
+    return shared.pop() if len(shared) == 1 else None
+
+
+def off_path_mm(row: dict) -> float | None:
+    """How far [mm] a feasible trajectory that interpolates in joint space (a baseline) leaves a Cartesian
+    task's straight lines, or None when it follows them (or the task has none)."""
+    if row.get("task") != "line" or row.get("path_judged") or row.get("path_error_m") is None:
+        return None
+    mm = row["path_error_m"] * 1e3
+    return mm if mm > 1.0 else None  # the verifier's 1 mm path tolerance
+
+
+def feasible_label(row: dict) -> str:
+    """``feasible``, or ``feasible in joint space, 62 mm off the lines`` for a baseline on a Cartesian task."""
+    mm = off_path_mm(row)
+    return "feasible" if mm is None else f"feasible in joint space, {mm:.0f} mm off the lines"
 
 
 def _cell(v) -> str:
@@ -106,7 +134,7 @@ def to_markdown(rows: list[dict]) -> str:
             clear = ""
             if r.get("min_clearance_m") is not None:
                 clear = f"{r['min_clearance_m'] * 1e3:.1f} / {r['min_clearance_arm_m'] * 1e3:.1f}"
-            verdict = "✅ feasible" if r["feasible"] else f"❌ {r['status']}"
+            verdict = f"✅ {feasible_label(r)}" if r["feasible"] else f"❌ {r['status']}"
             out.append(
                 f"| {r['planner']} | {verdict} | {_fmt(r.get('duration_s'), '.3f')} | "
                 f"{_fmt(r.get('speedup'), '.2f')} | "
@@ -114,7 +142,9 @@ def to_markdown(rows: list[dict]) -> str:
                 f"{_fmt(r.get('max_jerk_ratio'), '.3g')} | {_fmt(r.get('max_torque_ratio'), '.3f')} | "
                 f"{_fmt(None if r.get('path_error_m') is None else r['path_error_m'] * 1e3, '.3g')} | {clear} | "
                 f"{_fmt(r.get('solve_ms'), '.0f')} |")
-        notes = [f"- {r['planner']}: {r['message']}" for r in group if r.get("message") and not r["feasible"]]
+        failed = [r for r in group if r.get("message") and not r["feasible"]]
+        shared = common_message([r["message"] for r in failed]) if len(failed) == len(group) else None
+        notes = [f"- every planner: {shared}"] if shared else [f"- {r['planner']}: {r['message']}" for r in failed]
         out += [""] + notes + ([""] if notes else [])
     return "\n".join(out) + "\n"
 

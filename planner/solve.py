@@ -52,8 +52,8 @@ class SolveResult:
     """A problem's outcome.
 
     Attributes:
-        status: ``feasible`` (some planner's trajectory passed the verifier, or the analysis task
-            ran), ``unreachable``, ``infeasible`` or ``invalid``.
+        status: ``feasible`` (some planner's trajectory passed the verifier), ``computed`` (an
+            analysis task ran), ``unreachable``, ``infeasible`` or ``invalid``.
         outcomes: Per planner, in the order run (baselines first).
         baseline_s: Duration of the 2 s-per-segment baselines in [s], or None.
         extras: Task detail: notes, key configurations, analysis tables.
@@ -73,8 +73,11 @@ class SolveResult:
         """Whether the result matches a problem's ``expected`` block, and why not."""
         if expected is None:  # a Problem always has one (default: feasible); None asks for nothing
             return True, ""
-        if self.status != expected.status:
-            return False, f"expected {expected.status}, got {self.status}: {self.message}"
+        wanted = expected.status
+        if wanted == "feasible" and self.kind not in TRAJECTORY_TASKS:  # the older name of an analysis's outcome
+            wanted = "computed"
+        if self.status != wanted:
+            return False, f"expected {wanted}, got {self.status}: {self.message}"
         if expected.message and expected.message not in self.message:
             return False, f"expected the message to contain {expected.message!r}, got {self.message!r}"
         if expected.max_duration is not None:
@@ -187,8 +190,12 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
     if any(o.feasible for o in outcomes.values()):
         status, message = "feasible", "; ".join(motion.notes)
     else:
+        from planner.report import common_message
+
         status = "infeasible"
-        message = "; ".join(f"{o.planner}: {_why(o)}" for o in outcomes.values() if o.status != Status.NOT_APPLICABLE)
+        tried = [o for o in outcomes.values() if o.status != Status.NOT_APPLICABLE]
+        shared = common_message([_why(o) for o in tried])
+        message = f"every planner: {shared}" if shared else "; ".join(f"{o.planner}: {_why(o)}" for o in tried)
     extras = {"notes": list(motion.notes), "key_configurations": motion.key_configurations}
     return SolveResult(problem.name, kind, status, message, outcomes, baseline_s, extras, motion,
                        (time.perf_counter() - t0) * 1e3)

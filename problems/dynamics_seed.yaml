@@ -10,4 +10,4 @@ task:
   qdd: 7.0
   claimed_torque: [9.26, 40.28, 82.0]
 payload: 0.9
-expected: {status: feasible}
+expected: {status: computed}

@@ -5,4 +5,4 @@ task:
   kind: parallel_workspace
   orientation: 0.17453292519943295  # pi/18
   grid: 25
-expected: {status: feasible}
+expected: {status: computed}

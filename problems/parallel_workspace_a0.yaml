@@ -6,4 +6,4 @@ task:
   kind: parallel_workspace
   orientation: 0.0
   grid: 25
-expected: {status: feasible}
+expected: {status: computed}

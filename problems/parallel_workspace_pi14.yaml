@@ -7,4 +7,4 @@ task:
   orientation: 0.2243994752564138   # pi/14
   grid: 25
   center: [251.14736709748726, 165.0]   # B + (0, 20) mm
-expected: {status: feasible}
+expected: {status: computed}

@@ -4,4 +4,4 @@ robot: lynxmotion
 task:
   kind: workspace
   samples_per_joint: 15
-expected: {status: feasible}
+expected: {status: computed}

@@ -5,4 +5,4 @@ task:
   kind: workspace
   seed_ranges: true
   samples_per_joint: 15
-expected: {status: feasible}
+expected: {status: computed}

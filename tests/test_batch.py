@@ -199,14 +199,15 @@ def test_timeout_inside_a_back_end_is_not_swallowed(tmp_path, write_problem, mon
 
 
 def test_a_file_without_expected_is_expected_feasible(tmp_path, write_problem):
-    """No expected: block means feasible is expected: an unreachable target is not met and the batch exits 1."""
+    """No expected: block means feasible is expected: a target out of reach makes the file invalid (exit 3),
+    where the same file expecting unreachable is solved and met."""
     src = tmp_path / "in"
     write_problem(src, "mine", text=UNREACHABLE.replace("name: far", "name: mine").replace(
         "expected: {status: unreachable}\n", ""))
     b = run_batch([src], None, workers=0, plots=False)
-    assert b.met == {"mine": False} and b.exit_code == 1
-    assert b.messages["mine"].startswith("expected feasible, got unreachable: ")
-    assert {r["expected"] for r in b.rows} == {"feasible"}
+    assert b.met == {} and b.exit_code == 3
+    ((_, message),) = b.invalid
+    assert "the task is unreachable (if that is the point, say so with expected: {status: unreachable})" in message
 
 
 def test_invalid_files_are_reported_and_the_rest_solved(tmp_path, write_problem, bad_problems):

@@ -17,6 +17,7 @@ from functools import cached_property
 
 import numpy as np
 
+from planner.errors import PathError
 from planner.paths.cartesian import Curve, Line3
 
 _N = 20001  # integration points of the unit blend
@@ -104,7 +105,8 @@ def blend_polyline(points: np.ndarray, tolerance: float) -> tuple[Curve, list[fl
             deviations.append(0.0)
             continue
         if turn > np.pi - 1e-6:
-            raise ValueError(f"waypoint {i + 1}: the path reverses; a reversal cannot be blended")
+            raise PathError(f"waypoint {i + 1}: the path reverses there (A -> B -> A); a reversal cannot be blended: "
+                            "rest at it (stop_at_waypoints: true) or split the task", segment=i + 1, point=b)
         normal = d2 - (d2 @ d1) * d1
         normal /= np.linalg.norm(normal)
         _, ell, dev = _unit_blend(turn)
