@@ -67,6 +67,13 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("--samples", type=_count(2), default=15, help="samples per joint (at least 2)")
     w.add_argument("--out", default="out/workspace", help="output folder (default: out/workspace/)")
 
+    a = sub.add_parser("animate", help="an animation of the arm following a solved trajectory (GIF or MP4, + PNG)")
+    a.add_argument("dir", metavar="DIR", help="a problem folder written by solve, e.g. out/m_line")
+    a.add_argument("--planner", help="which trajectory (default: the fastest feasible)")
+    a.add_argument("--format", choices=("gif", "mp4"), default="gif", help="gif (default) or mp4 (needs ffmpeg)")
+    a.add_argument("--fps", type=_count(1), default=20, help="frames per second, in real time (default 20)")
+    a.add_argument("--out", help="the animation's path (default: DIR/animation_<planner>.<format>)")
+
     b = sub.add_parser("bench", help="benchmarks: write results/benchmarks.md and .csv")
     b.add_argument("--quick", action="store_true", help="a reduced run (under two minutes)")
     b.add_argument("--out", default="results", help="output folder")
@@ -208,6 +215,15 @@ def workspace_text(summary: dict, out: Path) -> str:
     return "\n".join(lines)
 
 
+def _animate(args) -> int:
+    from planner.plot.animate import animate_folder
+
+    anim, png = animate_folder(Path(args.dir), args.planner, None if args.out is None else Path(args.out),
+                               args.fps, args.format)
+    print(f"wrote {anim} ({anim.stat().st_size / 1e6:.2f} MB) and one frame as {png}")
+    return 0
+
+
 def _bench(args) -> int:
     from planner.bench import run_bench
 
@@ -253,7 +269,8 @@ def _print_table(rows: list[dict]) -> None:
     Console().print(table)
 
 
-_COMMANDS = {"solve": _solve, "validate": _validate, "report": _report, "workspace": _workspace, "bench": _bench}
+_COMMANDS = {"solve": _solve, "validate": _validate, "report": _report, "workspace": _workspace, "bench": _bench,
+             "animate": _animate}
 
 
 class _Progress:
