@@ -40,12 +40,13 @@ def findings(problem, robot) -> list[Finding]:
     if getattr(robot, "kind", "") != "serial" or task.kind not in ("free", "line", "bug2"):
         return []
     found = []
-    if task.waypoints is not None:
-        found += _reach(robot, np.asarray(task.waypoints, float))
+    P = None if task.waypoints is None else np.array([w[:3] for w in task.waypoints], float)  # rows may add rpy
+    if P is not None:
+        found += _reach(robot, P)
     if task.joint_waypoints is not None:
         found += _joint_limits(robot, np.asarray(task.joint_waypoints, float))
-    if task.kind == "line" and not task.stop_at_waypoints and task.waypoints is not None:
-        found += _reversals(np.asarray(task.waypoints, float))
+    if task.kind == "line" and not task.stop_at_waypoints and P is not None:
+        found += _reversals(P)
     return found
 
 
@@ -76,14 +77,12 @@ def _line(lines: dict, key: tuple) -> int | None:
 
 
 def _reach(robot, P: np.ndarray) -> list[Finding]:
-    from planner.paths.motion import reach_check
-
-    for i, p in enumerate(P):  # one point at a time: every point out of reach is named
-        try:
-            reach_check(robot, p[None])
-        except UnreachableError as e:
-            message = str(e).replace("point 1 ", f"point {i + 1} ", 1)
-            return [Finding(f"task.waypoints[{i}]", ("task", "waypoints", i), "unreachable", message)]
+    """The first waypoint beyond the arm's reach, by the robot's own orientation-independent check."""
+    try:
+        robot.check_reach(P)
+    except UnreachableError as e:
+        i = (e.index or 1) - 1
+        return [Finding(f"task.waypoints[{i}]", ("task", "waypoints", i), "unreachable", str(e))]
     return []
 
 
