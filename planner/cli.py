@@ -314,5 +314,19 @@ class _Progress:
         return False
 
 
+def console() -> None:
+    """The ``planner`` script: :func:`main`, and after Ctrl-C an exit without the interpreter's teardown.
+
+    Everything is written by then (the summary, the finished problem folders); unloading the back
+    ends (toppra, URDF parsing) would take another second or more.
+    """
+    code = main()
+    if code == 130:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    console()
