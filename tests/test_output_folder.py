@@ -44,11 +44,24 @@ def readme_solve_command() -> list[str]:
     return shlex.split(line.split("&&", 1)[1])
 
 
+# One problem of each kind of output (trajectories, analyses' figures, unreachable and invalid rows): the
+# whole folder takes one to two minutes, and every writer is among these.
+QUICK_SUBSET = ("m_free", "m_line", "m_seed", "bug2_goal_inside", "dynamics_seed", "workspace_seed_ranges",
+                "parallel_config_pi18")
+
+
 @pytest.mark.skipif(shutil.which("git") is None or not (ROOT / ".git").exists(), reason="needs git and the repository")
 def test_quick_start_leaves_a_clone_clean(tmp_path):
-    """The README's solve command, run in a fresh clone with the installed planner, leaves `git status` empty."""
+    """The README's solve command, run in a fresh clone with the installed planner, leaves `git status` empty.
+
+    The clone checks out a subset of problems/ (a sparse checkout, which git status does not report as
+    deleted files), so that the command runs as written in a few seconds.
+    """
     clone = tmp_path / "clone"
     subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True, timeout=120)
+    subprocess.run(["git", "sparse-checkout", "set", "--no-cone", "/*", "!/problems/*",
+                    *(f"/problems/{name}.yaml" for name in QUICK_SUBSET)], cwd=clone, check=True, timeout=60)
+    assert sorted(p.stem for p in (clone / "problems").glob("*.yaml")) == sorted(QUICK_SUBSET)
     argv = readme_solve_command()
     assert argv[:2] == ["planner", "solve"] and "results" not in " ".join(argv)
     env = dict(os.environ, PATH=f"{BIN}{os.pathsep}{os.environ['PATH']}")
