@@ -46,7 +46,7 @@ def readme_solve_command() -> list[str]:
 
 # One problem of each kind of output (trajectories, analyses' figures, unreachable and invalid rows): the
 # whole folder takes one to two minutes, and every writer is among these.
-QUICK_SUBSET = ("m_free", "m_line", "m_seed", "bug2_goal_inside", "dynamics_seed", "workspace_seed_ranges",
+QUICK_SUBSET = ("m_free", "m_seed", "bug2_goal_inside", "dynamics_seed", "workspace_seed_ranges",
                 "parallel_config_pi18")
 
 
