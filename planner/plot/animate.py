@@ -73,7 +73,7 @@ def animate_folder(folder: Path, planner: str | None = None, out: Path | None = 
     _pillars(ax, problem, ax.get_zlim())
     waypoints = (problem.get("task") or {}).get("waypoints")
     if waypoints:
-        W = np.asarray(waypoints, float)
+        W = np.asarray([w[:3] for w in waypoints], float)  # rows may add roll, pitch, yaw
         ax.plot(W[:, 0], W[:, 1], W[:, 2], "o", ms=3, color="black", label="waypoints")
     colour = planner_colour(name)
     (done,) = ax.plot([], [], [], color=colour, lw=1.5, label=f"tool ({name})")
@@ -160,13 +160,13 @@ def _set_limits(ax, chain: np.ndarray, problem: dict) -> float:
 
 def _view(waypoints) -> tuple[float, float]:
     """(elevation, azimuth) in [deg] that faces the plane of the waypoints (the M), a little from the side."""
-    if not waypoints or len(waypoints) < 3:
-        return 30.0, -58.0
-    W = np.asarray(waypoints, float)
+    if not waypoints or len(waypoints) < 3:  # a Bug2 m-line, or one line: from high up, the detour in plan
+        return 55.0, -70.0
+    W = np.asarray([w[:3] for w in waypoints], float)
     _, sv, vt = np.linalg.svd(W - W.mean(axis=0))
     normal = vt[-1]
-    if sv[1] < 1e-9 or abs(normal[2]) > 0.9:  # collinear, or a horizontal task: from above and aside
-        return 30.0, -58.0
+    if sv[1] < 1e-9 or abs(normal[2]) > 0.9:  # collinear, or a horizontal task
+        return 55.0, -70.0
     return 12.0, float(np.degrees(np.arctan2(normal[1], normal[0]))) - 30.0
 
 
