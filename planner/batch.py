@@ -48,8 +48,10 @@ class BatchResult:
 
 
 def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: float | None = None,
-               plots: bool = True) -> dict:
+               plots: bool = True, compress: bool = False) -> dict:
     """Load, solve and (if ``out``) write one problem file; runs inside a worker.
+
+    ``compress`` writes the trajectories as ``<planner>.csv.gz``.
 
     Returns:
         ``{"name", "rows", "met", "why", "status"}`` — plain data, cheap to send back.
@@ -77,10 +79,13 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
     try:
         # Without the alarm (a dask worker's thread), the solver's loops check the deadline themselves.
         with deadline(None if use_alarm else timeout):
-            result = solve(problem, planners, out_dir=stage)
+            # Analysis tasks draw their figures inside solve (into the staging folder); with --no-plots
+            # they draw none (their summary still reaches result.json).
+            result = solve(problem, planners, out_dir=stage if plots else None)
             rows = rows_for(result, problem.expected)
             if out is not None and not alarm["fired"]:  # a timed-out problem must not look complete to --resume
-                write_problem_outputs(problem, result, rows, Path(out), plots=plots, planners=planners, folder=stage)
+                write_problem_outputs(problem, result, rows, Path(out), plots=plots, planners=planners,
+                                      compress=compress, folder=stage)
                 commit_folder(stage, Path(out) / problem.name)
     except BaseException as e:
         alarm["armed"] = False
@@ -163,7 +168,7 @@ def _kill_pool(pool: Executor) -> None:
 def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", planners: list[str] | None = None,
               workers: int = 1, scheduler: str | None = None, timeout: float | None = None, resume: bool = False,
               plots: bool = True, progress: Callable[[str, dict], None] | None = None,
-              executor: Executor | None = None) -> BatchResult:
+              executor: Executor | None = None, compress: bool = False) -> BatchResult:
     """Solve every problem file under ``paths``.
 
     Args:
@@ -177,6 +182,7 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
         plots: Write the figures.
         progress: Called as ``progress(path, outcome)`` after each problem.
         executor: An executor to use as is (not shut down here).
+        compress: Write the trajectories as ``<planner>.csv.gz`` instead of ``<planner>.csv``.
     """
     from planner.outputs import completed_rows, discard_stages
 
@@ -207,7 +213,7 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
                 continue
         todo.append(str(f))
 
-    args = (None if out is None else str(out), planners, timeout, plots)
+    args = (None if out is None else str(out), planners, timeout, plots, compress)
     own = executor is None
     close = lambda: None  # noqa: E731
     if own:

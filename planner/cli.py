@@ -54,9 +54,17 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--timeout", type=_seconds, help="per-problem time limit in seconds")
     s.add_argument("--resume", action="store_true", help="skip problems whose outputs are complete")
     s.add_argument("--no-plots", action="store_true", help="skip the figures")
+    s.add_argument("--gzip", action="store_true", help="write <planner>.csv.gz instead of <planner>.csv")
 
     v = sub.add_parser("validate", help="check problem files without solving them")
     v.add_argument("paths", nargs="+", metavar="PATH")
+
+    c = sub.add_parser("verify", help="re-check a trajectory CSV against a problem's robot, limits and task "
+                                      "(exit 0 feasible, 1 violates, 2 usage, 3 invalid problem or CSV)")
+    c.add_argument("trajectory", metavar="TRAJECTORY", help="a trajectory CSV (.csv or .csv.gz)")
+    c.add_argument("--problem", required=True, metavar="FILE", help="the problem file (.yaml)")
+    c.add_argument("--judge-jerk", action="store_true", help="count the jerk limit in the verdict")
+    c.add_argument("--judge-path", action="store_true", help="count the deviation from the task's path")
 
     r = sub.add_parser("report", help="print the summary table of an output folder")
     r.add_argument("dir", metavar="DIR")
@@ -127,7 +135,7 @@ def _solve(args) -> int:
             return 2
     with _Progress(len(files)) as progress:
         batch = run_batch(files, args.out, planners, args.workers, args.scheduler, args.timeout, args.resume,
-                          plots=not args.no_plots, progress=progress)
+                          plots=not args.no_plots, progress=progress, compress=args.gzip)
     if batch.interrupted:  # Ctrl-C: the finished problems' summary, no figure (it would take seconds)
         write_summary(batch, args.out, plots=False)
         print(f"planner: interrupted after {len(batch.met)}/{len(files)} problems; their summary is in "
@@ -165,6 +173,12 @@ def _validate(args) -> int:
             bad += 1
             print(str(e), file=sys.stderr)
     return 3 if bad else 0
+
+
+def _verify(args) -> int:
+    from planner.checks.command import run_verify
+
+    return run_verify(args.trajectory, args.problem, args.judge_jerk, args.judge_path)
 
 
 def _report(args) -> int:
@@ -269,8 +283,8 @@ def _print_table(rows: list[dict]) -> None:
     Console().print(table)
 
 
-_COMMANDS = {"solve": _solve, "validate": _validate, "report": _report, "workspace": _workspace, "bench": _bench,
-             "animate": _animate}
+_COMMANDS = {"solve": _solve, "validate": _validate, "verify": _verify, "report": _report, "workspace": _workspace,
+             "bench": _bench, "animate": _animate}
 
 
 class _Progress:

@@ -15,7 +15,8 @@ COLUMNS = [
 ]
 """The contract's leading columns of summary.csv, in order."""
 
-EXTRA_COLUMNS = ["min_clearance_arm_m", "clearance_link", "waypoint_error_m", "orientation_error_rad",
+EXTRA_COLUMNS = ["max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio",
+                 "min_clearance_arm_m", "clearance_link", "waypoint_error_m", "orientation_error_rad",
                  "joint_margin_rad", "peak_torque_Nm", "expected", "met_expected", "message"]
 
 
@@ -40,7 +41,7 @@ def rows_for(result, expected=None) -> list[dict]:
             "speedup": (result.baseline_s / d) if (d and result.baseline_s) else None,
             "solve_ms": o.solve_ms, "expected": exp, "met_expected": met, "baseline": o.baseline, "task": result.kind,
             "problem_message": result.message,
-            "message": "; ".join(r.violations[:3]) if (r is not None and r.violations) else o.message,
+            "message": "; ".join(r.messages[:3]) if (r is not None and r.violations) else o.message,
         }
         if r is not None:
             row.update(
@@ -52,6 +53,7 @@ def rows_for(result, expected=None) -> list[dict]:
                 joint_margin_rad=r.joint_margin_rad,
                 peak_torque_Nm=max(r.sizing.peak_torque), path_judged=r.path_judged,
             )
+            row.update(task_space_cells(r))
         rows.append(row)
     return rows
 
@@ -81,6 +83,26 @@ def feasible_label(row: dict) -> str:
     """``feasible``, or ``feasible in joint space, 62 mm off the lines`` for a baseline on a Cartesian task."""
     mm = off_path_mm(row)
     return "feasible" if mm is None else f"feasible in joint space, {mm:.0f} mm off the lines"
+
+
+def task_space_cells(report) -> dict:
+    """The task-space columns of a row: the three ratios and the largest tilt in [deg] (None where unset)."""
+    return {key: getattr(report, key, None)
+            for key in ("max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio", "max_tilt_deg")}
+
+
+def task_space_lines(group: list[dict]) -> list[str]:
+    """Lines under a problem's table: the largest liquid tilt in [deg] and the task-space ratios per planner."""
+    rows = [r for r in group if r.get("max_tilt_deg") is not None]
+    if not rows:
+        return []
+    names = (("max_tool_speed_ratio", "tool speed"), ("max_tool_acc_ratio", "tool acceleration"),
+             ("max_tilt_ratio", "tilt"))
+    out = ["Task space: the largest liquid tilt, and peak / limit of the task-space limits set:", ""]
+    for r in rows:
+        ratios = ", ".join(f"{words} {r[key]:.4f}" for key, words in names if r.get(key) is not None)
+        out.append(f"- {r['planner']}: largest tilt {r['max_tilt_deg']:.2f}°" + (f"; {ratios}" if ratios else ""))
+    return out + [""]
 
 
 def _cell(v) -> str:
@@ -146,7 +168,7 @@ def to_markdown(rows: list[dict]) -> str:
         failed = [r for r in group if r.get("message") and not r["feasible"]]
         shared = common_message([r["message"] for r in failed]) if len(failed) == len(group) else None
         notes = [f"- every planner: {shared}"] if shared else [f"- {r['planner']}: {r['message']}" for r in failed]
-        out += [""] + notes + ([""] if notes else [])
+        out += [""] + notes + ([""] if notes else []) + task_space_lines(group)
     return "\n".join(out) + "\n"
 
 

@@ -85,15 +85,15 @@ def test_outputs_name_paths_relative_to_the_working_directory(tmp_path, monkeypa
 
 
 def test_bench_quick_writes_its_own_files():
-    """`bench --quick` writes benchmarks-quick.*, never the committed benchmarks.md/.csv; git ignores them."""
+    """`bench --quick` writes benchmarks_quick.*, never the committed benchmarks.md/.csv; git ignores them."""
     from planner.bench.run import bench_files
 
-    assert [p.name for p in bench_files(Path("results"), quick=True)] == ["benchmarks-quick.md", "benchmarks-quick.csv"]
+    assert [p.name for p in bench_files(Path("results"), quick=True)] == ["benchmarks_quick.md", "benchmarks_quick.csv"]
     assert [p.name for p in bench_files(Path("results"))] == ["benchmarks.md", "benchmarks.csv"]
     if shutil.which("git") and (ROOT / ".git").exists():
-        ignored = subprocess.run(["git", "check-ignore", "results/benchmarks-quick.md", "results/benchmarks-quick.csv",
+        ignored = subprocess.run(["git", "check-ignore", "results/benchmarks_quick.md", "results/benchmarks_quick.csv",
                                   "out/summary.md"], cwd=ROOT, capture_output=True, text=True)
-        assert ignored.stdout.split() == ["results/benchmarks-quick.md", "results/benchmarks-quick.csv",
+        assert ignored.stdout.split() == ["results/benchmarks_quick.md", "results/benchmarks_quick.csv",
                                           "out/summary.md"]
 
 
