@@ -6,5 +6,5 @@ task:
   orientation: 0.17453292519943295  # pi/18
   grid: 25
 expected:
-  status: feasible
+  status: computed
   min_area_mm2: 63447  # today's 63511 mm^2 - 0.1 %

@@ -7,5 +7,5 @@ task:
   orientation: 0.0
   grid: 25
 expected:
-  status: feasible
+  status: computed
   min_area_mm2: 64976  # today's 65042 mm^2 - 0.1 %

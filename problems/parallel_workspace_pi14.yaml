@@ -8,5 +8,5 @@ task:
   grid: 25
   center: [251.14736709748726, 165.0]   # B + (0, 20) mm
 expected:
-  status: feasible
+  status: computed
   min_area_mm2: 61536  # today's 61598 mm^2 - 0.1 %
