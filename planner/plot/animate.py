@@ -18,6 +18,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from planner.errors import PlannerError
+from planner.plot.png import save_png
 from planner.plot.trajectory import planner_colour
 
 FPS = 20          # [1/s] frames per second of trajectory time: the animation runs in real time
@@ -102,7 +103,7 @@ def animate_folder(folder: Path, planner: str | None = None, out: Path | None = 
     anim.save(str(out), writer=writer, dpi=DPI)
     draw(len(times) - 1)  # the last frame: the whole trace
     png = out.with_suffix(".png")
-    fig.savefig(png, dpi=DPI)
+    save_png(fig, png, DPI)
     return out, png
 
 

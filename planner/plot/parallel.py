@@ -12,6 +12,7 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from planner.plot.png import save_png
 from planner.robot.parallel import Parallel3RRR
 from planner.robot.parallel_workspace import ParallelWorkspace
 
@@ -79,8 +80,7 @@ def plot_configuration(robot: Parallel3RRR, x: float, y: float, a: float, path: 
         ax.set_ylabel("y [mm]")
     fig.suptitle(title or f"{robot.name}: C = ({x:.1f}, {y:.1f}) mm, a = {a:.4f} rad ({np.degrees(a):.2f} deg)")
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
+    path = save_png(fig, path)
     return path
 
 
@@ -123,6 +123,5 @@ def plot_workspace(robot: Parallel3RRR, ws: ParallelWorkspace, path: Path, color
     ax.set_title(title or f"{robot.name}: workspace for a = {ws.orientation:.4f} rad, {ws.grid}x{ws.grid} grid\n"
                  f"{ws.n_feasible}/{ws.n_points} points, area {ws.area_mm2:.0f} mm^2", fontsize=10)
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
+    path = save_png(fig, path)
     return path

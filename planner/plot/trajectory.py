@@ -25,6 +25,7 @@ from matplotlib.ticker import MaxNLocator
 from scipy.spatial import cKDTree
 
 from planner.limits import Limits
+from planner.plot.png import save_png
 
 DPI = 110
 JOINT_MARGINS = {"left": 0.08, "right": 0.90, "top": 0.95, "bottom": 0.05, "hspace": 0.12}  # fixed: no tight_layout
@@ -59,10 +60,7 @@ def _save(fig: Figure, path: Path | str, rect: tuple | None = None, margins: dic
         fig.subplots_adjust(**margins)
     else:
         fig.tight_layout(rect=rect)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI)
-    return path
+    return save_png(fig, path, DPI)
 
 
 def _envelope(t: np.ndarray, y: np.ndarray, buckets: int = ENVELOPE_BUCKETS) -> tuple[np.ndarray, np.ndarray]:

@@ -9,6 +9,8 @@ import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
+from planner.plot.png import save_png
+
 
 def plot_workspace(ws, path: Path, max_points: int = 20000, seed: int = 0) -> Path:
     """Write the reachable points of a :class:`~planner.robot.workspace.Workspace` to a PNG.
@@ -53,6 +55,5 @@ def plot_workspace(ws, path: Path, max_points: int = 20000, seed: int = 0) -> Pa
     side.legend(loc="lower left")
     side.set_title(f"side view, {len(ws.points)} samples")
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path)
+    path = save_png(fig, path)
     return path
