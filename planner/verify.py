@@ -116,7 +116,7 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
     t, q, qd, qdd, _ = trajectory.sample(dt)
     # Segment boundaries are exact rest points: the waypoint check looks there as well as on the grid.
     tb = trajectory.boundaries()
-    rests = (tb, trajectory.evaluate(tb)[0])
+    rests = None if motion is None else (tb, trajectory.evaluate(tb)[0])
     return verify_samples(t, q, robot, limits, payload, motion, qd=qd, qdd=qdd, judge_jerk=judge_jerk,
                           judge_path=judge_path, dt=dt, path_tol=path_tol, rests=rests)
 
