@@ -7,7 +7,6 @@ problem files are invalid (the valid ones are still solved).
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from collections.abc import Callable
@@ -46,7 +45,8 @@ def _parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("solve", help="solve problem files and write tables, trajectories and plots")
     s.add_argument("paths", nargs="+", metavar="PATH", help="problem files or folders")
-    s.add_argument("--out", default="results", help="output folder (default: results/)")
+    s.add_argument("--out", default="out", help="output folder (default: out/, ignored by git; the committed "
+                   "results/ are regenerated with --out results/)")
     s.add_argument("--planners", help="comma-separated planner names, overriding the problems' lists")
     s.add_argument("--workers", type=_count(0), default=min(2, os.cpu_count() or 1),
                    help="local worker processes (0: in this process; default: up to 2)")
@@ -73,7 +73,14 @@ def _parser() -> argparse.ArgumentParser:
     w.add_argument("robot", help="model name or path")
     w.add_argument("--seed-ranges", action="store_true", help="the seed's +-90 deg plot ranges (its Figure 2)")
     w.add_argument("--samples", type=_count(2), default=15, help="samples per joint (at least 2)")
-    w.add_argument("--out", default="results/workspace", help="output folder")
+    w.add_argument("--out", default="out/workspace", help="output folder (default: out/workspace/)")
+
+    a = sub.add_parser("animate", help="an animation of the arm following a solved trajectory (GIF or MP4, + PNG)")
+    a.add_argument("dir", metavar="DIR", help="a problem folder written by solve, e.g. out/m_line")
+    a.add_argument("--planner", help="which trajectory (default: the fastest feasible)")
+    a.add_argument("--format", choices=("gif", "mp4"), default="gif", help="gif (default) or mp4 (needs ffmpeg)")
+    a.add_argument("--fps", type=_count(1), default=20, help="frames per second, in real time (default 20)")
+    a.add_argument("--out", help="the animation's path (default: DIR/animation_<planner>.<format>)")
 
     b = sub.add_parser("bench", help="benchmarks: write results/benchmarks.md and .csv")
     b.add_argument("--quick", action="store_true", help="a reduced run (under two minutes)")
@@ -129,6 +136,11 @@ def _solve(args) -> int:
     with _Progress(len(files)) as progress:
         batch = run_batch(files, args.out, planners, args.workers, args.scheduler, args.timeout, args.resume,
                           plots=not args.no_plots, progress=progress, compress=args.gzip)
+    if batch.interrupted:  # Ctrl-C: the finished problems' summary, no figure (it would take seconds)
+        write_summary(batch, args.out, plots=False)
+        print(f"planner: interrupted after {len(batch.met)}/{len(files)} problems; their summary is in "
+              f"{Path(args.out) / 'summary.md'}; add --resume to carry on", file=sys.stderr)
+        return batch.exit_code
     write_summary(batch, args.out, plots=not args.no_plots)
     if sys.stdout.isatty():
         _print_table(batch.rows)
@@ -154,7 +166,9 @@ def _validate(args) -> int:
     for f in files:
         try:
             p = load_problem(f)
-            print(f"{f}: ok ({p.task.kind}, robot {p.robot})")
+            seen = p.foreseen
+            print(f"{f}: ok ({p.task.kind}, robot {p.robot})" +
+                  ("" if seen is None else f": {seen.status}, as expected — {seen.field}: {seen.message}"))
         except ProblemFileError as e:
             bad += 1
             print(str(e), file=sys.stderr)
@@ -168,11 +182,17 @@ def _verify(args) -> int:
 
 
 def _report(args) -> int:
+    from planner.outputs import folder_rows
+
     d = Path(args.dir)
     md = d / "summary.md"
     if not md.exists():
-        print(f"planner: error: {md} does not exist (run planner solve ... --out {d})", file=sys.stderr)
-        return 2
+        if not folder_rows(d):
+            print(f"planner: error: {md} does not exist (run planner solve ... --out {d})", file=sys.stderr)
+            return 2
+        from planner.batch import BatchResult, write_summary
+
+        write_summary(BatchResult(), d, plots=False)  # from the problem folders (a run stopped before its summary)
     print(md.read_text())
     return 0
 
@@ -180,8 +200,41 @@ def _report(args) -> int:
 def _workspace(args) -> int:
     from planner.robot.workspace import run_workspace
 
-    summary = run_workspace(args.robot, args.seed_ranges, Path(args.out), args.samples)
-    print(json.dumps({k: summary[k] for k in ("robot", "ranges", "n_points", "extent", "files")}, indent=2))
+    out = Path(args.out)
+    summary = run_workspace(args.robot, args.seed_ranges, out, args.samples)
+    print(workspace_text(summary, out))
+    return 0
+
+
+def workspace_text(summary: dict, out: Path) -> str:
+    """A workspace summary for people: ranges, extent, reach, hull size and where the figure and numbers are."""
+    ext = summary["extent"]
+    ranges = "the seed's plot ranges (+-90 deg)" if summary["ranges"] == "seed" else "its joint limits"
+    fixed = summary["fixed_joints"]
+    held = ""
+    if fixed:
+        many = len(fixed) > 1
+        held = f"; joint{'s' if many else ''} {', '.join(map(str, fixed))} held ({'they do' if many else 'it does'} " \
+            "not move the tool point)"
+    sh = ", ".join(f"{v:.3g}" for v in ext["shoulder"])
+    size, what = summary["hull_size"], summary["hull_kind"]
+    unit = "m^3" if what == "volume" else "m^2"
+    lines = [f"{summary['robot']} workspace over {ranges}: {summary['n_points']} tool points, "
+             f"{summary['samples_per_joint']} samples per joint{held}",
+             *(f"  {axis}: {ext[axis][0]:+.3f} to {ext[axis][1]:+.3f} m" for axis in ("x", "y", "z")),
+             f"  reach from the shoulder ({sh}) m: {ext['min_reach']:.3f} to {ext['max_reach']:.3f} m",
+             f"  convex-hull {what}: {size:.3f} {unit} (an upper bound of the reachable {what})"]
+    if summary["files"]:
+        lines.append("figure and numbers: " + ", ".join(str(out / f) for f in summary["files"]))
+    return "\n".join(lines)
+
+
+def _animate(args) -> int:
+    from planner.plot.animate import animate_folder
+
+    anim, png = animate_folder(Path(args.dir), args.planner, None if args.out is None else Path(args.out),
+                               args.fps, args.format)
+    print(f"wrote {anim} ({anim.stat().st_size / 1e6:.2f} MB) and one frame as {png}")
     return 0
 
 
@@ -194,30 +247,44 @@ def _bench(args) -> int:
 
 
 def _print_table(rows: list[dict]) -> None:
-    """Per problem on a terminal: its status, the fastest feasible planner and its speed-up over the baseline."""
+    """Per problem on a terminal: its status, the fastest feasible planner with its duration and speed-up, and
+    where the limits include jerk, the fastest feasible trajectory that also holds it."""
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title="fastest feasible trajectory per problem")
-    for col, justify in (("problem", "left"), ("status", "left"), ("as expected", "left"), ("fastest", "left"),
-                         ("duration [s]", "right"), ("speed-up", "right")):
-        table.add_column(col, justify=justify)
+    from planner.report import off_path_mm
+    from planner.verify import RATIO_TOL
+
+    def timing(r: dict) -> str:
+        speed = f" ×{r['speedup']:.2f}" if r.get("speedup") else ""
+        mm = off_path_mm(r)
+        off = f", joint space, {mm:.0f} mm off the lines" if mm is not None else ""
+        return f"{r['planner']} {r['duration_s']:.3f} s{speed}{off}"
+
     problems: dict[str, list[dict]] = {}
     for r in rows:
         problems.setdefault(r["problem"], []).append(r)
+    table = Table(title="fastest feasible trajectory per problem (and within the jerk limit)")
+    table.add_column("problem", min_width=8)
+    for col in ("status", "as expected", "fastest"):
+        table.add_column(col, no_wrap=True)  # a narrow terminal shortens the problem names instead
     for name, group in problems.items():
         timed = [r for r in group if r.get("feasible") and r.get("duration_s") is not None]
         best = min(timed, key=lambda r: r["duration_s"]) if timed else None
+        smooth = [r for r in timed if r.get("max_jerk_ratio") is not None and r["max_jerk_ratio"] <= 1 + RATIO_TOL]
+        best_smooth = min(smooth, key=lambda r: r["duration_s"]) if smooth else None
         status = "feasible" if timed else group[0]["status"] if len(group) == 1 else "infeasible"
         met = all(r.get("met_expected", True) for r in group)
-        table.add_row(name, status, "yes" if met else "[bold red]no[/]", best["planner"] if best else "",
-                      f"{best['duration_s']:.3f}" if best else "",
-                      f"×{best['speedup']:.2f}" if best and best.get("speedup") else "")
+        expected = group[0].get("expected") or "feasible"
+        fastest = timing(best) if best else ""
+        if best_smooth is not None and best_smooth is not best:  # the robot has a jerk limit toppra ignores
+            fastest += f"\nwithin jerk: {best_smooth['planner']} {best_smooth['duration_s']:.3f} s"
+        table.add_row(name, status, "yes" if met else f"[bold red]no[/], expected {expected}", fastest)
     Console().print(table)
 
 
 _COMMANDS = {"solve": _solve, "validate": _validate, "verify": _verify, "report": _report, "workspace": _workspace,
-             "bench": _bench}
+             "bench": _bench, "animate": _animate}
 
 
 class _Progress:
@@ -243,8 +310,13 @@ class _Progress:
         self.count += 1
         name = outcome.get("name", Path(path).stem)
         status = outcome.get("status", "")
-        met = outcome.get("met")
-        mark = "" if met is None else (" ok" if met else " NOT as expected")
+        met, expected = outcome.get("met"), outcome.get("expected")
+        if met is None:
+            mark = ""
+        elif met:
+            mark = ", as expected"
+        else:
+            mark = f", expected {expected}" if expected and expected != status else ", NOT as expected"
         if self._bar is not None:
             self._bar.update(self._task, advance=1, description=f"{name}: {status}{mark}")
         else:
@@ -256,5 +328,19 @@ class _Progress:
         return False
 
 
+def console() -> None:
+    """The ``planner`` script: :func:`main`, and after Ctrl-C an exit without the interpreter's teardown.
+
+    Everything is written by then (the summary, the finished problem folders); unloading the back
+    ends (toppra, URDF parsing) would take another second or more.
+    """
+    code = main()
+    if code == 130:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    console()

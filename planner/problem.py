@@ -6,7 +6,9 @@ Every error names the file, the line and the field, e.g.
 
 from __future__ import annotations
 
+import difflib
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -69,15 +71,8 @@ def _waypoint_row(x: Any) -> Any:
     return x
 
 
-def _nonzero(x: list[float]) -> list[float]:
-    if math.hypot(*x) < 1e-9:
-        raise ValueError("the axis must not be zero")
-    return x
-
-
 Waypoint = Annotated[list[Finite], BeforeValidator(_waypoint_row)]
 Rpy = Annotated[list[Finite], _length(3, "[roll, pitch, yaw] in rad")]
-Axis = Annotated[list[Finite], _length(3, "[x, y, z]"), AfterValidator(_nonzero)]
 PerJoint = Positive | Annotated[list[Positive], Field(min_length=1)]
 
 
@@ -131,7 +126,7 @@ class Task(_Frozen):
     tool_pitch: Finite | None = None               # [rad] psi = q2 + q3 + q4; None: IK chooses
     tool_roll: Finite = 0.0                        # [rad] q5
     tool_orientation: Literal["free"] | Rpy | None = None  # [rad] line, free: held; R = Rz(yaw) Ry(pitch) Rx(roll)
-    tool_axis: Axis | None = None                  # line, free: base-frame direction the tool z-axis is held along
+    tool_axis: Direction | None = None                 # line, free: base-frame direction the tool z-axis is held along
     start_configuration: list[Finite] | None = None  # [rad] IK seed of the first waypoint; default the model's home
     stop_at_waypoints: bool = True                 # false: blend the corners
     blend_tolerance: Positive | None = None        # [m] largest deviation at a blended corner
@@ -175,7 +170,7 @@ class LimitsSpec(_Frozen):
     velocity: PerJoint | None = None      # [rad/s]
     acceleration: PerJoint | None = None  # [rad/s^2]
     jerk: PerJoint | None = None          # [rad/s^3]
-    torque: PerJoint | None = None        # [N m]; omitted: no torque bound
+    torque: PerJoint | None = None        # [N m]; omitted: the model's (if any); null: no torque bound
     tool_speed: Positive | None = None          # [m/s] |v| of the tool point
     tool_acceleration: Positive | None = None   # [m/s^2] |a| of the tool point
     liquid_tilt: Tilt | None = None             # [rad] tilt of a liquid's surface relative to its container
@@ -196,7 +191,8 @@ class Baseline(_Frozen):
 
 
 class Expected(_Frozen):
-    status: Literal["feasible", "unreachable", "infeasible", "invalid"]
+    # computed: an analysis task (workspace, dynamics) ran; feasible is accepted for it as an alias
+    status: Literal["feasible", "unreachable", "infeasible", "invalid", "computed"]
     max_duration: Positive | None = None  # [s] best feasible duration must not exceed this
     min_area_mm2: Positive | None = None  # [mm^2] a parallel_workspace's area must not fall below this
     message: str | None = None            # a substring the message must contain
@@ -250,11 +246,18 @@ class Problem(_Frozen):
     expected: Expected = Expected(status="feasible")  # omitted: the problem is expected to be feasible
     options: Options = Options()  # per-planner back-end options, e.g. {toppra: {grid: 800}}
     _source: str = PrivateAttr(default="")
+    _foreseen: Any = PrivateAttr(default=None)  # the expected outcome validate already sees (precheck.Finding)
 
     @property
     def source(self) -> str:
         """The file this problem was read from, or ""."""
         return self._source
+
+    @property
+    def foreseen(self):
+        """The :class:`~planner.precheck.Finding` that makes this problem end in its expected (unreachable,
+        infeasible) outcome, known without solving; or None."""
+        return self._foreseen
 
     def robot_model(self):
         """The robot (models/NAME.yaml or a path relative to the problem file)."""
@@ -280,8 +283,11 @@ def limits_for(problem: Problem, robot):
     from planner.limits import Limits
 
     lim = problem.limits
-    return Limits.from_robot(robot, task_limits_for(problem), velocity=lim.velocity, acceleration=lim.acceleration,
-                             jerk=lim.jerk, torque=lim.torque)
+    limits = Limits.from_robot(robot, task_limits_for(problem), velocity=lim.velocity,
+                               acceleration=lim.acceleration, jerk=lim.jerk, torque=lim.torque)
+    if "torque" in lim.model_fields_set and lim.torque is None:  # `torque: null` switches the model's bound off
+        limits = replace(limits, tau_max=None)
+    return limits
 
 
 def task_limits_for(problem: Problem):
@@ -311,12 +317,17 @@ def load_problem(path: str | Path) -> Problem:
     try:
         robot = problem.robot_model()
     except UnknownNameError as e:  # the name quoted with repr: a newline in it must not break the line
-        raise ProblemFileError(str(path), "robot", f"robot {e.name!r} does not exist. Available: "
+        close = difflib.get_close_matches(str(e.name), e.available, n=1)
+        hint = f"; did you mean `{close[0]}`?" if close else "."
+        raise ProblemFileError(str(path), "robot", f"robot {e.name!r} does not exist{hint} Available: "
                                f"{', '.join(e.available) or '(none)'}", lines.get(("robot",))) from None
     except PlannerError as e:
         raise ProblemFileError(str(path), "robot", f"bad model file: {e}", lines.get(("robot",))) from None
     _check_task(problem, path, lines)
     _check_against_robot(problem, robot, path, lines)
+    from planner.precheck import check
+
+    problem._foreseen = check(problem, robot, path, lines)  # reach, joint limits, blended reversals
     return problem
 
 
@@ -332,6 +343,10 @@ def _check_task(problem: Problem, path: Path, lines: dict) -> None:
         pts = [list(map(float, p)) for p in getattr(task, name)]
         if all(len(p) == len(pts[0]) and max(abs(a - b) for a, b in zip(p, pts[0])) <= 1e-12 for p in pts[1:]):
             fail(name, f"every waypoint is {pts[0]}: there is no motion to plan")
+    if problem.expected.status == "computed" and task.kind in ("free", "line", "bug2"):
+        raise ProblemFileError(str(path), "expected.status", "computed is the outcome of analysis tasks; a "
+                               f"{task.kind} task is feasible, unreachable, infeasible or invalid",
+                               lines.get(("expected", "status")) or lines.get(("expected",)))
     if problem.expected.min_area_mm2 is not None and task.kind != "parallel_workspace":
         raise ProblemFileError(str(path), "expected.min_area_mm2", f"only a parallel_workspace task has an area; "
                                f"this task is {task.kind}", lines.get(("expected", "min_area_mm2")))

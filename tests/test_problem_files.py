@@ -25,7 +25,8 @@ _JOINT_ROWS = "  joint_waypoints:\n    - [0.0, 0.5, -0.5, 0.0, 0.0]\n    - [0.5,
 # (name, old text, new text, line, field, message); the base is conftest.FREE_PROBLEM.
 CASES = [
     ("unknown key", "  acceleration: 7.0", "  acceleration: 7.0\n  speed: 3.0", 11, "limits.speed",
-     "unknown field; allowed: velocity, acceleration, jerk, torque, tool_speed, tool_acceleration, liquid_tilt"),
+     "unknown field; did you mean `tool_speed`? allowed: velocity, acceleration, jerk, torque, tool_speed, "
+     "tool_acceleration, liquid_tilt"),
     ("unknown top-level key", "planners:", "colour: red\nplanners:", 11, "colour",
      "unknown field; allowed: name, robot, task, limits, payload, obstacles, planners, baseline, expected, options"),
     ("misspelt task key", "  kind: free", "  kind: free\n  wayponts: []", 5, "task.wayponts", None),
@@ -78,7 +79,7 @@ CASES = [
      9, "task.tool_axis", "give task.tool_orientation or task.tool_axis, not both"),
     ("zero tool axis", _JOINT_ROWS,
      "  waypoints:\n    - [0.5, 0.0, 0.5]\n    - [0.6, 0.0, 0.5]\n  tool_axis: [0, 0, 0]\n", 8,
-     "task.tool_axis", "the axis must not be zero"),
+     "task.tool_axis", "must be a non-zero direction, got [0.0, 0.0, 0.0]"),
     ("tool orientation on joint waypoints", "  kind: free", "  kind: free\n  tool_orientation: [0, 0, 0]", 5,
      "task.tool_orientation", "applies to line tasks and free tasks with Cartesian waypoints, not to free with "
      "joint_waypoints"),
@@ -100,7 +101,7 @@ CASES = [
      "  waypoints:\n    - [0.0, 0.3, 0.45, 1.0]\n    - [0.0, 0.8, 0.45]\n", 6, "task.waypoints[0]",
      "expected 3 values [x, y, z] in m or 6 values [x, y, z, roll, pitch, yaw] (m, rad), got 4"),
     ("misspelt planner option", "planners:", "options: {toppra: {gird: 800}}\nplanners:", 11, "options.toppra.gird",
-     "unknown field; allowed: grid"),
+     "unknown field; did you mean `grid`? allowed: grid"),
     ("option of the wrong type", "planners:", "options: {topp_jerk: {grid: abc}}\nplanners:", 11,
      "options.topp_jerk.grid", None),
     ("malformed YAML", "velocity: 2.0", "velocity: 2.0: 3", 9, "",
