@@ -24,11 +24,11 @@ def test_every_problem_with_a_headline_number_pins_it():
 
 def test_a_result_beyond_the_pin_fails():
     """An area 1 mm^2 under min_area_mm2 fails, at it passes; a missing area fails too."""
-    res = SolveResult("p", "parallel_workspace", "feasible", "", {}, extras={"parallel": {"area_mm2": 64975.0}})
-    assert not res.met_expected(Expected(status="feasible", min_area_mm2=64976))[0]
-    assert res.met_expected(Expected(status="feasible", min_area_mm2=64975))[0]
-    bare = SolveResult("p", "parallel_workspace", "feasible", "", {})
-    met, why = bare.met_expected(Expected(status="feasible", min_area_mm2=1.0))
+    res = SolveResult("p", "parallel_workspace", "computed", "", {}, extras={"parallel": {"area_mm2": 64975.0}})
+    assert not res.met_expected(Expected(status="computed", min_area_mm2=64976))[0]
+    assert res.met_expected(Expected(status="computed", min_area_mm2=64975))[0]
+    bare = SolveResult("p", "parallel_workspace", "computed", "", {})
+    met, why = bare.met_expected(Expected(status="computed", min_area_mm2=1.0))
     assert not met and "area" in why
 
 
