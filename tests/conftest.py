@@ -70,8 +70,8 @@ def bad_problems(free_problem_text):
         cases = {
             # name: (file text, line, field, message)
             "bad_unknown_key": (base.replace("  acceleration: 7.0", "  acceleration: 7.0\n  speed: 3.0"), 11,
-                                "limits.speed", "unknown field; allowed: velocity, acceleration, jerk, torque, "
-                                "tool_speed, tool_acceleration, liquid_tilt"),
+                                "limits.speed", "unknown field; did you mean `tool_speed`? allowed: velocity, "
+                                "acceleration, jerk, torque, tool_speed, tool_acceleration, liquid_tilt"),
             "bad_wrong_type": (base.replace("velocity: 2.0", "velocity: fast"), 9, "limits.velocity",
                                "Input should be a valid number, unable to parse string as a number, got 'fast'"),
             "bad_negative": (base.replace("velocity: 2.0", "velocity: -2"), 9, "limits.velocity",

@@ -50,8 +50,8 @@ def test_did_you_mean_in_problem_files(tmp_path, change, line, message):
 
 def test_no_guess_for_a_word_unlike_any_field(tmp_path):
     """A field like none of the valid ones gets the list of fields only, no guess."""
-    path = line_problem(tmp_path, limits="limits:\n  speed: 3.0\n")
-    with pytest.raises(ProblemFileError, match=r"limits\.speed: unknown field; allowed: velocity") as e:
+    path = line_problem(tmp_path, limits="limits:\n  colour: 3.0\n")
+    with pytest.raises(ProblemFileError, match=r"limits\.colour: unknown field; allowed: velocity") as e:
         load_problem(path)
     assert "did you mean" not in str(e.value)
 

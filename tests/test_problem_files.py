@@ -25,7 +25,8 @@ _JOINT_ROWS = "  joint_waypoints:\n    - [0.0, 0.5, -0.5, 0.0, 0.0]\n    - [0.5,
 # (name, old text, new text, line, field, message); the base is conftest.FREE_PROBLEM.
 CASES = [
     ("unknown key", "  acceleration: 7.0", "  acceleration: 7.0\n  speed: 3.0", 11, "limits.speed",
-     "unknown field; allowed: velocity, acceleration, jerk, torque, tool_speed, tool_acceleration, liquid_tilt"),
+     "unknown field; did you mean `tool_speed`? allowed: velocity, acceleration, jerk, torque, tool_speed, "
+     "tool_acceleration, liquid_tilt"),
     ("unknown top-level key", "planners:", "colour: red\nplanners:", 11, "colour",
      "unknown field; allowed: name, robot, task, limits, payload, obstacles, planners, baseline, expected, options"),
     ("misspelt task key", "  kind: free", "  kind: free\n  wayponts: []", 5, "task.wayponts", None),
