@@ -73,10 +73,11 @@ class SolveResult:
         """Whether the result matches a problem's ``expected`` block, and why not."""
         if expected is None:  # a Problem always has one (default: feasible); None asks for nothing
             return True, ""
-        wanted = expected.status
-        if wanted == "feasible" and self.kind not in TRAJECTORY_TASKS:  # the older name of an analysis's outcome
-            wanted = "computed"
-        if self.status != wanted:
+        def outcome(status: str) -> str:  # feasible: the older name of an analysis's computed
+            return "computed" if status == "feasible" and self.kind not in TRAJECTORY_TASKS else status
+
+        wanted = outcome(expected.status)
+        if outcome(self.status) != wanted:
             return False, f"expected {wanted}, got {self.status}: {self.message}"
         if expected.message and expected.message not in self.message:
             return False, f"expected the message to contain {expected.message!r}, got {self.message!r}"

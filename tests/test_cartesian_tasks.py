@@ -56,9 +56,10 @@ def test_planar3r_cartesian_free_solves(tmp_path):
 
 
 def test_planar3r_line_out_of_reach(tmp_path):
-    """A waypoint beyond planar3r's 1.2 m reach is unreachable in generic words (no shoulder, no L1 + L2 + L3)."""
+    """A waypoint beyond planar3r's 1.2 m reach is unreachable in generic words (no shoulder, no L1 + L2 + L3).
+    (Expected so: without it the file is invalid, as validate reports.)"""
     path = _write(tmp_path, "robot: planar3r\ntask:\n  kind: line\n  waypoints:\n    - [0.9, 0.2, 0.0]\n"
-                            "    - [1.5, 0.2, 0.0]\nplanners: [toppra]\n")
+                            "    - [1.5, 0.2, 0.0]\nplanners: [toppra]\nexpected: {status: unreachable}\n")
     res = solve(load_problem(path))
     assert res.status == "unreachable"
     assert "point 2 (1.5, 0.2, 0)" in res.message and "from the first joint" in res.message
