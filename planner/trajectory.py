@@ -10,10 +10,20 @@ q_dot = q' s_dot, q_ddot = q'' s_dot^2 + q' s_ddot, q_dddot = q''' s_dot^3 + 3 q
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 
 from planner.ppoly import PPoly
+
+
+class _Path(Protocol):
+    """What a segment needs of a geometric path (:class:`~planner.paths.base.GeometricPath`)."""
+
+    @property
+    def length(self) -> float: ...
+
+    def eval(self, s: np.ndarray, order: int = 0) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -45,7 +55,7 @@ class PathSegment:
         s_of_t: ``PPoly`` s(t), t from 0 to ``duration`` in [s], s from 0 to ``path.length``.
     """
 
-    path: object
+    path: _Path
     s_of_t: PPoly
 
     @property
@@ -95,7 +105,7 @@ class Trajectory:
         t = np.atleast_1d(np.asarray(t, float))
         bounds = self.boundaries()
         idx = np.clip(np.searchsorted(bounds, t, side="right") - 1, 0, len(self.segments) - 1)
-        out = None
+        out: list[np.ndarray] | None = None
         for k, seg in enumerate(self.segments):
             mask = idx == k
             if not mask.any():
@@ -105,7 +115,11 @@ class Trajectory:
                 out = [np.empty((len(t), v.shape[1])) for v in vals]
             for o, v in zip(out, vals):
                 o[mask] = v
-        return tuple(out)
+        if out is None:
+            raise ValueError("no segment covers the times: the trajectory has no segments or no times")
+        q, qd, qdd, qddd = out
+        return q, qd, qdd, qddd
+
 
     def sample(self, dt: float = 1e-3) -> tuple[np.ndarray, ...]:
         """Uniform samples every ``dt`` [s], the end time included: (t, q, qd, qdd, qddd).

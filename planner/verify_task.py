@@ -55,7 +55,8 @@ def check_task_space(robot, lim: TaskLimits | None, t: np.ndarray, q: np.ndarray
         q, qd, qdd: Sampled joint positions, velocities, accelerations. Shape (N, n).
         tol: A ratio above 1 + tol is a violation.
     """
-    out = {"max_tool_speed_ratio": None, "max_tool_acc_ratio": None, "max_tilt_ratio": None, "max_tilt_deg": None}
+    out: dict[str, float | None] = {"max_tool_speed_ratio": None,
+ "max_tool_acc_ratio": None, "max_tilt_ratio": None, "max_tilt_deg": None}
     if lim is None:
         return out, []
     v, a, c = tool_motion(robot, q, qd, qdd, lim.container_axis)

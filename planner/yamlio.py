@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -101,14 +101,16 @@ def _key_text(x: Any) -> str:
     return x if x and x.isprintable() and x.strip() == x else repr(x)
 
 
-def _most_specific(errors: list[dict]) -> tuple[dict, tuple]:
+def _most_specific(errors: Sequence[Mapping[str, Any]]) -> tuple[Mapping[str, Any], tuple]:
+
     """The first error and its location, or a deeper one at the same place.
 
     A union (``2.0`` or ``[1, 2, 3]``) reports one error per member: for ``[1, -2]`` the scalar
     member's "not a number" comes first, but the list member's ``[1]: must be positive`` is the
     one that says what is wrong.
     """
-    def loc_of(err: dict) -> tuple:
+    def loc_of(err: Mapping[str, Any]) -> tuple:
+
         loc = tuple(x for x in err["loc"] if not (isinstance(x, str) and x.startswith("function-")))
         return _strip_union_tags(loc)
 

@@ -8,18 +8,25 @@ at every s, shape (N, n).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from planner.ppoly import cubic_spline
+from planner.ppoly import PPoly, cubic_spline
 
 
 class GeometricPath:
     """Interface: ``length`` [path units], ``dof``, ``eval(s, order)``, ``waypoints`` (joint, (k, n))."""
 
-    length: float
-    dof: int
+    @property
+    def length(self) -> float:  # pragma: no cover - interface
+        """Path length in [path units]."""
+        raise NotImplementedError
+
+    @property
+    def dof(self) -> int:  # pragma: no cover - interface
+        """Number of joints."""
+        raise NotImplementedError
 
     def eval(self, s, order: int = 0) -> np.ndarray:  # pragma: no cover - interface
         raise NotImplementedError
@@ -75,8 +82,10 @@ class SplinePath(GeometricPath):
 
     s_knots: np.ndarray
     q_knots: np.ndarray
+    _spline: PPoly = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
+
         object.__setattr__(self, "_spline", cubic_spline(self.s_knots, self.q_knots, "not-a-knot"))
 
     @property

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -130,8 +131,9 @@ class _Scene:
                 if delta < d_switch:
                     d_switch, j_switch = delta, j
             crossings = []
-            if self.chords[i] is not None:
-                for t_c in sorted(set(self.chords[i])):
+            chord = self.chords[i]
+            if chord is not None:
+                for t_c in sorted(set(chord)):
                     q = self.at(t_c)
                     crossings.append((self._delta(math.atan2(*(q - C[i])[::-1]), phi, tol_ang), t_c, q))
             for delta, t_c, q in sorted(crossings, key=lambda e: e[0]):
@@ -206,7 +208,7 @@ def plan_bug2(start: ArrayLike, goal: ArrayLike, circles: Sequence[Circle], clea
     inflated = radii + clearance
     for name, p in (("start", m1), ("goal", m2)):
         dist = np.hypot(*(p - centres).T)
-        for k in np.flatnonzero(dist < inflated - TOL):
+        for k in np.flatnonzero(dist < inflated - TOL).tolist():
             raise ObstacleError(
                 f"{name} {fmt_point(p)} lies inside pillar {k} (centre {fmt_point(centres[k])}, radius {radii[k]:.6g} "
                 f"+ clearance {clearance:.6g} m; {dist[k]:.6g} m from the centre)", obstacle=int(k))
@@ -234,13 +236,13 @@ def plan_bug2(start: ArrayLike, goal: ArrayLike, circles: Sequence[Circle], clea
         try:
             walked, t, visited = scene.walk(i, t_hit)
         except _Trapped as e:
-            pillars = [keep[j] for j in e.visited]
+            trapped = [keep[j] for j in e.visited]
             other = "right" if turn == "left" else "left"
             raise UnreachableGoalError(
                 f"goal {fmt_point(m2)} is unreachable from start {fmt_point(m1)}: walking {turn} around pillars "
-                f"{pillars} (clearance {clearance:.6g} m) from hit point {fmt_point(h)} comes back to it without a "
+                f"{trapped} (clearance {clearance:.6g} m) from hit point {fmt_point(h)} comes back to it without a "
                 f"leave point on the m-line, so these pillars separate start from goal (turning {other} cannot help)",
-                pillars, h, m2, turn) from None
+                trapped, h, m2, turn) from None
         walked = [(j, th, sw) for j, th, sw in walked if scene.R[j] * abs(sw) > TOL]  # drop switches in place
         if not walked:
             raise PlannerError(f"Bug2 detour at {fmt_point(h)} has no arc longer than {TOL} m")
@@ -256,7 +258,8 @@ def plan_bug2(start: ArrayLike, goal: ArrayLike, circles: Sequence[Circle], clea
     path = Bug2Path(m1, m2, tuple(prims), (), turn, clearance)
     found = []
     for pillars, j0, j1, h, q in detours:
-        bypass, s_by = _bypass(prims[j0:j1], m1, scene.u)
+        bypass, s_by = _bypass(cast("list[Arc]", prims[j0:j1]), m1, scene.u)  # a detour's primitives are arcs
+
         found.append(Detour(pillars, h, bypass, q, path.breaks[j0], path.breaks[j0] + s_by, path.breaks[j1]))
     return Bug2Path(m1, m2, tuple(prims), tuple(found), turn, clearance)
 

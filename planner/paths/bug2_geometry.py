@@ -252,7 +252,9 @@ class Bug2Path:
             t_in, t_out = a.eval(np.array([a.length]), 1)[0], b.eval(np.array([0.0]), 1)[0]
             angle = math.atan2(t_in[0] * t_out[1] - t_in[1] * t_out[0], float(t_in @ t_out))
             if abs(angle) > ANGLE_TOL:
-                kind = ("switch" if isinstance(a, Arc) else "hit") if isinstance(b, Arc) else "leave"
+                kind: Literal["hit", "leave", "switch"] = (
+                    ("switch" if isinstance(a, Arc) else "hit") if isinstance(b, Arc) else "leave")
+
                 out.append(Corner(float(self.breaks[k]), b.start, angle, kind))
         return tuple(out)
 

@@ -69,14 +69,15 @@ class ToolTask:
         held = self.held_rotation
         if held is not None:
             return np.broadcast_to(held, (len(s), 3, 3))
-        key_s, key_R, s0 = [], [], 0.0
+        key_list: list[float] = []
+        key_R, s0 = [], 0.0
         for prim in curve.primitives:
             if hasattr(prim, "p0") and hasattr(prim, "p1"):  # a line: orientation from its waypoint segment
                 for x, sx in ((prim.p0, s0), (prim.p1, s0 + prim.length)):
-                    key_s.append(sx)
+                    key_list.append(sx)
                     key_R.append(self._on_polyline(x, prim))
             s0 += prim.length
-        key_s = np.array(key_s)
+        key_s = np.array(key_list)
         out = np.empty((len(s), 3, 3))
         idx = np.clip(np.searchsorted(key_s, s, side="right") - 1, 0, len(key_s) - 2)
         for i in np.unique(idx):
@@ -88,8 +89,11 @@ class ToolTask:
 
     def _on_polyline(self, x: np.ndarray, line) -> np.ndarray:
         """Slerped waypoint orientation at a point x of the waypoint segment that contains ``line``."""
+        if self.rotations is None:
+            raise ValueError("a tool path without rotations has no waypoint orientations")
         P = self.points
         d = (line.p1 - line.p0) / max(line.length, 1e-300)
+
         best, R = np.inf, self.rotations[0]
         for i in range(len(P) - 1):
             seg = P[i + 1] - P[i]

@@ -32,6 +32,12 @@ def as_rotation(orientation) -> np.ndarray | None:
 class ArmIK:
     """IK methods of a serial arm (needs ``n_joints``, ``q_min``, ``q_max``, ``home``, ``fk``, ``_ik_kind``)."""
 
+    name: str
+    n_joints: int
+    home: np.ndarray
+    _ik_kind: str
+
+
     @property
     def ik_orients(self) -> bool:
         """Whether the arm's own IK takes a tool pitch and roll (the analytic Lynxmotion IK)."""

@@ -227,7 +227,10 @@ class LynxmotionIK:
         for p in points:
             psis, s = self.pitch_scores(p, n=n)
             worst = s if worst is None else np.minimum(worst, s)
+        if worst is None:
+            raise ValueError("choose_common_pitch: no points")
         for branches in ((0, 1), (2, 3)):
+
             w = worst[:, branches]
             if np.isfinite(w).any():
                 k, b = np.unravel_index(int(np.argmax(w)), w.shape)

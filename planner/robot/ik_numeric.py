@@ -153,7 +153,8 @@ class NumericIK:
         rank = int(np.sum(s > 1e-9 * max(s[0], 1.0)))
         self.plane_basis = u[:, :rank]
         if rank < 3:
-            self.plane_normal = u[:, -1]
+            self.plane_normal: np.ndarray | None = u[:, -1]
+
             self._plane_offset = float(self.plane_normal @ robot.fk(self.mid)[:3, 3])
         else:
             self.plane_normal = None

@@ -18,6 +18,8 @@ workspace, a joint limit, or a singularity (the task Jacobian's smallest singula
 
 from __future__ import annotations
 
+from typing import Any
+
 import casadi as ca
 import numpy as np
 
@@ -38,8 +40,9 @@ def _fmt(p) -> str:
 
 def _cholesky_solver(A, m: int):
     """x = A^-1 b for a symmetric positive definite SX matrix A (m, m), by one symbolic Cholesky factorisation."""
-    L = [[None] * m for _ in range(m)]
-    inv_d = [None] * m
+    L: list[list[Any]] = [[None] * m for _ in range(m)]
+    inv_d: list[Any] = [None] * m
+
     for j in range(m):
         d = A[j, j] - sum((L[j][k] ** 2 for k in range(j)), ca.SX(0))
         L[j][j] = ca.sqrt(d)

@@ -6,9 +6,12 @@ A DH model file, a URDF model file or a bare URDF all load into an object satisf
 
 from __future__ import annotations
 
-from typing import Literal, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Literal, Protocol, runtime_checkable
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from planner.robot.chain import Payload
 
 JointType = Literal["revolute", "continuous", "prismatic"]
 
@@ -43,7 +46,9 @@ class SerialArm(Protocol):
     tau_max: np.ndarray | None
     home: np.ndarray
     tool_pose: np.ndarray
+    payload: float | Payload
     gravity: np.ndarray
+
 
     def fk(self, q) -> np.ndarray:
         """Tool frame in the base frame. q: shape (n,) -> homogeneous transform, shape (4, 4)."""

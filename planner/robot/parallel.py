@@ -32,7 +32,7 @@ import numpy as np
 from planner.errors import UnreachableError
 from planner.robot.spec import Parallel3RRRSpec
 
-MODES: tuple[tuple[int, int, int], ...] = tuple(itertools.product((1, -1), repeat=3))
+MODES: tuple[tuple[int, int, int], ...] = tuple(itertools.product((1, -1), (1, -1), (1, -1)))
 """The 8 working modes as elbow signs (sigma_1, sigma_2, sigma_3), in the order of ``ik``:
 (+,+,+), (+,+,-), (+,-,+), (+,-,-), (-,+,+), ... (the seed's Listing 5 ``combos`` order)."""
 
@@ -356,7 +356,8 @@ class Parallel3RRR:
                 pose = self._newton(np.array([start[0] * scale, start[1] * scale, a0]), M)
                 if not np.all(np.isfinite(pose)):
                     continue
-                if np.max(np.abs(self.constraint_residuals(*pose, theta=np.asarray(theta, float)))) > tol:
+                if np.max(np.abs(self.constraint_residuals(pose[0], pose[1], pose[2], np.asarray(theta, float)))) > tol:
+
                     continue
                 pose[2] = float(_wrap(pose[2]))
                 if not any(np.max(np.abs(pose[:2] - f[:2])) < 1e-6 and abs(_wrap(pose[2] - f[2])) < 1e-6

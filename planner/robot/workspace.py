@@ -93,7 +93,8 @@ def extent_of(points: np.ndarray, shoulder: np.ndarray) -> WorkspaceExtent:
     r = np.linalg.norm(points - shoulder, axis=1)
     lo, hi = points.min(axis=0), points.max(axis=0)
     return WorkspaceExtent(
-        shoulder=tuple(float(v) + 0.0 for v in shoulder),
+        shoulder=(float(shoulder[0]) + 0.0, float(shoulder[1]) + 0.0, float(shoulder[2]) + 0.0),
+
         max_reach=float(r.max()),
         min_reach=float(r.min()),
         x=(float(lo[0]), float(hi[0])),
