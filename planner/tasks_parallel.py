@@ -4,6 +4,7 @@ refinement, the working modes at one configuration, and their figures."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -49,7 +50,8 @@ def run_parallel_workspace(robot: Parallel3RRR, orientation: float, grid: int, o
         config["modes"] = [_mode_record(robot, x, y, orientation, s, t) for s, t in robot.ik_modes(x, y, orientation)]
     except UnreachableError as e:
         config.update(reachable=False, error=str(e))
-    result = {
+    result: dict[str, Any] = {
+
         "robot": robot.name,
         "orientation_rad": float(orientation),
         "orientation_deg": float(np.degrees(orientation)),

@@ -149,7 +149,7 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
     source = "claimed" if all(claimed) else "positions" if not any(claimed) else "partly claimed"
     qd = qd_fd if qd is None else qd
     qdd = qdd_fd if qdd is None else qdd
-    viol: list[Violation] = []
+    viol: list[Violation | str] = []  # str: the task-space checks' violations, not yet typed
 
     v_ratio, a_ratio, j_ratio, mismatch = _rates(t, d, qd, qdd, limits, delta, claimed, judge_jerk, viol)
     continuity = _continuity(t, d, qd, qdd, viol)
@@ -314,7 +314,9 @@ def _orientation(rests, robot, q, qd, t, motion, judged: bool, viol: list) -> fl
         w = np.stack([M[:, 2, 1] - M[:, 1, 2], M[:, 0, 2] - M[:, 2, 0], M[:, 1, 0] - M[:, 0, 1]], axis=1)
         err = np.arctan2(0.5 * np.linalg.norm(w, axis=1), 0.5 * (np.trace(M, axis1=1, axis2=2) - 1.0))
     else:
-        z, a = R[:, :, 2], np.asarray(axis, float) / np.linalg.norm(axis)
+        z, a = R[:, :, 2], np.asarray(axis, float)
+        a = a / np.linalg.norm(a)
+
         err = np.arctan2(np.linalg.norm(np.cross(z, a), axis=1), z @ a)
     k = int(np.argmax(err))
     if judged and err[k] > ORIENTATION_TOL:

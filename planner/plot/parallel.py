@@ -47,7 +47,7 @@ def plot_configuration(robot: Parallel3RRR, x: float, y: float, a: float, path: 
     Raises:
         UnreachableError: the pose is outside the workspace (from :meth:`Parallel3RRR.ik_modes`).
     """
-    available = dict(robot.ik_modes(x, y, a))
+    available: dict[tuple[int, ...], np.ndarray] = dict(robot.ik_modes(x, y, a))
     fig = Figure(figsize=(5.2 * len(modes), 5.4), dpi=110)
     FigureCanvasAgg(fig)
     for k, signs in enumerate(modes):
@@ -64,8 +64,9 @@ def plot_configuration(robot: Parallel3RRR, x: float, y: float, a: float, path: 
                 ax.plot(*np.array([leg.elbows[i], plat[i]]).T, "-o", lw=2, color=_LINK, ms=4, alpha=0.6, zorder=3)
         ax.plot(x, y, "r+", ms=10, mew=2, zorder=5)
         label = "(" + ",".join(_SIGN[int(s)] for s in signs) + ")"
-        if leg is not None:
+        if theta is not None:
             sing = robot.singularity(x, y, a, theta)
+
             deg = ", ".join(f"{v:.1f}" for v in np.degrees(theta))
             ax.set_title(f"elbows {label}: theta = ({deg}) deg\nsingularity distance I {sing.type1:.2f}, "
                          f"II {sing.type2:.2f}", fontsize=9)

@@ -82,7 +82,8 @@ def tool_coefficients(robot, q, dq, ddq, axis) -> ToolCoefficients:
 def path_coefficients(robot, path, s, axis) -> ToolCoefficients:
     """p(s), p_s, p_ss and c(s) along ``path`` at path positions ``s`` (N,)."""
     s = np.atleast_1d(np.asarray(s, float))
-    return tool_coefficients(robot, *(path.eval(s, k) for k in range(3)), axis)
+    q, dq, ddq = (path.eval(s, k) for k in range(3))
+    return tool_coefficients(robot, q, dq, ddq, axis)
 
 
 def tilt_angle(e: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -95,14 +96,14 @@ def tilt_angle(e: np.ndarray, c: np.ndarray) -> np.ndarray:
 def ratios(lim: TaskLimits, v: np.ndarray, a: np.ndarray, c: np.ndarray, gravity: np.ndarray) -> dict:
     """|v| / v_max, |a| / a_max and tilt / theta at every sample (each (N,), or None where no limit is set),
     and the tilt itself in [rad]."""
-    out = {"tool_speed": None, "tool_acc": None, "tilt": None}
+    out: dict[str, np.ndarray | None] = {"tool_speed": None, "tool_acc": None, "tilt": None}
     if lim.tool_speed is not None:
         out["tool_speed"] = np.linalg.norm(v, axis=1) / lim.tool_speed
     if lim.tool_acceleration is not None:
         out["tool_acc"] = np.linalg.norm(a, axis=1) / lim.tool_acceleration
-    out["tilt_rad"] = tilt_angle(a - gravity, c)
+    out["tilt_rad"] = tilt = tilt_angle(a - gravity, c)
     if lim.liquid_tilt is not None:
-        out["tilt"] = out["tilt_rad"] / lim.liquid_tilt
+        out["tilt"] = tilt / lim.liquid_tilt
     return out
 
 
@@ -168,7 +169,8 @@ def cone_rows(coef: ToolCoefficients, lim: TaskLimits, gravity: np.ndarray, scal
         parts.append(tuple(r / size for r in rows))
     if not parts:
         return np.zeros((N, 0)), np.zeros((N, 0)), np.zeros((N, 0))
-    return tuple(np.hstack([p[i] for p in parts]) for i in range(3))
+    A_u, A_x, C = (np.hstack([p[i] for p in parts]) for i in range(3))
+    return A_u, A_x, C
 
 
 def essential_rows(a_u: np.ndarray, a_x: np.ndarray, c: np.ndarray, u_max: np.ndarray | None = None,
@@ -234,7 +236,8 @@ def time_scale(lim: TaskLimits, v: np.ndarray, a: np.ndarray, c: np.ndarray, gra
         k = max(k, float(r["tool_speed"].max()))
     if r["tool_acc"] is not None:
         k = max(k, float(np.sqrt(r["tool_acc"].max())))
-    if r["tilt"] is not None and r["tilt"].max() > 1.0:
+    if lim.liquid_tilt is not None and r["tilt"] is not None and r["tilt"].max() > 1.0:
+
         bad = r["tilt"] > 1.0
         lam = tilt_lambda_max(a[bad], c[bad], gravity, lim.liquid_tilt)
         k = max(k, float(1.0 / np.sqrt(max(lam.min(), 1e-300))))
