@@ -51,7 +51,6 @@ def run_parallel_workspace(robot: Parallel3RRR, orientation: float, grid: int, o
     except UnreachableError as e:
         config.update(reachable=False, error=str(e))
     result: dict[str, Any] = {
-
         "robot": robot.name,
         "orientation_rad": float(orientation),
         "orientation_deg": float(np.degrees(orientation)),

@@ -120,7 +120,6 @@ class Trajectory:
         q, qd, qdd, qddd = out
         return q, qd, qdd, qddd
 
-
     def sample(self, dt: float = 1e-3) -> tuple[np.ndarray, ...]:
         """Uniform samples every ``dt`` [s], the end time included: (t, q, qd, qdd, qddd).
 

@@ -316,7 +316,6 @@ def _orientation(rests, robot, q, qd, t, motion, judged: bool, viol: list) -> fl
     else:
         z, a = R[:, :, 2], np.asarray(axis, float)
         a = a / np.linalg.norm(a)
-
         err = np.arctan2(np.linalg.norm(np.cross(z, a), axis=1), z @ a)
     k = int(np.argmax(err))
     if judged and err[k] > ORIENTATION_TOL:

@@ -56,7 +56,7 @@ def check_task_space(robot, lim: TaskLimits | None, t: np.ndarray, q: np.ndarray
         tol: A ratio above 1 + tol is a violation.
     """
     out: dict[str, float | None] = {"max_tool_speed_ratio": None,
- "max_tool_acc_ratio": None, "max_tilt_ratio": None, "max_tilt_deg": None}
+                                   "max_tool_acc_ratio": None, "max_tilt_ratio": None, "max_tilt_deg": None}
     if lim is None:
         return out, []
     v, a, c = tool_motion(robot, q, qd, qdd, lim.container_axis)

@@ -102,7 +102,6 @@ def _key_text(x: Any) -> str:
 
 
 def _most_specific(errors: Sequence[Mapping[str, Any]]) -> tuple[Mapping[str, Any], tuple]:
-
     """The first error and its location, or a deeper one at the same place.
 
     A union (``2.0`` or ``[1, 2, 3]``) reports one error per member: for ``[1, -2]`` the scalar
@@ -110,7 +109,6 @@ def _most_specific(errors: Sequence[Mapping[str, Any]]) -> tuple[Mapping[str, An
     one that says what is wrong.
     """
     def loc_of(err: Mapping[str, Any]) -> tuple:
-
         loc = tuple(x for x in err["loc"] if not (isinstance(x, str) and x.startswith("function-")))
         return _strip_union_tags(loc)
 

@@ -85,7 +85,6 @@ class SplinePath(GeometricPath):
     _spline: PPoly = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-
         object.__setattr__(self, "_spline", cubic_spline(self.s_knots, self.q_knots, "not-a-knot"))
 
     @property

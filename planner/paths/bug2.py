@@ -259,7 +259,6 @@ def plan_bug2(start: ArrayLike, goal: ArrayLike, circles: Sequence[Circle], clea
     found = []
     for pillars, j0, j1, h, q in detours:
         bypass, s_by = _bypass(cast("list[Arc]", prims[j0:j1]), m1, scene.u)  # a detour's primitives are arcs
-
         found.append(Detour(pillars, h, bypass, q, path.breaks[j0], path.breaks[j0] + s_by, path.breaks[j1]))
     return Bug2Path(m1, m2, tuple(prims), tuple(found), turn, clearance)
 

@@ -254,7 +254,6 @@ class Bug2Path:
             if abs(angle) > ANGLE_TOL:
                 kind: Literal["hit", "leave", "switch"] = (
                     ("switch" if isinstance(a, Arc) else "hit") if isinstance(b, Arc) else "leave")
-
                 out.append(Corner(float(self.breaks[k]), b.start, angle, kind))
         return tuple(out)
 

@@ -76,7 +76,9 @@ class Curve:
 
     def sample(self, ds: float) -> tuple[np.ndarray, np.ndarray]:
         """Points (N, 3) in [m] and their arc lengths s (N,), every primitive's ends included."""
-        pts, ss, s0 = [], [], 0.0
+        pts: list[np.ndarray] = []
+        ss: list[np.ndarray] = []
+        s0 = 0.0
         for prim in self.primitives:
             L = prim.length
             if L <= 0:

@@ -114,7 +114,7 @@ def ik_waypoints(robot, points: np.ndarray, pitch: float | None, q_start: np.nda
     return np.array(Q), pitches, notes
 
 
-def _tool_waypoints(robot, P: np.ndarray, q_start, tool) -> tuple[np.ndarray, list[None], list[str]]:
+def _tool_waypoints(robot, P: np.ndarray, q_start, tool) -> tuple[np.ndarray, list[float | None], list[str]]:
     """IK of each waypoint's position and orientation or axis, seeded by the previous configuration."""
     Q: list[np.ndarray] = []
     q_prev = robot.home if q_start is None else np.asarray(q_start, float)
@@ -127,7 +127,8 @@ def _tool_waypoints(robot, P: np.ndarray, q_start, tool) -> tuple[np.ndarray, li
         q = min(sols, key=lambda c: float(np.sum((c - q_prev) ** 2)))
         Q.append(q)
         q_prev = q
-    return np.array(Q), [None] * len(P), [tool.why] if tool.why else []
+    no_pitch: list[float | None] = [None] * len(P)
+    return np.array(Q), no_pitch, [tool.why] if tool.why else []
 
 
 def reach_check(robot, points: np.ndarray) -> None:
@@ -197,7 +198,8 @@ def line_motion(robot, points: np.ndarray, pitch: float | None, stop_at_waypoint
             f"waypoint 2 {_fmt(P[1])} without stopping (the velocity would jump there); set blend_tolerance "
             "(m) or stop_at_waypoints: true", segment=2, point=P[1])
     curve, devs = blend_polyline(P, blend_tolerance)
-    if pitches[0] is not None and any(abs(p - pitches[0]) > 1e-12 for p in pitches):
+    p0 = pitches[0]
+    if p0 is not None and any(p is not None and abs(p - p0) > 1e-12 for p in pitches):
         raise PathError("blended corners need one tool pitch along the path; give task.tool_pitch")
     seg = joint_path(robot, curve, pitches[0], pitches[-1], Qw[0], segment=1, ds=ds)
     ref, _ = curve.sample(0.5e-3)

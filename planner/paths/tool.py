@@ -93,7 +93,6 @@ class ToolTask:
             raise ValueError("a tool path without rotations has no waypoint orientations")
         P = self.points
         d = (line.p1 - line.p0) / max(line.length, 1e-300)
-
         best, R = np.inf, self.rotations[0]
         for i in range(len(P) - 1):
             seg = P[i + 1] - P[i]

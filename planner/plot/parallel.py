@@ -66,7 +66,6 @@ def plot_configuration(robot: Parallel3RRR, x: float, y: float, a: float, path: 
         label = "(" + ",".join(_SIGN[int(s)] for s in signs) + ")"
         if theta is not None:
             sing = robot.singularity(x, y, a, theta)
-
             deg = ", ".join(f"{v:.1f}" for v in np.degrees(theta))
             ax.set_title(f"elbows {label}: theta = ({deg}) deg\nsingularity distance I {sing.type1:.2f}, "
                          f"II {sing.type2:.2f}", fontsize=9)

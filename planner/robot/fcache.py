@@ -37,7 +37,6 @@ def cache_key(*parts: object) -> str:
     """A hash of ``parts`` (pickled), the CasADi version and the builder modules' source."""
     h = hashlib.sha256()
     h.update(ca.__version__.encode())  # type: ignore[attr-defined]  # set at import; casadi does not declare it
-
     here = Path(__file__).resolve().parent
     for name in _BUILDERS:
         f = here / name

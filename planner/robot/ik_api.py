@@ -37,7 +37,6 @@ class ArmIK:
     home: np.ndarray
     _ik_kind: str
 
-
     @property
     def ik_orients(self) -> bool:
         """Whether the arm's own IK takes a tool pitch and roll (the analytic Lynxmotion IK)."""

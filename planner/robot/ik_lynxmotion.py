@@ -230,7 +230,6 @@ class LynxmotionIK:
         if worst is None:
             raise ValueError("choose_common_pitch: no points")
         for branches in ((0, 1), (2, 3)):
-
             w = worst[:, branches]
             if np.isfinite(w).any():
                 k, b = np.unravel_index(int(np.argmax(w)), w.shape)

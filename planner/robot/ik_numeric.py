@@ -154,7 +154,6 @@ class NumericIK:
         self.plane_basis = u[:, :rank]
         if rank < 3:
             self.plane_normal: np.ndarray | None = u[:, -1]
-
             self._plane_offset = float(self.plane_normal @ robot.fk(self.mid)[:3, 3])
         else:
             self.plane_normal = None

@@ -42,7 +42,6 @@ def _cholesky_solver(A, m: int):
     """x = A^-1 b for a symmetric positive definite SX matrix A (m, m), by one symbolic Cholesky factorisation."""
     L: list[list[Any]] = [[None] * m for _ in range(m)]
     inv_d: list[Any] = [None] * m
-
     for j in range(m):
         d = A[j, j] - sum((L[j][k] ** 2 for k in range(j)), ca.SX(0))
         L[j][j] = ca.sqrt(d)

@@ -49,7 +49,6 @@ class SerialArm(Protocol):
     payload: float | Payload
     gravity: np.ndarray
 
-
     def fk(self, q) -> np.ndarray:
         """Tool frame in the base frame. q: shape (n,) -> homogeneous transform, shape (4, 4)."""
         ...

@@ -357,7 +357,6 @@ class Parallel3RRR:
                 if not np.all(np.isfinite(pose)):
                     continue
                 if np.max(np.abs(self.constraint_residuals(pose[0], pose[1], pose[2], np.asarray(theta, float)))) > tol:
-
                     continue
                 pose[2] = float(_wrap(pose[2]))
                 if not any(np.max(np.abs(pose[:2] - f[:2])) < 1e-6 and abs(_wrap(pose[2] - f[2])) < 1e-6

@@ -94,7 +94,6 @@ def extent_of(points: np.ndarray, shoulder: np.ndarray) -> WorkspaceExtent:
     lo, hi = points.min(axis=0), points.max(axis=0)
     return WorkspaceExtent(
         shoulder=(float(shoulder[0]) + 0.0, float(shoulder[1]) + 0.0, float(shoulder[2]) + 0.0),
-
         max_reach=float(r.max()),
         min_reach=float(r.min()),
         x=(float(lo[0]), float(hi[0])),

@@ -237,7 +237,6 @@ def time_scale(lim: TaskLimits, v: np.ndarray, a: np.ndarray, c: np.ndarray, gra
     if r["tool_acc"] is not None:
         k = max(k, float(np.sqrt(r["tool_acc"].max())))
     if lim.liquid_tilt is not None and r["tilt"] is not None and r["tilt"].max() > 1.0:
-
         bad = r["tilt"] > 1.0
         lam = tilt_lambda_max(a[bad], c[bad], gravity, lim.liquid_tilt)
         k = max(k, float(1.0 / np.sqrt(max(lam.min(), 1e-300))))
