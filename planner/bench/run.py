@@ -145,6 +145,13 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
     return rows, header
 
 
+def bench_files(out: Path, quick: bool = False) -> tuple[Path, Path]:
+    """The .md and .csv a run writes: ``benchmarks.*``, or ``benchmarks_quick.*`` for a quick run (which must
+    not overwrite the committed full run)."""
+    stem = "benchmarks_quick" if quick else "benchmarks"
+    return Path(out) / f"{stem}.md", Path(out) / f"{stem}.csv"
+
+
 def run_bench(out: Path, quick: bool = False) -> Path:
     """Measure everything and write ``out/benchmarks.md`` and ``out/benchmarks.csv`` (``--quick``:
     ``benchmarks_quick.*``, leaving the full run's files alone); prints the speed table; returns the .md path."""
@@ -153,11 +160,8 @@ def run_bench(out: Path, quick: bool = False) -> Path:
     from planner.outputs import atomic_write
 
     rows, header = measure(QUICK if quick else FULL)
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    stem = "benchmarks_quick" if quick else "benchmarks"
-    atomic_write(out / f"{stem}.csv", to_csv(rows))
-    md = out / f"{stem}.md"
+    md, csv_path = bench_files(out, quick)
+    atomic_write(csv_path, to_csv(rows))
     atomic_write(md, to_markdown(rows, header))
     print(speed_table(rows))
     return md

@@ -50,10 +50,10 @@ def _cholesky_solver(A, m: int):
             L[i][j] = (A[i, j] - sum((L[i][k] * L[j][k] for k in range(j)), ca.SX(0))) * inv_d[j]
 
     def solve(b):
-        y = [None] * m
+        y: list[Any] = [None] * m
         for i in range(m):
             y[i] = (b[i] - sum((L[i][k] * y[k] for k in range(i)), ca.SX(0))) * inv_d[i]
-        x = [None] * m
+        x: list[Any] = [None] * m
         for i in reversed(range(m)):
             x[i] = (y[i] - sum((L[k][i] * x[k] for k in range(i + 1, m)), ca.SX(0))) * inv_d[i]
         return ca.vertcat(*x)
