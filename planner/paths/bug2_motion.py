@@ -156,6 +156,8 @@ def _search_pitch(robot, plans, z: float, pillars, clearance: float, turn: str, 
             return _motion(robot, chosen, z, pillars, clearance, psi, roll, built, notes)
         fallback = fallback or (psi, chosen, notes, built)
     if fallback is None:
+        if first_error is None:
+            raise PlannerError("Bug2: no tool pitch candidates to try")
         raise first_error
     psi, chosen, notes, built = fallback
     notes = [f"tool pitch {psi:.4g} rad: no candidate keeps the whole arm clear on the forced turn", *notes]
@@ -198,7 +200,8 @@ def lift(prim, z: float):
 def _pieces(path: Bug2Path) -> list[list[int]]:
     """Primitive indices of every rest-to-rest piece: the path split at its corners."""
     cuts = {int(np.argmin(np.abs(path.breaks - c.s))) for c in path.corners}
-    pieces, cur = [], []
+    pieces: list[list[int]] = []
+    cur: list[int] = []
     for k in range(len(path.primitives)):
         if k in cuts and cur:
             pieces.append(cur)
@@ -240,7 +243,7 @@ def arm_clearance(robot, segments: Sequence[SplinePath], piece_s: np.ndarray, pi
     pts = robot.chain_points(Q)
     radii = np.concatenate([[robot.radii[0]], robot.radii])  # the base column takes link 1's radius
     names = link_names(robot)
-    best = (np.inf, "", -1, 0)
+    best: tuple[float, str, int, int] = (np.inf, "", -1, 0)
     tool_min = np.inf
     for o, (c, r) in enumerate(pillars):
         d = segment_circle_clearance(pts[:, :-1], pts[:, 1:], c, r) - radii
@@ -248,8 +251,8 @@ def arm_clearance(robot, segments: Sequence[SplinePath], piece_s: np.ndarray, pi
         if d[k, link] < best[0]:
             best = (float(d[k, link]), names[link], o, int(k))
         tool_min = min(tool_min, float(np.min(np.linalg.norm(pts[:, -1, :2] - c, axis=1) - r)))
-    arm, link, o, k = best
-    return ArmClearance(arm, link, o, pts[k, -1].copy(), float(s[k]), tool_min, margin)
+    arm, name, o_min, k_min = best
+    return ArmClearance(arm, name, o_min, pts[k_min, -1].copy(), float(s[k_min]), tool_min, margin)
 
 
 def _link_label(robot, link: str) -> str:

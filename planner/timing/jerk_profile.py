@@ -27,6 +27,8 @@ joint line the grid holds the time-optimal phase exactly.
 
 from __future__ import annotations
 
+from typing import cast
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -51,11 +53,12 @@ def jerk_grid(path, limits: Limits, n: int = N_GRID) -> np.ndarray:
     intervals between them, and a spline path's knots where they are denser than usual (blends,
     where the path's third derivative is large and changes fast)."""
     L = path.length
+    j_max = cast(np.ndarray, limits.j_max)  # set: topp_jerk plans only with a jerk limit
 
     def phase(s0: float) -> float:
         d1 = np.abs(path.eval(np.array([s0]), 1)[0])
         act = d1 > 1e-9
-        V, A, J = (float(np.min(lim[act] / d1[act])) for lim in (limits.v_max, limits.a_max, limits.j_max))
+        V, A, J = (float(np.min(lim[act] / d1[act])) for lim in (limits.v_max, limits.a_max, j_max))
         t = min(A / J, np.sqrt(V / J))
         return float(np.clip(J * t**3 / 6, 1e-6 * L, L / 8))
 
@@ -100,14 +103,15 @@ class JerkProfile:
 
     def __init__(self, path, limits: Limits, robot, payload: float, s: np.ndarray, margin: float,
                  qp_solver: str = "piqp"):
-        self.qp_solver, self._conic, self._lu = qp_solver, None, None
+        self.qp_solver, self._conic = qp_solver, None
+        self._lu: spla.SuperLU | None = None
         self.s, self.h = s, np.diff(s)
         N = self.N = len(s) - 1
         if N < 4:
             raise SolverError(f"topp_jerk: the grid needs at least 4 intervals, got {N}")
         self.nv = 2 * (N + 1)
         k = 1.0 - margin
-        self.v_max, self.a_max, self.j_max = limits.v_max * k, limits.a_max * k, limits.j_max * k
+        self.v_max, self.a_max, self.j_max = limits.v_max * k, limits.a_max * k, cast(np.ndarray, limits.j_max) * k
         self.tau_max = None if limits.tau_max is None else limits.tau_max * k
         self.task, self.margin = limits.task, margin
         h, inner, grid = self.h, np.arange(1, N - 1), np.arange(1, N)
@@ -124,7 +128,7 @@ class JerkProfile:
         fin = np.isfinite(xmax)
         rows.append(_Rows(self.p_cols[fin], self.p_x[fin] / xmax[fin, None], np.zeros(fin.sum()), np.ones(fin.sum())))
         one = np.ones(len(s_pts))
-        for j in np.flatnonzero((np.abs(d1).max(0) + np.abs(d2).max(0)) > tiny):
+        for j in np.flatnonzero((np.abs(d1).max(0) + np.abs(d2).max(0)) > tiny).tolist():
             vals = (d2[:, j, None] * self.p_x + 0.5 * d1[:, j, None] * self.p_y) / self.a_max[j]
             rows.append(_Rows(self.p_cols, vals, -one, one))
         if self.tau_max is not None:
@@ -220,9 +224,9 @@ class JerkProfile:
         xf = np.maximum(x, floor)
         r = np.sqrt(xf)
         g, diag, off = np.zeros(N + 1), np.zeros(N + 1), np.zeros(N)
-        for i, hi in ((1, h[0]), (N - 1, h[-1])):  # the jerk phases: 3 h / sqrt(x)
-            g[i] += -1.5 * hi * xf[i] ** -1.5
-            diag[i] += 2.25 * hi * xf[i] ** -2.5
+        for e, hi in ((1, h[0]), (N - 1, h[-1])):  # the jerk phases: 3 h / sqrt(x)
+            g[e] += -1.5 * hi * xf[e] ** -1.5
+            diag[e] += 2.25 * hi * xf[e] ** -2.5
         i = np.arange(1, N - 1)
         a, b, ra, rb, hi = xf[i], xf[i + 1], r[i], r[i + 1], h[i]
         S = ra + rb
@@ -361,6 +365,8 @@ def optimize_profile(prof: JerkProfile, x0: np.ndarray | None = None, v0: np.nda
     """
     N = prof.N
     if v0 is None:
+        if x0 is None:
+            raise ValueError("optimize_profile: give x0 or v0")
         xs = np.maximum(x0, 0.0)
         xs[0] = xs[-1] = 0.0
         y0 = np.gradient(xs, prof.s)

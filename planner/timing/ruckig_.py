@@ -50,11 +50,11 @@ def profile_ppoly(profile) -> PPoly:
     for k in range(7):
         durations.append(profile.t[k]); jerks.append(profile.j[k])  # noqa: E702
         p.append(profile.p[k]); v.append(profile.v[k]); a.append(profile.a[k])  # noqa: E702
-    durations = np.array(durations)
-    keep = durations > 0
+    dt = np.array(durations)
+    keep = dt > 0
     if not keep.any():
         return PPoly(np.array([[0.0], [0.0], [0.0], [profile.p[-1]]]), [0.0, 1e-12])
-    d = durations[keep]
+    d = dt[keep]
     c = np.vstack([np.array(jerks)[keep] / 6, np.array(a)[keep] / 2, np.array(v)[keep], np.array(p)[keep]])
     return PPoly(c, np.concatenate([[0.0], np.cumsum(d)]))
 
@@ -205,6 +205,8 @@ def meet_task_limits(seg, robot, lim: Limits, segment: int):
     ("" when it already holds them). Raises InfeasibleError where the tilt fails at rest."""
     from planner.timing.task_space import segment_time_scale, slow_segment, static_tilt_check
 
+    if lim.task is None:
+        return seg, ""
     path = getattr(seg, "path", None)
     if path is None:  # a joint line: the same path as a JointLine
         q0, q1 = seg.poly(seg.poly.x[0]), seg.poly(seg.poly.x[-1])
@@ -227,7 +229,8 @@ class Ruckig(Planner):
     def _plan(self, ctx: PlanContext):
         lim = ctx.limits
         notes = [] if lim.j_max is not None else ["no jerk limit given: jerk unbounded (1e7 rad/s^3)"]
-        segs, extras = [], {"bounds": [], "torque_scale": []}
+        segs: list = []
+        extras: dict[str, list] = {"bounds": [], "torque_scale": []}
         for i, path in enumerate(ctx.motion.segments):
             if path.length <= 1e-12:
                 continue

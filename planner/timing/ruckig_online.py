@@ -38,11 +38,13 @@ m1 and m2).
 from __future__ import annotations
 
 import math
+from typing import cast
 
 import numpy as np
 
 from planner.errors import InfeasibleError, PathError, PlannerError, SolverError
 from planner.limits import Limits
+from planner.paths.base import SplinePath
 from planner.paths.bug2_geometry import Bug2Path, Line, min_distance_to_circles
 from planner.paths.bug2_motion import lift
 from planner.paths.cartesian import Curve, joint_path
@@ -236,11 +238,14 @@ class _OnlineBug2:
         returns it with its Cartesian curve."""
         self.segment += 1
         q_start = self.q0 if prev is None else prev[0].eval(np.array([prev[1]]))[0]
+        curve: Curve | SmoothedCurve
         if sigma > 0:
             curve = SmoothedCurve(prims2d, sigma, self.z)
         else:
             curve = Curve(tuple(lift(p, self.z) for p in prims2d))
-        path = joint_path(self.robot, curve, self.pitch, self.pitch, q_start, self.segment, _DS, self.roll)
+        # joint_path only samples the curve (points and arc lengths), which a SmoothedCurve does as a Curve
+        path: SplinePath | _Spliced = joint_path(self.robot, cast(Curve, curve), self.pitch, self.pitch, q_start,
+                                                 self.segment, _DS, self.roll)
         if prev is not None:
             state = tuple(prev[0].eval(np.array([prev[1]]), k)[0] for k in range(3))
             path = _Spliced(path, state, SPLICE)

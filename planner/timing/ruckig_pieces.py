@@ -178,12 +178,12 @@ def piecewise_s_of_t(path, limits: Limits, j_max: np.ndarray) -> tuple[PPoly, di
     Raises:
         InfeasibleError: no share gives every piece positive bounds.
     """
-    s, *derivs = path_derivatives(path)
-    ends = cut_pieces(*derivs, limits, j_max)
+    s, d1, d2, d3 = path_derivatives(path)
+    ends = cut_pieces(d1, d2, d3, limits, j_max)
     best, best_beta = None, None
     for beta in BETAS:
         deadline.check()
-        s_t = _plan_pieces(s, ends, derivs, limits, j_max, float(beta))
+        s_t = _plan_pieces(s, ends, (d1, d2, d3), limits, j_max, float(beta))
         if s_t is not None and (best is None or s_t.x[-1] < best.x[-1]):
             best, best_beta = s_t, float(beta)
     if best is None:

@@ -272,7 +272,7 @@ def segment_time_scale(seg, robot, lim: TaskLimits, rate: float = 4000.0, safety
     return k * (1 + safety) if k > 1.0 else 1.0
 
 
-def static_tilt_check(robot, path, lim: TaskLimits, segment: int, s=None) -> None:
+def static_tilt_check(robot, path, lim: TaskLimits | None, segment: int, s=None) -> None:
     """Raise InfeasibleError where the container is tilted past the limit at rest (e = -g) along the path.
 
     Checked at ``s`` (default 501 points). No speed helps there: slowing down only brings e to -g.

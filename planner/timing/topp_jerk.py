@@ -25,6 +25,7 @@ constant and Ruckig's 1-DoF motion in s is exactly optimal: it is used there unl
 from __future__ import annotations
 
 import time
+from typing import Any, cast
 
 import numpy as np
 
@@ -99,7 +100,8 @@ def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float, rate: 
         q, qd, qdd, qddd = (np.vstack([u, w]) for u, w in zip((q, qd, qdd, qddd), more))
     t = np.concatenate([t, te])
     rv, ra, rj = np.abs(qd) / limits.v_max, np.abs(qdd) / limits.a_max, np.abs(qddd) / limits.j_max
-    out = {"v": float(rv.max()), "a": float(ra.max()), "j": float(rj.max()), "tau": 0.0, "tau_dyn": 0.0}
+    out: dict[str, Any] = {"v": float(rv.max()), "a": float(ra.max()), "j": float(rj.max()), "tau": 0.0,
+                           "tau_dyn": 0.0}
     bad = np.max(np.maximum(np.maximum(rv, ra), rj), axis=1) > 1.0
     if limits.tau_max is not None:
         tau = robot.inverse_dynamics(q, qd, qdd, payload)
@@ -210,7 +212,8 @@ def joint_line_segment(path: JointLine, limits: Limits) -> PathSegment:
 
     d1 = np.abs(path.direction)
     act = d1 > 1e-12
-    V, A, J = (float(np.min(lim[act] / d1[act])) for lim in (limits.v_max, limits.a_max, limits.j_max))
+    j_max = cast(np.ndarray, limits.j_max)  # set: topp_jerk plans only with a jerk limit
+    V, A, J = (float(np.min(lim[act] / d1[act])) for lim in (limits.v_max, limits.a_max, j_max))
     s_t = rest_to_rest([0.0], [path.length], V, A, J)
     return PathSegment(path, PPoly(s_t.c[:, :, 0], s_t.x))
 
@@ -239,7 +242,7 @@ class ToppJerk(Planner):
         exact_lines = bool(opts.get("exact_joint_lines", True))
         segs, notes = [], []
         keys = ("method", "iterations", "qp_solves", "grid", "passes", "duration_history", "slowed", "segment_ms")
-        extras = {k: [] for k in keys} | {"fallback": [], "qp_solver": solver}
+        extras: dict[str, Any] = {k: [] for k in keys} | {"fallback": [], "qp_solver": solver}
         for i, path in enumerate(ctx.motion.segments):
             if path.length <= 1e-12:
                 continue

@@ -98,10 +98,10 @@ def torque_coefficients(robot, path, s: np.ndarray, payload: float):
 def _kinematic_constraints(v: tuple, a: tuple) -> tuple:
     """toppra's joint velocity and acceleration constraints, built once per bound (their constructors format
     strings for logging, which costs as much as a short solve)."""
-    v, a = np.array(v), np.array(a)
-    return (constraint.JointVelocityConstraint(np.column_stack([-v, v])),
+    v_max, a_max = np.array(v), np.array(a)
+    return (constraint.JointVelocityConstraint(np.column_stack([-v_max, v_max])),
             constraint.JointAccelerationConstraint(
-                np.column_stack([-a, a]), discretization_scheme=constraint.DiscretizationType.Interpolation))
+                np.column_stack([-a_max, a_max]), discretization_scheme=constraint.DiscretizationType.Interpolation))
 
 
 def grid_for(path, n_min: int = 100) -> np.ndarray:
