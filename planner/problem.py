@@ -157,9 +157,10 @@ class Task(_Frozen):
         if k == "free" and self.joint_waypoints is not None and len(self.joint_waypoints) < 2:
             raise ValueError("free needs at least two joint_waypoints")
         if k == "bug2":
-            if len(self.waypoints) != 2:
-                raise ValueError(f"bug2 needs exactly two waypoints [m1, m2], got {len(self.waypoints)}")
-            if abs(self.waypoints[0][2] - self.waypoints[1][2]) > 1e-9:
+            wp = self.waypoints or []
+            if len(wp) != 2:
+                raise ValueError(f"bug2 needs exactly two waypoints [m1, m2], got {len(wp)}")
+            if abs(wp[0][2] - wp[1][2]) > 1e-9:
                 raise ValueError("bug2 plans in a horizontal plane: m1 and m2 must have the same height z")
         return self
 

@@ -8,15 +8,12 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from planner import deadline
-from planner.errors import InfeasibleError, ObstacleError, PathError, UnreachableError
+from planner.errors import InfeasibleError, ObstacleError, PathError, UnreachableError, UnreachableGoalError
 from planner.problem import Problem, limits_for
+from planner.robot.serial import payload_of
 from planner.timing import PLANNERS, PlanContext, Status, get_planner
+from planner.trajectory import Trajectory
 from planner.verify import Report, verify
-
-try:  # the Bug2 goal error exists once Bug2 landed
-    from planner.errors import UnreachableGoalError
-except ImportError:  # pragma: no cover
-    UnreachableGoalError = UnreachableError
 
 TRAJECTORY_TASKS = ("free", "line", "bug2")
 
@@ -32,7 +29,7 @@ class PlannerOutcome:
     planner: str
     status: Status
     message: str
-    trajectory: object | None
+    trajectory: Trajectory | None
     report: Report | None
     solve_ms: float
     baseline: bool
@@ -181,7 +178,7 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
         return SolveResult(problem.name, kind, "infeasible", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3)
 
     limits = limits_for(problem, robot)
-    payload = robot.payload if problem.payload is None else problem.payload
+    payload = robot.payload if problem.payload is None else payload_of(problem.payload)
     names = planners or problem.planners or default_planners(problem, robot)
     options = problem.options.for_planners()
     options.setdefault("lspb", {}).setdefault("accel_factor", problem.baseline.accel_factor)

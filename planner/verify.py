@@ -21,6 +21,7 @@ import numpy as np
 from planner.checks import dynamics, fd, geometry
 from planner.checks.records import Violation, messages
 from planner.limits import Limits
+from planner.robot.chain import Payload
 from planner.verify_task import check_task_space
 
 RATIO_TOL = 1e-6      # feasible <=> every ratio <= 1 + RATIO_TOL
@@ -97,7 +98,7 @@ class Report:
         return out
 
 
-def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, judge_jerk: bool = False,
+def verify(trajectory, robot, limits: Limits, payload: float | Payload, motion=None, *, judge_jerk: bool = False,
            judge_path: bool = False, dt: float = 1e-3, path_tol: float = PATH_TOL) -> Report:
     """Check a trajectory against the limits and the task.
 
@@ -121,7 +122,7 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
                           judge_path=judge_path, dt=dt, path_tol=path_tol, rests=rests)
 
 
-def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload: float, motion=None, *,
+def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload: float | Payload, motion=None, *,
                    qd: np.ndarray | None = None, qdd: np.ndarray | None = None, tau: np.ndarray | None = None,
                    delta: np.ndarray | None = None, judge_jerk: bool = False, judge_path: bool = False,
                    dt: float = 1e-3, path_tol: float = PATH_TOL, rests: tuple | None = None) -> Report:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from planner.checks.fd import CLAIM_REL, SAFETY, Differences, Mismatch, _window_max, _worst
+from planner.robot.chain import Payload
 
 
 def _node_steps(t: np.ndarray) -> np.ndarray:
@@ -36,7 +37,7 @@ def derivative_errors(t: np.ndarray, d: Differences, qd: np.ndarray, qdd: np.nda
     return e_v, e_a
 
 
-def torque_mismatch(robot, t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, payload: float,
+def torque_mismatch(robot, t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, payload: float | Payload,
                     tau: np.ndarray, tau_id: np.ndarray, e_v: np.ndarray, e_a: np.ndarray) -> Mismatch:
     """Worst |tau - tau_id| over its tolerance.
 

@@ -49,7 +49,7 @@ def _cholesky_solver(A, m: int):
         for i in range(j + 1, m):
             L[i][j] = (A[i, j] - sum((L[i][k] * L[j][k] for k in range(j)), ca.SX(0))) * inv_d[j]
 
-    def solve(b):
+    def solve(b: Any) -> Any:
         y: list[Any] = [None] * m
         for i in range(m):
             y[i] = (b[i] - sum((L[i][k] * y[k] for k in range(i)), ca.SX(0))) * inv_d[i]

@@ -12,6 +12,7 @@ import numpy as np
 from planner.errors import PlannerError
 from planner.limits import Limits
 from planner.ppoly import PPoly
+from planner.robot.chain import Payload
 from planner.trajectory import Trajectory
 
 
@@ -35,7 +36,7 @@ class PlanContext:
         robot: The serial robot (CasADi model).
         motion: The geometric task (:class:`~planner.paths.motion.Motion`).
         limits: Joint limits.
-        payload: Payload in [kg] at the tool point.
+        payload: A mass in [kg] at the tool point, or a :class:`~planner.robot.chain.Payload`.
         segment_time: Baseline time per segment in [s].
         options: Planner options by planner name (e.g. ``{"lspb": {"accel_factor": 1.5}}``).
     """
@@ -43,7 +44,7 @@ class PlanContext:
     robot: Any
     motion: Any
     limits: Limits
-    payload: float
+    payload: float | Payload
     segment_time: float = 2.0
     options: dict = field(default_factory=dict)
 

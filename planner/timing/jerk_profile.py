@@ -36,6 +36,7 @@ import scipy.sparse.linalg as spla
 from planner import deadline
 from planner.errors import SolverError
 from planner.limits import Limits
+from planner.robot.chain import Payload
 from planner.timing.qp import solve_qp
 from planner.timing.toppra_ import torque_coefficients
 
@@ -101,7 +102,7 @@ class JerkProfile:
     middle of every interior interval, with that interval's z.
     """
 
-    def __init__(self, path, limits: Limits, robot, payload: float, s: np.ndarray, margin: float,
+    def __init__(self, path, limits: Limits, robot, payload: float | Payload, s: np.ndarray, margin: float,
                  qp_solver: str = "piqp"):
         self.qp_solver, self._conic = qp_solver, None
         self._lu: spla.SuperLU | None = None
@@ -182,7 +183,7 @@ class JerkProfile:
         az = np.column_stack([zero, zero, -1 / h, 1 / h])
         return self._cols(i), ax, ay, az
 
-    def _end_bound(self, path, robot, payload: float, start: bool) -> float:
+    def _end_bound(self, path, robot, payload: float | Payload, start: bool) -> float:
         """Largest x at the inner end of the jerk phase s = J t^3 / 6 from (or to) rest that keeps
         every limit on it. With tau = t / t_1: s_dot = sqrt(x) tau^2, s_ddot = +-(2/3) (x / h) tau,
         s_dddot = (2/9) x^1.5 / h^2, so v^2 and a scale with x, the jerk with x^1.5."""

@@ -32,6 +32,7 @@ from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.paths.base import JointLine
 from planner.ppoly import PPoly
+from planner.robot.chain import Payload
 from planner.timing.base import PlanContext, Planner, merge_ppolys
 from planner.trajectory import JointPolySegment, PathSegment, Trajectory
 
@@ -193,7 +194,7 @@ def _pieces_segment(path, limits: Limits):
         return None
 
 
-def torque_ratio(segment, robot, limits: Limits, payload: float, rate: float = 2000.0) -> float:
+def torque_ratio(segment, robot, limits: Limits, payload: float | Payload, rate: float = 2000.0) -> float:
     """Peak |tau| / tau_max of a segment sampled at ``rate`` [Hz]."""
     t = np.linspace(0.0, segment.duration, min(20001, max(2, int(segment.duration * rate) + 1)))
     q, qd, qdd, _ = segment.evaluate(t)

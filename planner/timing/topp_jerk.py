@@ -33,6 +33,7 @@ from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.paths.base import JointLine
 from planner.ppoly import PPoly
+from planner.robot.chain import Payload
 from planner.timing.base import PlanContext, Planner
 from planner.timing.jerk_profile import (
     MARGIN,
@@ -57,7 +58,7 @@ CHECK_TOL = 1e-7     # accepted overshoot of the dense check (the verifier allow
 CHECK_RATE = 2000.0  # [Hz] dense self-check of the rebuilt s(t), besides every piece's ends and middle
 
 
-def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float, rate: float = CHECK_RATE) -> dict:
+def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float | Payload, rate: float = CHECK_RATE) -> dict:
     """Peak |v|, |a|, |j|, |tau| ratios of a segment, in [1], and ``bad_s``: the path positions of the
     samples that exceed a limit.
 
@@ -133,7 +134,7 @@ def slow_down_factor(r: dict) -> float:
     return max(1.0, r["v"], np.sqrt(r["a"]), np.cbrt(r["j"]), np.sqrt(max(r["tau_dyn"], 0.0)), r.get("task_k", 1.0))
 
 
-def solve_segment(path, limits: Limits, robot, payload: float, segment: int, n_grid: int = N_GRID,
+def solve_segment(path, limits: Limits, robot, payload: float | Payload, segment: int, n_grid: int = N_GRID,
                   qp_solver: str = "piqp", refine_ratio: float | None = REFINE_RATIO) -> tuple[PathSegment, dict]:
     """Jerk-limited time-optimal s(t) along ``path`` by SCP, at rest at both ends.
 

@@ -23,6 +23,7 @@ from planner.deferred import deferred
 from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.ppoly import PPoly
+from planner.robot.chain import Payload
 from planner.timing.base import PlanContext, Planner
 from planner.trajectory import PathSegment, Trajectory
 
@@ -67,7 +68,7 @@ class CasadiTorqueConstraint(LinearConstraint):
     ``coefficients`` (s, a, b, c), when given, are reused if toppra asks for the same grid.
     """
 
-    def __init__(self, robot, tau_max: np.ndarray, payload: float, coefficients=None):
+    def __init__(self, robot, tau_max: np.ndarray, payload: float | Payload, coefficients=None):
         super().__init__()
         self.robot = robot
         self.tau_max = np.asarray(tau_max, float)
@@ -89,7 +90,7 @@ class CasadiTorqueConstraint(LinearConstraint):
         return canlinear_colloc_to_interpolate(a, b, c, F, g, None, None, gridpoints, identical=True)
 
 
-def torque_coefficients(robot, path, s: np.ndarray, payload: float):
+def torque_coefficients(robot, path, s: np.ndarray, payload: float | Payload):
     """a(s), b(s), c(s) of tau = a s_ddot + b s_dot^2 + c on the grid ``s``; each shape (N, n)."""
     return robot.path_torque_coefficients(*(path.eval(s, k) for k in range(3)), payload)
 
@@ -138,7 +139,7 @@ def static_torque_check(robot, path, tau_max, payload, segment: int, s=None, g=N
             "no trajectory can follow this path", joint=j + 1, s=float(s[k]))
 
 
-def parameterize(path, limits: Limits, robot=None, payload: float = 0.0, gridpoints=None, segment: int = 1,
+def parameterize(path, limits: Limits, robot=None, payload: float | Payload = 0.0, gridpoints=None, segment: int = 1,
                  margin: float = MARGIN, coefficients=None, polygon: int | None = None) -> tuple[PPoly, dict]:
     """Time-optimal s(t) along ``path`` at rest at both ends.
 
@@ -193,7 +194,7 @@ def s_of_t_const_accel(s: np.ndarray, sd: np.ndarray) -> PPoly:
     return PPoly(c, t)
 
 
-def solve_segment(path, limits: Limits, robot, payload: float, grid: np.ndarray, segment: int,
+def solve_segment(path, limits: Limits, robot, payload: float | Payload, grid: np.ndarray, segment: int,
                   rounds: int = 4, polygon: int | None = None) -> tuple[PathSegment, dict]:
     """``parameterize`` with a margin that grows until a self-check between grid points sees no overshoot.
 
@@ -217,7 +218,7 @@ def solve_segment(path, limits: Limits, robot, payload: float, grid: np.ndarray,
     return seg, ex
 
 
-def _worst_ratio(path, grid: np.ndarray, sd: np.ndarray, limits: Limits, robot, payload: float,
+def _worst_ratio(path, grid: np.ndarray, sd: np.ndarray, limits: Limits, robot, payload: float | Payload,
                  per_interval: int = 3) -> float:
     """Peak limit ratio at ``per_interval`` interior points of every grid interval (evenly spaced).
 
