@@ -14,7 +14,7 @@ def run_analysis(problem, robot, out_dir: Path | None = None) -> tuple[str, str,
     """Run a workspace, parallel_workspace or dynamics task; returns (status, message, extras)."""
     kind = problem.task.kind
     if kind == "workspace":
-        from planner.robot.workspace import run_workspace
+        from planner.tasks_workspace import run_workspace
 
         summary = run_workspace(robot.source or robot.name, problem.task.seed_ranges, out_dir,
                                 problem.task.samples_per_joint)

@@ -11,7 +11,8 @@ import pytest
 
 from planner.errors import ModelFileError
 from planner.robot import load_robot
-from planner.robot.workspace import run_workspace, sample_workspace
+from planner.robot.workspace import sample_workspace
+from planner.tasks_workspace import run_workspace
 
 REACH = 0.5 + 0.5 + 0.2  # L1 + L2 + L3 in [m], seed Table 1
 SHOULDER = np.array([0.0, 0.0, 0.2])  # (0, 0, d1)

@@ -9,13 +9,11 @@ limits, or the model file's ``seed_ranges`` (the seed's theta2..4 in [-pi/2, pi/
 
 from __future__ import annotations
 
-import json
-from dataclasses import asdict, dataclass
-from pathlib import Path
+from dataclasses import dataclass
 
 import numpy as np
 
-from planner.errors import ModelFileError, PlannerError
+from planner.errors import ModelFileError
 
 
 @dataclass(frozen=True)
@@ -149,56 +147,3 @@ def sample_workspace(robot, samples_per_joint: int = 15, seed_ranges: bool = Fal
     points = robot.tool_positions(Q)
     return Workspace(robot.name, "seed" if seed_ranges else "limits", lower, upper, fixed, Q, points,
                      extent_of(points, _shoulder(robot, Q)))
-
-
-def run_workspace(robot_name: str, seed_ranges: bool = False, out_dir: Path | None = None,
-                  samples_per_joint: int = 15) -> dict:
-    """Sample a serial robot's workspace and optionally write a figure and a JSON summary.
-
-    Args:
-        robot_name: Model name or model file path.
-        seed_ranges: Sample the model file's ``seed_ranges`` (seed §2) instead of the joint limits.
-        out_dir: Folder for ``workspace_<robot>_<ranges>.png`` and ``.json``; None writes nothing.
-        samples_per_joint: Grid points per sampled joint.
-
-    Returns:
-        A JSON-serialisable summary: robot, ranges, the sampled ranges in [rad], fixed joints
-        (1-based), sample count, the extent in [m] and the written files' names (in ``out_dir``) under ``files``.
-
-    Raises:
-        UnknownNameError: no such model.
-        PlannerError: the model is not a serial arm.
-        ModelFileError: a malformed model file, or ``seed_ranges`` missing from it.
-    """
-    from planner.robot import available_models, load_robot
-
-    robot = load_robot(robot_name)
-    if getattr(robot, "kind", None) != "serial":
-        serial = [m for m in available_models() if getattr(load_robot(m), "kind", None) == "serial"]
-        raise PlannerError(f"robot {robot_name!r} is a {getattr(robot, 'kind', 'non-serial')} robot: the workspace "
-                           f"command samples serial arms ({', '.join(serial)}); for a 3-RRR robot use a problem of "
-                           "kind parallel_workspace")
-    ws = sample_workspace(robot, samples_per_joint, seed_ranges)
-    summary = {
-        "robot": ws.robot,
-        "ranges": ws.ranges,
-        "lower": ws.lower.tolist(),
-        "upper": ws.upper.tolist(),
-        "fixed_joints": [j + 1 for j in ws.fixed],
-        "samples_per_joint": samples_per_joint,
-        "n_points": len(ws.points),
-        **dict(zip(("hull_size", "hull_kind"), hull_size(ws.points))),
-        "extent": {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(ws.extent).items()},
-        "files": [],
-    }
-    if out_dir is not None:
-        from planner.plot.workspace import plot_workspace
-
-        out_dir = Path(out_dir)
-        out_dir.mkdir(parents=True, exist_ok=True)
-        stem = f"workspace_{ws.robot}_{ws.ranges}"
-        png = plot_workspace(ws, out_dir / f"{stem}.png")
-        js = out_dir / f"{stem}.json"
-        summary["files"] = [png.name, js.name]  # names in out_dir: the folder may be renamed
-        js.write_text(json.dumps(summary, indent=2) + "\n")
-    return summary
