@@ -1,0 +1,108 @@
+"""The package's layers hold: no module imports from a layer above its own (issue 14).
+
+Every ``import`` and ``from ... import`` in every module of ``planner/`` is read with ``ast``, those inside
+functions included, and resolved to the module it names (relative imports and ``from planner import
+deadline`` too). A module may import from its own layer and from the layers below it, never from above.
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PACKAGE = Path(__file__).resolve().parent.parent / "planner"
+
+# Lowest first. A module belongs to the layer of the longest prefix below that names it.
+LAYERS: list[tuple[str, tuple[str, ...]]] = [
+    ("foundation", ("planner.errors", "planner.limits", "planner.yamlio", "planner.ppoly", "planner.deadline",
+                    "planner.deferred", "planner.trajectory")),
+    ("robot", ("planner.robot",)),
+    ("paths", ("planner.paths",)),
+    ("timing", ("planner.timing",)),
+    ("problem", ("planner.problem", "planner.precheck")),
+    ("verify", ("planner.verify", "planner.verify_task", "planner.checks")),
+    # The package root (exactly "planner") re-exports load_problem, load_robot, solve and verify.
+    ("results", ("planner.solve", "planner.analysis", "planner.tasks_parallel", "planner.tasks_workspace",
+                 "planner.outputs", "planner.report", "planner.plot", "planner.checks.command", "planner")),
+    ("batch", ("planner.batch",)),
+    ("bench", ("planner.bench",)),
+    ("cli", ("planner.cli",)),
+]
+
+# Imports that cross a layer upwards today, each with its reason; the list is meant to shrink.
+ALLOWED: set[tuple[str, str]] = set()
+
+
+def _module_name(path: Path) -> str:
+    parts = path.relative_to(PACKAGE.parent).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _is_module(name: str) -> bool:
+    rel = Path(*name.split("."))
+    return (PACKAGE.parent / rel).with_suffix(".py").is_file() or (PACKAGE.parent / rel / "__init__.py").is_file()
+
+
+def imports_of(path: Path) -> set[str]:
+    """The ``planner`` modules that ``path`` imports, anywhere in the file."""
+    name = _module_name(path)
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            found |= {alias.name for alias in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                target = ".".join(base + ([node.module] if node.module else []))
+            else:
+                target = node.module or ""
+            subs = [f"{target}.{alias.name}" for alias in node.names if _is_module(f"{target}.{alias.name}")]
+            found |= set(subs) if subs and len(subs) == len(node.names) else {target, *subs}
+    return {m for m in found if m == "planner" or m.startswith("planner.")}
+
+
+def layer_of(module: str) -> int:
+    """Index in :data:`LAYERS` of the longest prefix naming ``module`` (the root "planner" only itself)."""
+    best, best_len = -1, -1
+    for i, (_, prefixes) in enumerate(LAYERS):
+        for p in prefixes:
+            if (module == p or (p != "planner" and module.startswith(p + "."))) and len(p) > best_len:
+                best, best_len = i, len(p)
+    return best
+
+
+MODULES = sorted(PACKAGE.rglob("*.py"))
+
+
+def test_the_walk_finds_imports_inside_functions():
+    """The walk reads lazy imports: robot/ik_api.py imports ik_numeric inside a method."""
+    assert "planner.robot.ik_numeric" in imports_of(PACKAGE / "robot" / "ik_api.py")
+    assert "planner.deadline" in imports_of(PACKAGE / "solve.py")  # `from planner import deadline`
+
+
+def test_every_module_has_a_layer():
+    """A new module must be placed in a layer before it can be checked."""
+    assert not [_module_name(p) for p in MODULES if layer_of(_module_name(p)) < 0]
+
+
+@pytest.mark.parametrize("path", MODULES, ids=lambda p: str(p.relative_to(PACKAGE)))
+def test_no_import_from_a_layer_above(path):
+    """No module imports from a layer above its own (robot/ nothing from plot/, paths/ nothing from verify)."""
+    me = _module_name(path)
+    mine = layer_of(me)
+    upward = sorted(f"{me} ({LAYERS[mine][0]}) imports {m} ({LAYERS[layer_of(m)][0]})"
+                    for m in imports_of(path) if layer_of(m) > mine and (me, m) not in ALLOWED)
+    assert not upward
+
+
+@pytest.mark.parametrize(("low", "high"), [
+    ("robot", "plot"), ("robot", "paths"), ("robot", "timing"), ("robot", "verify"),
+    ("paths", "verify"), ("paths", "timing"), ("paths", "plot"),
+    ("timing", "plot"), ("timing", "verify"), ("timing", "solve"),
+])
+def test_the_issue_pairs_are_ordered(low, high):
+    """The layer table itself puts each pair issue 14 names in order (so the walk above enforces them)."""
+    assert layer_of(f"planner.{low}") < layer_of(f"planner.{high}")
