@@ -21,6 +21,7 @@ import numpy as np
 from planner.checks import dynamics, fd, geometry
 from planner.checks.records import Violation, messages
 from planner.limits import Limits
+from planner.robot.chain import Payload
 from planner.verify_task import check_task_space
 
 RATIO_TOL = 1e-6      # feasible <=> every ratio <= 1 + RATIO_TOL
@@ -97,7 +98,7 @@ class Report:
         return out
 
 
-def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, judge_jerk: bool = False,
+def verify(trajectory, robot, limits: Limits, payload: float | Payload, motion=None, *, judge_jerk: bool = False,
            judge_path: bool = False, dt: float = 1e-3, path_tol: float = PATH_TOL) -> Report:
     """Check a trajectory against the limits and the task.
 
@@ -121,7 +122,7 @@ def verify(trajectory, robot, limits: Limits, payload: float, motion=None, *, ju
                           judge_path=judge_path, dt=dt, path_tol=path_tol, rests=rests)
 
 
-def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload: float, motion=None, *,
+def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload: float | Payload, motion=None, *,
                    qd: np.ndarray | None = None, qdd: np.ndarray | None = None, tau: np.ndarray | None = None,
                    delta: np.ndarray | None = None, judge_jerk: bool = False, judge_path: bool = False,
                    dt: float = 1e-3, path_tol: float = PATH_TOL, rests: tuple | None = None) -> Report:
@@ -149,7 +150,7 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
     source = "claimed" if all(claimed) else "positions" if not any(claimed) else "partly claimed"
     qd = qd_fd if qd is None else qd
     qdd = qdd_fd if qdd is None else qdd
-    viol: list[Violation] = []
+    viol: list[Violation | str] = []  # str: the task-space checks' violations, not yet typed
 
     v_ratio, a_ratio, j_ratio, mismatch = _rates(t, d, qd, qdd, limits, delta, claimed, judge_jerk, viol)
     continuity = _continuity(t, d, qd, qdd, viol)
@@ -314,7 +315,8 @@ def _orientation(rests, robot, q, qd, t, motion, judged: bool, viol: list) -> fl
         w = np.stack([M[:, 2, 1] - M[:, 1, 2], M[:, 0, 2] - M[:, 2, 0], M[:, 1, 0] - M[:, 0, 1]], axis=1)
         err = np.arctan2(0.5 * np.linalg.norm(w, axis=1), 0.5 * (np.trace(M, axis1=1, axis2=2) - 1.0))
     else:
-        z, a = R[:, :, 2], np.asarray(axis, float) / np.linalg.norm(axis)
+        z, a = R[:, :, 2], np.asarray(axis, float)
+        a = a / np.linalg.norm(a)
         err = np.arctan2(np.linalg.norm(np.cross(z, a), axis=1), z @ a)
     k = int(np.argmax(err))
     if judged and err[k] > ORIENTATION_TOL:

@@ -25,6 +25,7 @@ constant and Ruckig's 1-DoF motion in s is exactly optimal: it is used there unl
 from __future__ import annotations
 
 import time
+from typing import Any, cast
 
 import numpy as np
 
@@ -32,6 +33,7 @@ from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.paths.base import JointLine
 from planner.ppoly import PPoly
+from planner.robot.chain import Payload
 from planner.timing.base import PlanContext, Planner
 from planner.timing.jerk_profile import (
     MARGIN,
@@ -56,7 +58,7 @@ CHECK_TOL = 1e-7     # accepted overshoot of the dense check (the verifier allow
 CHECK_RATE = 2000.0  # [Hz] dense self-check of the rebuilt s(t), besides every piece's ends and middle
 
 
-def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float, rate: float = CHECK_RATE) -> dict:
+def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float | Payload, rate: float = CHECK_RATE) -> dict:
     """Peak |v|, |a|, |j|, |tau| ratios of a segment, in [1], and ``bad_s``: the path positions of the
     samples that exceed a limit.
 
@@ -99,7 +101,8 @@ def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float, rate: 
         q, qd, qdd, qddd = (np.vstack([u, w]) for u, w in zip((q, qd, qdd, qddd), more))
     t = np.concatenate([t, te])
     rv, ra, rj = np.abs(qd) / limits.v_max, np.abs(qdd) / limits.a_max, np.abs(qddd) / limits.j_max
-    out = {"v": float(rv.max()), "a": float(ra.max()), "j": float(rj.max()), "tau": 0.0, "tau_dyn": 0.0}
+    out: dict[str, Any] = {"v": float(rv.max()), "a": float(ra.max()), "j": float(rj.max()), "tau": 0.0,
+                           "tau_dyn": 0.0}
     bad = np.max(np.maximum(np.maximum(rv, ra), rj), axis=1) > 1.0
     if limits.tau_max is not None:
         tau = robot.inverse_dynamics(q, qd, qdd, payload)
@@ -131,7 +134,7 @@ def slow_down_factor(r: dict) -> float:
     return max(1.0, r["v"], np.sqrt(r["a"]), np.cbrt(r["j"]), np.sqrt(max(r["tau_dyn"], 0.0)), r.get("task_k", 1.0))
 
 
-def solve_segment(path, limits: Limits, robot, payload: float, segment: int, n_grid: int = N_GRID,
+def solve_segment(path, limits: Limits, robot, payload: float | Payload, segment: int, n_grid: int = N_GRID,
                   qp_solver: str = "piqp", refine_ratio: float | None = REFINE_RATIO) -> tuple[PathSegment, dict]:
     """Jerk-limited time-optimal s(t) along ``path`` by SCP, at rest at both ends.
 
@@ -210,7 +213,8 @@ def joint_line_segment(path: JointLine, limits: Limits) -> PathSegment:
 
     d1 = np.abs(path.direction)
     act = d1 > 1e-12
-    V, A, J = (float(np.min(lim[act] / d1[act])) for lim in (limits.v_max, limits.a_max, limits.j_max))
+    j_max = cast(np.ndarray, limits.j_max)  # set: topp_jerk plans only with a jerk limit
+    V, A, J = (float(np.min(lim[act] / d1[act])) for lim in (limits.v_max, limits.a_max, j_max))
     s_t = rest_to_rest([0.0], [path.length], V, A, J)
     return PathSegment(path, PPoly(s_t.c[:, :, 0], s_t.x))
 
@@ -239,7 +243,7 @@ class ToppJerk(Planner):
         exact_lines = bool(opts.get("exact_joint_lines", True))
         segs, notes = [], []
         keys = ("method", "iterations", "qp_solves", "grid", "passes", "duration_history", "slowed", "segment_ms")
-        extras = {k: [] for k in keys} | {"fallback": [], "qp_solver": solver}
+        extras: dict[str, Any] = {k: [] for k in keys} | {"fallback": [], "qp_solver": solver}
         for i, path in enumerate(ctx.motion.segments):
             if path.length <= 1e-12:
                 continue
