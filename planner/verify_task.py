@@ -26,7 +26,7 @@ def _mapped_columns(robot, fun: ca.Function, q: np.ndarray) -> np.ndarray:
         x = ca.SX.sym("q", n)
         flat = ca.Function(f"{fun.name()}_flat", [x], [ca.vec(fun(x))])
         robot.__dict__[key] = flat
-    return robot._call_mapped(flat, q.T).T
+    return robot.call_mapped(flat, q.T).T
 
 
 def tool_motion(robot, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, axis: np.ndarray):

@@ -318,7 +318,7 @@ class SerialRobot(ArmIK):
             cache[key] = fun.map(n)
         return cache[key]
 
-    def _call_mapped(self, fun: ca.Function, *columns: np.ndarray) -> np.ndarray:
+    def call_mapped(self, fun: ca.Function, *columns: np.ndarray) -> np.ndarray:
         """Evaluate ``fun`` on N samples (arguments as (k, N) arrays), in mapped calls of bucketed size.
 
         Sizes are rounded up to a multiple of ``BUCKET``, so that a few mapped Functions (each
@@ -327,7 +327,7 @@ class SerialRobot(ArmIK):
         """
         N = columns[0].shape[1]
         if N > CHUNK:
-            parts = [self._call_mapped(fun, *(c[:, i:i + CHUNK] for c in columns)) for i in range(0, N, CHUNK)]
+            parts = [self.call_mapped(fun, *(c[:, i:i + CHUNK] for c in columns)) for i in range(0, N, CHUNK)]
             return np.concatenate(parts, axis=1)
         size = -(-N // BUCKET) * BUCKET
         f = self._mapped(fun, size)
@@ -357,12 +357,12 @@ class SerialRobot(ArmIK):
     def tool_positions(self, Q) -> np.ndarray:
         """Tool points for many configurations. Q: shape (N, n) in [rad]; returns (N, 3) in [m]."""
         Q = np.atleast_2d(self._joints(Q))
-        return self._call_mapped(self.tool_fun, Q.T).T
+        return self.call_mapped(self.tool_fun, Q.T).T
 
     def chain_points(self, Q) -> np.ndarray:
         """Base origin, frame origins and tool point. Q: (N, n); returns (N, n + 2, 3) in [m]."""
         Q = np.atleast_2d(self._joints(Q))
-        out = self._call_mapped(self.points_fun, Q.T).T
+        out = self.call_mapped(self.points_fun, Q.T).T
         return out.reshape(len(Q), self.n_joints + 2, 3)
 
     def jacobian(self, q) -> np.ndarray:
@@ -385,7 +385,7 @@ class SerialRobot(ArmIK):
         q = self._joints(q)
         if q.ndim == 1:
             return np.asarray(fun(q, np.asarray(qd, float), np.asarray(qdd, float), pl)).ravel()
-        return self._call_mapped(fun, q.T, np.asarray(qd, float).T, np.asarray(qdd, float).T, _columns(pl, len(q))).T
+        return self.call_mapped(fun, q.T, np.asarray(qd, float).T, np.asarray(qdd, float).T, _columns(pl, len(q))).T
 
     def gravity_torque(self, q, payload: float | Payload | None = None) -> np.ndarray:
         """Static torques holding q against gravity in [N m]. q: (n,) or (N, n)."""
@@ -393,7 +393,7 @@ class SerialRobot(ArmIK):
         q = self._joints(q)
         if q.ndim == 1:
             return np.asarray(fun(q, pl)).ravel()
-        return self._call_mapped(fun, q.T, _columns(pl, len(q))).T
+        return self.call_mapped(fun, q.T, _columns(pl, len(q))).T
 
     def path_torque_coefficients(self, q, dq, ddq, payload: float | Payload | None = None):
         """a, b, c of tau = a s_ddot + b s_dot^2 + c along a path, from q(s), q'(s), q''(s).
@@ -410,7 +410,7 @@ class SerialRobot(ArmIK):
         fun, pl = self._dyn("path_torque_fun", payload)
         q = np.atleast_2d(self._joints(q))
         n = self.n_joints
-        out = self._call_mapped(fun, q.T, np.atleast_2d(np.asarray(dq, float)).T,
+        out = self.call_mapped(fun, q.T, np.atleast_2d(np.asarray(dq, float)).T,
                                 np.atleast_2d(np.asarray(ddq, float)).T, _columns(pl, len(q))).T
         return out[:, :n], out[:, n:2 * n], out[:, 2 * n:]
 

@@ -75,7 +75,7 @@ def tool_coefficients(robot, q, dq, ddq, axis) -> ToolCoefficients:
     q = np.atleast_2d(q)
     N = len(q)
     c = np.broadcast_to(np.asarray(axis, float)[:, None], (3, N))
-    out = robot._call_mapped(_tool_fun(robot), q.T, np.atleast_2d(dq).T, np.atleast_2d(ddq).T, c).T
+    out = robot.call_mapped(_tool_fun(robot), q.T, np.atleast_2d(dq).T, np.atleast_2d(ddq).T, c).T
     return ToolCoefficients(out[:, :3], out[:, 3:6], out[:, 6:9], out[:, 9:12])
 
 
