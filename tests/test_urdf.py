@@ -284,3 +284,21 @@ def test_bench_pinocchio_model_of_a_bare_urdf():
         qd, qdd = rng.uniform(-2, 2, robot.n_joints), rng.uniform(-5, 5, robot.n_joints)
         np.testing.assert_allclose(pin.rnea(model, data, q, qd, qdd), robot.inverse_dynamics(q, qd, qdd, 1.0),
                                    rtol=0, atol=1e-9)
+
+
+def test_ik_on_a_long_prismatic_axis(tmp_path):
+    """Numeric IK treats a prismatic joint as a length: on a 10 m slide (wider than a turn) the round trip
+    pose -> q -> pose holds to 1e-9 m and the slide stays in its range, unshifted by 2 pi."""
+    urdf = tmp_path / "gantry.urdf"
+    urdf.write_text(PRISMATIC.replace('lower="-0.3" upper="0.4"', 'lower="-5" upper="5"'))
+    robot = load_robot(urdf)
+    rng = np.random.default_rng(7)
+    for slide in (4.6, -4.2, 3.3):
+        q = np.array([slide, rng.uniform(-1.5, 1.5), rng.uniform(-3, 3)])
+        p = robot.fk(q)[:3, 3]
+        sols = robot.ik(p, seed=q + np.array([0.3, 0.2, -0.2]))
+        assert sols, f"no IK solution for slide {slide}"
+        for s in sols:
+            assert -5 - 1e-12 <= s[0] <= 5 + 1e-12
+            np.testing.assert_allclose(robot.fk(s)[:3, 3], p, atol=1e-9)
+        assert min(abs(s[0] - slide) for s in sols) < 0.5

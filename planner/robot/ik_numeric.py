@@ -133,6 +133,8 @@ class NumericIK:
         self.n = robot.n_joints
         self.q_min = np.asarray(robot.q_min, float)
         self.q_max = np.asarray(robot.q_max, float)
+        # prismatic joints are lengths: clamped into their range, never shifted by whole turns
+        self.prismatic = np.array([t == "prismatic" for t in getattr(robot, "joint_types", ())] or [False] * self.n)
         self.max_iter = max_iter
         self.tol = tol
         self._damping, self._max_step = damping, max_step
@@ -200,7 +202,7 @@ class NumericIK:
     def _free(self, qj, dqj, j: int):
         """1 unless joint j sits on a limit (range below a turn) and dqj points out of the range."""
         lo, hi = float(self.q_min[j]), float(self.q_max[j])
-        if hi - lo >= TWO_PI:
+        if hi - lo >= TWO_PI and not self.prismatic[j]:
             return 1
         eps = 1e-12
         return 1 - ca.logic_or(ca.logic_and(qj >= hi - eps, dqj > 0), ca.logic_and(qj <= lo + eps, dqj < 0))
@@ -210,6 +212,9 @@ class NumericIK:
         out = []
         for j in range(self.n):
             lo, hi = float(self.q_min[j]), float(self.q_max[j])
+            if self.prismatic[j]:
+                out.append(ca.fmin(ca.fmax(q[j], lo), hi))
+                continue
             w = lo + ca.fmod(ca.fmod(q[j] - lo, TWO_PI) + TWO_PI, TWO_PI)  # in [lo, lo + 2 pi)
             if hi - lo >= TWO_PI:
                 out.append(w)
@@ -224,7 +229,7 @@ class NumericIK:
 
     def _into_limits(self, Q: np.ndarray, ref: np.ndarray) -> np.ndarray:
         """Shift each joint by whole turns to the representative within its limits nearest ``ref``."""
-        shifts = np.arange(-2, 3) * TWO_PI
+        shifts = np.where(self.prismatic[:, None], 0.0, np.arange(-2, 3) * TWO_PI)  # (n, 5)
         cand = Q[..., None] + shifts  # (K, n, 5)
         inside = (cand >= self.q_min[:, None] - 1e-12) & (cand <= self.q_max[:, None] + 1e-12)
         cost = np.where(inside, np.abs(cand - ref[..., None]), np.inf)
@@ -330,7 +335,7 @@ class NumericIK:
             order = np.array([0])
         out: list[np.ndarray] = []
         for q in Q[order][ok[order]]:
-            if all(np.max(np.abs(_wrap(q - s))) > 1e-6 for s in out):
+            if all(np.max(np.abs(np.where(self.prismatic, q - s, _wrap(q - s)))) > 1e-6 for s in out):
                 out.append(q.copy())
         return out
 
