@@ -47,7 +47,7 @@ class Lying:
 @pytest.fixture(scope="module")
 def case(tmp_path_factory):
     """A free problem file, its robot and limits, and TOPPRA's trajectory on it (at the limits)."""
-    from tests.conftest import FREE_PROBLEM
+    from conftest import FREE_PROBLEM  # tests/ is on sys.path (pytest prepends a test file's folder)
 
     folder = tmp_path_factory.mktemp("verify_fd")
     path = folder / "p.yaml"
