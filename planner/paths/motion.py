@@ -189,14 +189,9 @@ def line_motion(robot, points: np.ndarray, pitch: float | None, stop_at_waypoint
             if np.max(np.abs(seg.end - Qw[i + 1])) > 1e-6:
                 Qw[i + 1] = seg.end  # the continuous branch decides the next waypoint's configuration
             segs.append(seg)
-        ref = np.vstack([Line3(P[i], P[i + 1]).point(np.linspace(0, Line3(P[i], P[i + 1]).length, 400))
-                         for i in range(len(P) - 1)])
+        ref = _polyline_reference(P)
         return Motion(tuple(segs), Qw, P, np.full(len(P), _REST_TOL), ref, tuple(range(len(P))), tuple(notes))
-    if blend_tolerance is None or blend_tolerance <= 0:
-        raise PathError(
-            "stop_at_waypoints is false but no blend_tolerance is given: the path would turn a sharp corner at "
-            f"waypoint 2 {_fmt(P[1])} without stopping (the velocity would jump there); set blend_tolerance "
-            "(m) or stop_at_waypoints: true", segment=2, point=P[1])
+    blend_tolerance = _require_blend_tolerance(P, blend_tolerance)
     curve, devs = blend_polyline(P, blend_tolerance)
     p0 = pitches[0]
     if p0 is not None and any(p is not None and abs(p - p0) > 1e-12 for p in pitches):
@@ -226,15 +221,10 @@ def _tool_line_motion(robot, points: np.ndarray, tool, q_start, stop_at_waypoint
                              q_rest=rest)
             Qw[i + 1] = seg.end  # the path continues from the previous configuration
             segs.append(seg)
-        ref = np.vstack([Line3(P[i], P[i + 1]).point(np.linspace(0, Line3(P[i], P[i + 1]).length, 400))
-                         for i in range(len(P) - 1)])
+        ref = _polyline_reference(P)
         return Motion(tuple(segs), Qw, P, np.full(len(P), _REST_TOL), ref, tuple(range(len(P))), tuple(notes),
                       **held)
-    if blend_tolerance is None or blend_tolerance <= 0:
-        raise PathError(
-            "stop_at_waypoints is false but no blend_tolerance is given: the path would turn a sharp corner at "
-            f"waypoint 2 {_fmt(P[1])} without stopping (the velocity would jump there); set blend_tolerance "
-            "(m) or stop_at_waypoints: true", segment=2, point=P[1])
+    blend_tolerance = _require_blend_tolerance(P, blend_tolerance)
     curve, devs = blend_polyline(P, blend_tolerance)
     seg = joint_path(robot, curve, None, None, Qw[0], segment=1, ds=ds, tool=tool, q_rest=rest)
     Qw[-1] = seg.end
@@ -272,3 +262,19 @@ def _fmt(p) -> str:
 
 
 __all__ = ["Motion", "free_motion", "line_motion", "ik_waypoints", "reach_check"]
+
+
+def _polyline_reference(P: np.ndarray) -> np.ndarray:
+    """The straight lines through the points ``P`` (k, 3) in [m], 400 samples each: the verifier's reference."""
+    return np.vstack([Line3(P[i], P[i + 1]).point(np.linspace(0, Line3(P[i], P[i + 1]).length, 400))
+                      for i in range(len(P) - 1)])
+
+
+def _require_blend_tolerance(P: np.ndarray, blend_tolerance: float | None) -> float:
+    """A blended path's ``blend_tolerance`` in [m]; raises unless it is given and positive."""
+    if blend_tolerance is None or blend_tolerance <= 0:
+        raise PathError(
+            "stop_at_waypoints is false but no blend_tolerance is given: the path would turn a sharp corner at "
+            f"waypoint 2 {_fmt(P[1])} without stopping (the velocity would jump there); set blend_tolerance "
+            "(m) or stop_at_waypoints: true", segment=2, point=P[1])
+    return blend_tolerance
