@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
+from pinocchio_reference import check_against  # tests/ is on sys.path
 
 from planner.robot import available_models, load_robot
 from planner.robot.chain import Payload
@@ -101,30 +102,6 @@ def pinocchio_modified(spec, tool: np.ndarray, payload: Payload | None = None) -
         model.appendBodyToJoint(parent, pin.Inertia(payload.mass, payload.com, payload.inertia), pin.SE3(tool))
     model.gravity = pin.Motion(np.array(spec.gravity, float), np.zeros(3))
     return model, fid
-
-
-def check_against(robot, model, fid, payload=None, seed: int = 0, n: int = 60) -> None:
-    """FK, Jacobian, RNEA (one by one and on a grid) and CRBA equal Pinocchio's to 1e-9."""
-    data = model.createData()
-    rng = np.random.default_rng(seed)
-    Q = rng.uniform(robot.q_min, robot.q_max, size=(n, robot.n_joints))
-    QD = rng.uniform(-2.0, 2.0, size=Q.shape)
-    QDD = rng.uniform(-5.0, 5.0, size=Q.shape)
-    for q, qd, qdd in zip(Q, QD, QDD):
-        pin.framesForwardKinematics(model, data, q)
-        np.testing.assert_allclose(robot.fk(q), data.oMf[fid].homogeneous, rtol=0, atol=1e-9)
-        J = pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL_WORLD_ALIGNED)
-        np.testing.assert_allclose(robot.jacobian(q), J, rtol=0, atol=1e-9)
-        np.testing.assert_allclose(robot.inverse_dynamics(q, qd, qdd, payload), pin.rnea(model, data, q, qd, qdd),
-                                   rtol=0, atol=1e-9)
-        M = np.triu(pin.crba(model, data, q))
-        np.testing.assert_allclose(robot.mass_matrix(q, payload), M + np.triu(M, 1).T, rtol=0, atol=1e-9)
-    ref = np.array([pin.rnea(model, data, q, qd, qdd) for q, qd, qdd in zip(Q, QD, QDD)])
-    np.testing.assert_allclose(robot.inverse_dynamics(Q, QD, QDD, payload), ref, rtol=0, atol=1e-9)
-    # Along q(s) with q' = QD, q'' = QDD at s_dot = s_ddot = 1: qd = q', qdd = q'' + q'.
-    a, b, c = robot.path_torque_coefficients(Q, QD, QDD, payload)
-    ref = np.array([pin.rnea(model, data, q, dq, ddq + dq) for q, dq, ddq in zip(Q, QD, QDD)])
-    np.testing.assert_allclose(a + b + c, ref, rtol=0, atol=1e-9)
 
 
 def test_ur5e_fk_matches_numpy_standard_dh():
