@@ -116,6 +116,8 @@ def _failure_row(name: str, status: str, message: str, problem=None) -> dict:
 def make_executor(workers: int, scheduler: str | None = None) -> tuple[Executor | None, Callable[[], None]]:
     """The executor seam: None (in-process) for 0 workers, a process pool, or a dask cluster.
 
+    :func:`run_batch` asks for one only for more than one problem on more than one worker (or a scheduler).
+
     ``scheduler`` is a dask scheduler address, or ``local`` for a LocalCluster with ``workers``
     single-threaded worker processes. Returns the executor and a function that shuts it down.
     """
@@ -175,7 +177,8 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
         paths: Problem files or folders.
         out: Output folder, or None to write nothing.
         planners: Planner names overriding the problems' lists.
-        workers: Local worker processes (0: in this process).
+        workers: Local worker processes (0 or 1, or a single problem to solve: in this process, which
+            saves a pool's start-up).
         scheduler: dask scheduler address (or ``local``) instead of the local pool.
         timeout: Per-problem time limit in [s].
         resume: Skip problems whose outputs under ``out`` are complete and current.
@@ -216,12 +219,11 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
     args = (None if out is None else str(out), planners, timeout, plots, compress)
     own = executor is None
     close = lambda: None  # noqa: E731
-    if own:
+    if own and (scheduler or (workers > 1 and len(todo) > 1)):  # else a pool's start-up would cost more than it gives
         executor, close = make_executor(workers, scheduler)
     try:
         if executor is None:
-            for f in todo:
-                _finish(batch, f, _guarded(f, *args), progress)
+            _run_here(todo, args, batch, progress)
         else:
             _run_on(executor, todo, args, batch, progress, workers, rebuild=own and not scheduler)
     except KeyboardInterrupt:  # Ctrl-C: stop now, keep what finished; the caller writes the summary
@@ -237,6 +239,33 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
     batch.rows.sort(key=lambda r: order.get(r["problem"], len(order)))
     batch.elapsed_s = time.perf_counter() - t0
     return batch
+
+
+def _run_here(todo: list[str], args: tuple, batch: BatchResult, progress) -> None:
+    """Run ``todo`` in this process, one after the other.
+
+    Ctrl-C is recorded as well as raised, and raised again after the problem it struck: a back end
+    that turns the ``KeyboardInterrupt`` into its own error (SWIG's argument conversion in CasADi
+    does) must not make the batch carry on.
+    """
+    hit = {"sigint": False}
+
+    def _interrupt(signum, frame):
+        hit["sigint"] = True
+        raise KeyboardInterrupt
+
+    ours = threading.current_thread() is threading.main_thread() and \
+        signal.getsignal(signal.SIGINT) is signal.default_int_handler  # not where Ctrl-C is ignored or handled
+    old = signal.signal(signal.SIGINT, _interrupt) if ours else None
+    try:
+        for f in todo:
+            outcome = _guarded(f, *args)
+            if hit["sigint"]:
+                raise KeyboardInterrupt
+            _finish(batch, f, outcome, progress)
+    finally:
+        if ours:
+            signal.signal(signal.SIGINT, old)
 
 
 def _guarded(path: str, *args) -> dict:

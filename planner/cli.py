@@ -49,7 +49,7 @@ def _parser() -> argparse.ArgumentParser:
                    "results/ are regenerated with --out results/)")
     s.add_argument("--planners", help="comma-separated planner names, overriding the problems' lists")
     s.add_argument("--workers", type=_count(0), default=min(2, os.cpu_count() or 1),
-                   help="local worker processes (0: in this process; default: up to 2)")
+                   help="local worker processes (0 or 1, or a single problem: in this process; default: up to 2)")
     s.add_argument("--scheduler", help="dask scheduler address, or 'local' for a LocalCluster")
     s.add_argument("--timeout", type=_seconds, help="per-problem time limit in seconds")
     s.add_argument("--resume", action="store_true", help="skip problems whose outputs are complete")
@@ -329,17 +329,19 @@ class _Progress:
 
 
 def console() -> None:
-    """The ``planner`` script: :func:`main`, and after Ctrl-C an exit without the interpreter's teardown.
+    """The ``planner`` script: :func:`main`, then an exit without the interpreter's teardown.
 
-    Everything is written by then (the summary, the finished problem folders); unloading the back
-    ends (toppra, URDF parsing) would take another second or more.
+    Every file is written and closed by then (the summary, the problem folders, the figures) and a
+    pool's workers are gone; unloading the back ends (CasADi, toppra, URDF parsing) would take
+    another second or more. Only the standard streams are left to flush.
     """
     code = main()
-    if code == 130:
+    try:
         sys.stdout.flush()
         sys.stderr.flush()
-        os._exit(code)
-    sys.exit(code)
+    except (OSError, ValueError):  # a closed pipe (planner ... | head): nothing more to say
+        pass
+    os._exit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -62,6 +62,15 @@ def profile_ppoly(profile) -> PPoly:
 
 def rest_to_rest(q0, q1, v_max, a_max, j_max, synchronization=ruckig.Synchronization.Phase) -> PPoly:
     """Time-optimal jerk-limited rest-to-rest motion from ``q0`` to ``q1`` (shape (n,)); an (n,)-valued PPoly."""
+    return merge_ppolys(_rest_to_rest_joints(q0, q1, v_max, a_max, j_max, synchronization))
+
+
+def _rest_to_rest_joints(q0, q1, v_max, a_max, j_max, synchronization=ruckig.Synchronization.Phase) -> list[PPoly]:
+    """:func:`rest_to_rest` joint by joint: one scalar PPoly each, all ending at the common duration.
+
+    Its duration, ``max(p.x[-1])``, is that of the merged PPoly: a search compares durations and
+    merges only the motion it keeps.
+    """
     q0, q1 = np.atleast_1d(np.asarray(q0, float)), np.atleast_1d(np.asarray(q1, float))
     n = len(q0)
     otg = ruckig.Ruckig(n)
@@ -88,7 +97,7 @@ def rest_to_rest(q0, q1, v_max, a_max, j_max, synchronization=ruckig.Synchroniza
             end = [p(p.x[-1], k) for k in range(3)]
             p = PPoly(np.hstack([p.c, np.array([[0.0], [0.0], [end[1]], [end[0]]])]), np.append(p.x, T))
         out.append(p)
-    return merge_ppolys(out)
+    return out
 
 
 _DERIVATIVES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -110,45 +119,70 @@ def path_bounds(path, limits: Limits, beta: float, n: int = 2001) -> tuple[float
     s_dot_max = beta * min v/|q'|; s_ddot_max = min (a - |q''| s_dot^2)/|q'|;
     s_dddot_max = min (j - |q'''| s_dot^3 - 3 |q''| s_dot s_ddot)/|q'| (triangle inequality: sufficient).
     """
-    d1, d2, d3 = _abs_derivatives(path, n)
-    tiny = 1e-12
-    with np.errstate(divide="ignore", invalid="ignore"):
-        sd = beta * float(np.min(np.where(d1 > tiny, limits.v_max / d1, np.inf)))
-        rem_a = limits.a_max - d2 * sd**2
-        if np.any(rem_a <= 0):
-            return sd, 0.0, 0.0
-        sdd = float(np.min(np.where(d1 > tiny, rem_a / d1, np.inf)))
+    return _BoundsTable(path, limits, n)(beta)
+
+
+class _BoundsTable:
+    """:func:`path_bounds` of one path and limits for many shares beta: what does not depend on beta, once.
+
+    Only the grid points where |q'| > 0 bound s_ddot and s_dddot (elsewhere the bound is inf); the
+    sign checks on the remainders take every point.
+    """
+
+    TINY = 1e-12
+
+    def __init__(self, path, limits: Limits, n: int = 2001):
+        d1, d2, d3 = _abs_derivatives(path, n)
         j = limits.j_max if limits.j_max is not None else np.full_like(limits.v_max, UNLIMITED_JERK)
-        rem_j = j - d3 * sd**3 - 3 * d2 * sd * sdd
-        if np.any(rem_j <= 0):
-            return sd, sdd, 0.0
-        sddd = float(np.min(np.where(d1 > tiny, rem_j / d1, np.inf)))
-    return sd, sdd, sddd
+        shape = d1.shape
+        self.a, self.j = (np.broadcast_to(x, shape) for x in (limits.a_max, j))
+        self.d2, self.d3 = d2, d3
+        m = d1 > self.TINY
+        self.any_point = bool(m.any())
+        self.d1m, self.d2m, self.d3m, self.am, self.jm = (x[m] for x in (d1, d2, d3, self.a, self.j))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            self.sd_unit = float(np.min(np.where(m, limits.v_max / d1, np.inf)))
+
+    def _min(self, values: np.ndarray) -> float:
+        return float(np.min(values)) if self.any_point else float("inf")
+
+    def __call__(self, beta: float) -> tuple[float, float, float]:
+        sd = beta * self.sd_unit
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if np.any(self.a - self.d2 * sd**2 <= 0):
+                return sd, 0.0, 0.0
+            sdd = self._min((self.am - self.d2m * sd**2) / self.d1m)
+            if np.any(self.j - self.d3 * sd**3 - 3 * self.d2 * sd * sdd <= 0):
+                return sd, sdd, 0.0
+            sddd = self._min((self.jm - self.d3m * sd**3 - 3 * self.d2m * sd * sdd) / self.d1m)
+        return sd, sdd, sddd
 
 
 def best_path_bounds(path, limits: Limits) -> tuple[tuple[float, float, float], PPoly]:
     """Search beta in (0, 1] for the shortest 1-DoF Ruckig motion along the path; returns bounds and s(t)."""
-    best = None
+    bounds = _BoundsTable(path, limits)
+    best = None  # (bounds, s(t), its duration): merged into a PPoly once, for the share kept
     for beta in np.geomspace(1e-3, 1.0, 31):
         deadline.check()
-        b = path_bounds(path, limits, beta)
+        b = bounds(beta)
         if min(b) <= 0 or not np.all(np.isfinite(b)):
             continue
-        s_t = rest_to_rest([0.0], [path.length], b[0], b[1], b[2])
-        if best is None or s_t.x[-1] < best[1].x[-1]:
-            best = (b, s_t)
+        (s_t,) = _rest_to_rest_joints([0.0], [path.length], b[0], b[1], b[2])
+        if best is None or s_t.x[-1] < best[2]:
+            best = (b, s_t, s_t.x[-1])
     if best is None:
         raise InfeasibleError("ruckig: no uniform path-parameter limits satisfy the joint limits along the path")
     # Refine beta locally around the best coarse value.
-    b0 = best[0][0] / path_bounds(path, limits, 1.0)[0]
+    b0 = best[0][0] / bounds(1.0)[0]
     for beta in np.linspace(b0 / 1.25, min(1.0, b0 * 1.25), 11):
-        b = path_bounds(path, limits, beta)
+        b = bounds(beta)
         if min(b) <= 0:
             continue
-        s_t = rest_to_rest([0.0], [path.length], b[0], b[1], b[2])
-        if s_t.x[-1] < best[1].x[-1]:
-            best = (b, s_t)
-    return best[0], PPoly(best[1].c[:, :, 0], best[1].x)
+        (s_t,) = _rest_to_rest_joints([0.0], [path.length], b[0], b[1], b[2])
+        if s_t.x[-1] < best[2]:
+            best = (b, s_t, s_t.x[-1])
+    merged = merge_ppolys([best[1]])
+    return best[0], PPoly(merged.c[:, :, 0], merged.x)
 
 
 LINE_TOL = 1e-9  # [rad] per unit of line length: a joint motion further off its line is not phase-synchronised

@@ -15,6 +15,7 @@ start state to its target state (target velocities are a Ruckig input); s(t) is 
 from __future__ import annotations
 
 import math
+import weakref
 
 import numpy as np
 import ruckig
@@ -31,15 +32,30 @@ BETAS = np.linspace(0.5, 0.995, 12)  # shares of each piece's speed scale tried
 FIT = 1e-5       # share of a piece's length left over by its speed change (Ruckig's tolerance)
 
 
+_DERIVATIVES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
 def path_derivatives(path, n: int = N_POINTS) -> tuple[np.ndarray, ...]:
-    """s on a uniform grid and |q'|, |q''|, |q'''| there; shapes (n,) and (n, dof)."""
-    s = np.linspace(0.0, path.length, n)
-    return (s, *(np.abs(path.eval(s, k)) for k in (1, 2, 3)))
+    """s on a uniform grid and |q'|, |q''|, |q'''| there; shapes (n,) and (n, dof).
+
+    Once per path and grid: the torque search plans the same path under many scaled limits.
+    """
+    cached = _DERIVATIVES.get(path)
+    if cached is None or cached[0] != n:
+        s = np.linspace(0.0, path.length, n)
+        cached = (n, (s, *(np.abs(path.eval(s, k)) for k in (1, 2, 3))))
+        _DERIVATIVES[path] = cached
+    return cached[1]
 
 
 def cut_pieces(d1: np.ndarray, d2: np.ndarray, d3: np.ndarray, limits: Limits, j_max: np.ndarray) -> list[int]:
     """Grid indices where pieces start and end (first 0, last n - 1), by the speed scale w(s)."""
-    w = speed_scale(d1, d2, d3, limits, j_max)
+    return _cuts(speed_scale(d1, d2, d3, limits, j_max))
+
+
+def _cuts(w: np.ndarray) -> list[int]:
+    """:func:`cut_pieces` from the speed scale w (n,)."""
+    w = w.tolist()  # a loop over Python floats: the same comparisons, without numpy scalars
     cuts, lo, hi = [0], w[0], w[0]
     for k in range(1, len(w)):
         lo, hi = min(lo, w[k]), max(hi, w[k])
@@ -59,6 +75,36 @@ def speed_scale(d1, d2, d3, limits: Limits, j_max: np.ndarray) -> np.ndarray:
     with np.errstate(divide="ignore"):
         w = np.minimum.reduce([limits.v_max / d1, np.sqrt(limits.a_max / d2), np.cbrt(j_max / d3)])
     return np.minimum(np.min(w, axis=1), 1e12)
+
+
+class _PieceTable:
+    """:func:`piece_bounds` of one piece for many shares beta: what does not depend on beta, once.
+
+    The bounds take the same expressions on the points that bound them (|q'| > 0, |q''| > 0 for
+    the jerk's share of s_ddot), the others giving inf.
+    """
+
+    TINY = 1e-12
+
+    def __init__(self, d1, d2, d3, w_min: float, limits: Limits, j_max: np.ndarray):
+        a, j = (np.broadcast_to(x, d1.shape) for x in (limits.a_max, j_max))
+        m1, m2 = d1 > self.TINY, d2 > self.TINY
+        self.w_min = w_min
+        self.d1, self.d2_1, self.d3_1, self.a_1, self.j_1 = d1[m1], d2[m1], d3[m1], a[m1], j[m1]
+        self.d2_2, self.d3_2, self.j_2 = d2[m2], d3[m2], j[m2]
+
+    @staticmethod
+    def _min(values: np.ndarray) -> float:
+        return float(np.min(values)) if values.size else float("inf")
+
+    def __call__(self, beta: float) -> tuple[float, float, float]:
+        sd = beta * self.w_min
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sdd_a = self._min((self.a_1 - self.d2_1 * sd**2) / self.d1)
+            sdd_j = self._min((self.j_2 - self.d3_2 * sd**3) / (3 * self.d2_2 * sd))
+            sdd = float(min(sdd_a, 0.5 * sdd_j))
+            sddd = self._min(((self.j_1 - self.d3_1 * sd**3) - 3 * self.d2_1 * sd * sdd) / self.d1)
+        return sd, sdd, sddd
 
 
 def piece_bounds(d1, d2, d3, limits: Limits, j_max: np.ndarray, beta: float) -> tuple[float, float, float]:
@@ -149,10 +195,8 @@ def chain(pieces: list[PPoly]) -> PPoly:
     return PPoly(np.hstack(c), np.array(x))
 
 
-def _plan_pieces(s, ends, derivs, limits: Limits, j_max, beta: float) -> PPoly | None:
-    d1, d2, d3 = derivs
-    bounds = np.array([piece_bounds(d1[a:b + 1], d2[a:b + 1], d3[a:b + 1], limits, j_max, beta)
-                       for a, b in zip(ends[:-1], ends[1:])])
+def _plan_pieces(s, ends, tables: list[_PieceTable], beta: float) -> PPoly | None:
+    bounds = np.array([table(beta) for table in tables])
     if np.any(bounds <= 0) or not np.all(np.isfinite(bounds)):
         return None
     lengths = np.diff(s[ends])
@@ -179,11 +223,14 @@ def piecewise_s_of_t(path, limits: Limits, j_max: np.ndarray) -> tuple[PPoly, di
         InfeasibleError: no share gives every piece positive bounds.
     """
     s, d1, d2, d3 = path_derivatives(path)
-    ends = cut_pieces(d1, d2, d3, limits, j_max)
+    w = speed_scale(d1, d2, d3, limits, j_max)
+    ends = _cuts(w)
+    tables = [_PieceTable(d1[a:b + 1], d2[a:b + 1], d3[a:b + 1], float(np.min(w[a:b + 1])), limits, j_max)
+              for a, b in zip(ends[:-1], ends[1:])]
     best, best_beta = None, None
     for beta in BETAS:
         deadline.check()
-        s_t = _plan_pieces(s, ends, (d1, d2, d3), limits, j_max, float(beta))
+        s_t = _plan_pieces(s, ends, tables, float(beta))
         if s_t is not None and (best is None or s_t.x[-1] < best.x[-1]):
             best, best_beta = s_t, float(beta)
     if best is None:
