@@ -98,6 +98,29 @@ def _rotation(axis: np.ndarray, q):
     return ca.DM.eye(3) + s * ca.DM(K) + (1 - c) * ca.DM(K @ K)
 
 
+def call_dense(f: ca.Function, args: list[np.ndarray]) -> np.ndarray:
+    """``f(*args)`` for a Function of dense matrix inputs and one dense output, as an array of its shape.
+
+    The values pass through a ``casadi.FunctionBuffer`` (caller-owned column-major buffers): the
+    same evaluation as ``f(*args)`` without its element-by-element conversion of every argument
+    to and from ``DM``, which costs more than the evaluation itself on long grids. A Function of
+    another shape is called the ordinary way.
+    """
+    args = [np.asarray(a, float) for a in args]
+    if f.n_out() != 1 or not f.sparsity_out(0).is_dense() or len(args) != f.n_in() or \
+            any(a.shape != f.size_in(i) or not f.sparsity_in(i).is_dense() for i, a in enumerate(args)):
+        return np.asarray(f(*args))
+    buffer, evaluate = f.buffer()  # one per call: a buffer holds work vectors, not to be shared by threads
+    flat = [np.ascontiguousarray(a.T).ravel() for a in args]  # each input's values in column-major order
+    for i, a in enumerate(flat):
+        buffer.set_arg(i, memoryview(a))
+    rows, cols = f.size_out(0)
+    out = np.empty(rows * cols)
+    buffer.set_res(0, memoryview(out))
+    evaluate()
+    return out.reshape(cols, rows).T
+
+
 def _columns(v: np.ndarray, N: int) -> np.ndarray:
     """``v`` (k,) repeated as N columns. Shape (k, N)."""
     return np.repeat(np.asarray(v, float)[:, None], N, axis=1)
@@ -332,7 +355,7 @@ class SerialRobot(ArmIK):
         size = -(-N // BUCKET) * BUCKET
         f = self._mapped(fun, size)
         padded = [np.concatenate([c, np.repeat(c[:, -1:], size - N, axis=1)], axis=1) for c in columns]
-        return np.asarray(f(*padded))[:, :N]
+        return call_dense(f, padded)[:, :N]
 
     # ------------------------------------------------------------------ numeric API
     def _joints(self, q) -> np.ndarray:
