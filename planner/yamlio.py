@@ -29,8 +29,13 @@ def load_yaml(path: Path, error: Callable[..., Exception]) -> tuple[Any, dict[tu
     except UnicodeDecodeError as e:
         raise error(str(path), "", f"cannot read: not UTF-8 text ({e.reason} at byte {e.start})") from e
     try:
-        data = yaml.safe_load(text)
-        node = yaml.compose(text)
+        # One parse: what yaml.safe_load does (compose, then construct), keeping the node tree for the lines.
+        loader = yaml.SafeLoader(text)
+        try:
+            node = loader.get_single_node()
+            data = None if node is None else loader.construct_document(node)
+        finally:
+            loader.dispose()
         lines: dict[tuple, int] = {}
         if node is not None:
             _index(node, (), lines)

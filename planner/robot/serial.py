@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 
 from planner.robot.chain import Chain, Payload, chain_from_dh, transform, xyz_rpy
+from planner.robot.grid import GridMemo, call_dense
 from planner.robot.ik_api import ArmIK
 from planner.robot.spec import SerialSpec
 
@@ -96,29 +97,6 @@ def _rotation(axis: np.ndarray, q):
             return R
     K = np.array([[0, -axis[2], axis[1]], [axis[2], 0, -axis[0]], [-axis[1], axis[0], 0]])
     return ca.DM.eye(3) + s * ca.DM(K) + (1 - c) * ca.DM(K @ K)
-
-
-def call_dense(f: ca.Function, args: list[np.ndarray]) -> np.ndarray:
-    """``f(*args)`` for a Function of dense matrix inputs and one dense output, as an array of its shape.
-
-    The values pass through a ``casadi.FunctionBuffer`` (caller-owned column-major buffers): the
-    same evaluation as ``f(*args)`` without its element-by-element conversion of every argument
-    to and from ``DM``, which costs more than the evaluation itself on long grids. A Function of
-    another shape is called the ordinary way.
-    """
-    args = [np.asarray(a, float) for a in args]
-    if f.n_out() != 1 or not f.sparsity_out(0).is_dense() or len(args) != f.n_in() or \
-            any(a.shape != f.size_in(i) or not f.sparsity_in(i).is_dense() for i, a in enumerate(args)):
-        return np.asarray(f(*args))
-    buffer, evaluate = f.buffer()  # one per call: a buffer holds work vectors, not to be shared by threads
-    flat = [np.ascontiguousarray(a.T).ravel() for a in args]  # each input's values in column-major order
-    for i, a in enumerate(flat):
-        buffer.set_arg(i, memoryview(a))
-    rows, cols = f.size_out(0)
-    out = np.empty(rows * cols)
-    buffer.set_res(0, memoryview(out))
-    evaluate()
-    return out.reshape(cols, rows).T
 
 
 def _columns(v: np.ndarray, N: int) -> np.ndarray:
@@ -408,7 +386,11 @@ class SerialRobot(ArmIK):
         q = self._joints(q)
         if q.ndim == 1:
             return np.asarray(fun(q, np.asarray(qd, float), np.asarray(qdd, float), pl)).ravel()
-        return self.call_mapped(fun, q.T, np.asarray(qd, float).T, np.asarray(qdd, float).T, _columns(pl, len(q))).T
+        qd, qdd = np.asarray(qd, float), np.asarray(qdd, float)
+        # The verifier and the trajectory CSV ask for the torques of the same samples: computed once.
+        memo = self.__dict__.setdefault("_id_memo", GridMemo())
+        return memo.get((fun.name(), pl, q, qd, qdd),
+                        lambda: self.call_mapped(fun, q.T, qd.T, qdd.T, _columns(pl, len(q))).T)
 
     def gravity_torque(self, q, payload: float | Payload | None = None) -> np.ndarray:
         """Static torques holding q against gravity in [N m]. q: (n,) or (N, n)."""
