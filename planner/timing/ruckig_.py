@@ -254,12 +254,29 @@ def meet_task_limits(seg, robot, lim: Limits, segment: int):
                                   "limits (Ruckig knows none)")
 
 
+def planned(ctx: PlanContext):
+    """The ``ruckig`` planner's result on ``ctx``: the one it returned already, else a new plan."""
+    kept = ctx.__dict__.get("_ruckig_result")
+    return kept if kept is not None else Ruckig().plan(ctx)
+
+
+def bounds_table(path, limits: Limits, n: int = 2001):
+    """:func:`path_bounds` of ``path`` and ``limits`` as a function of beta, for searches over many shares."""
+    return _BoundsTable(path, limits, n)
+
+
 class Ruckig(Planner):
     """Jerk-limited, time-optimal per segment; exact path following; torque by limit scaling."""
 
     name = "ruckig"
     follows_path = True
     claims_jerk = True
+
+    def plan(self, ctx: PlanContext):
+        """:meth:`Planner.plan`, the result also kept on ``ctx`` for :func:`planned` (ruckig_online reports it)."""
+        res = super().plan(ctx)
+        object.__setattr__(ctx, "_ruckig_result", res)  # PlanContext is frozen; this is a cache, not state
+        return res
 
     def _plan(self, ctx: PlanContext):
         lim = ctx.limits

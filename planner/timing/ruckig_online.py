@@ -51,7 +51,7 @@ from planner.paths.cartesian import Curve, joint_path
 from planner.paths.rounding import SmoothedCurve, rounded_detour
 from planner.timing.base import PlanContext, Planner
 from planner.timing.online import DT, OnlineController, hermite_ppoly
-from planner.timing.ruckig_ import UNLIMITED_JERK, path_bounds
+from planner.timing.ruckig_ import UNLIMITED_JERK, bounds_table, path_bounds
 from planner.trajectory import JointPolySegment, Trajectory
 
 RHO_MAX = 0.05     # [m] largest fillet radius
@@ -107,8 +107,9 @@ def line_bounds(path, limits: Limits, stop_within: float) -> tuple[float, float,
     stop in time.
     """
     best = None
+    bounds = bounds_table(path, limits)
     for beta in np.geomspace(1.0, 1e-3, 61):
-        b = path_bounds(path, limits, float(beta))
+        b = bounds(float(beta))
         if min(b) <= 0 or not np.all(np.isfinite(b)):
             continue
         if stop_distance(*b) <= stop_within:
@@ -175,9 +176,9 @@ def _torque_ratio(ctx: PlanContext, q, qd, qdd) -> float:
 
 
 def _offline_duration(ctx: PlanContext) -> float | None:
-    from planner.timing.ruckig_ import Ruckig
+    from planner.timing.ruckig_ import planned
 
-    res = Ruckig().plan(ctx)
+    res = planned(ctx)
     return None if res.trajectory is None else float(res.trajectory.duration)
 
 
