@@ -4,6 +4,7 @@ that raises, times out or kills its worker becomes a row with its status while t
 from __future__ import annotations
 
 import os
+import signal
 import time
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -217,3 +218,37 @@ def test_invalid_files_are_reported_and_the_rest_solved(tmp_path, write_problem,
     b = run_batch([src], None, workers=0, plots=False)
     assert sorted(b.invalid) == sorted((str(p), m) for p, m in expected.items())
     assert _status(b) == {"good": {"feasible"}} and b.exit_code == 3
+
+
+def _no_pool(*args, **kwargs):
+    raise AssertionError("a process pool was started")
+
+
+def test_one_problem_or_one_worker_runs_in_this_process(folder, tmp_path, monkeypatch, write_problem):
+    """A single problem on 2 workers, or many on 1 worker, start no pool and give the in-process rows."""
+    ref = run_batch([folder], tmp_path / "o0", workers=0, plots=False)
+    monkeypatch.setattr(batch_mod, "make_executor", _no_pool)
+    one = run_batch([folder / "a.yaml"], tmp_path / "o1", workers=2, plots=False)
+    assert _key(one.rows) == [k for k in _key(ref.rows) if k[0] == "a"]
+    _assert_same_rows(run_batch([folder], tmp_path / "o2", workers=1, plots=False).rows, ref.rows)
+
+
+def _swallows_ctrl_c(path, *args):
+    """solve_file in a back end that turns the KeyboardInterrupt of a Ctrl-C into its own error."""
+    if "b" in Path(path).stem:
+        try:
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(5.0)
+        except KeyboardInterrupt:
+            raise RuntimeError("the back end's own error") from None
+    return _REAL_SOLVE_FILE(path, *args)
+
+
+def test_ctrl_c_in_process_stops_the_batch_even_when_a_back_end_swallows_it(folder, tmp_path, monkeypatch):
+    """In-process, Ctrl-C during a problem stops the batch (exit 130) with the problems before it, even when
+    the back end turns the KeyboardInterrupt into an error of its own."""
+    monkeypatch.setattr(batch_mod, "solve_file", _swallows_ctrl_c)
+    b = run_batch([folder], tmp_path / "out", workers=0, plots=False)
+    assert b.interrupted and b.exit_code == 130
+    assert set(_status(b)) == {"a"}  # the files in order: a, b (struck), c, far
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler

@@ -59,3 +59,40 @@ def test_blended_m_line_within_1_5_of_topp_jerk_and_verified():
     assert ruck.feasible and jerk.feasible, ruck.report.violations
     assert ruck.report.jerk_judged and ruck.report.path_judged
     assert ruck.duration_s <= 1.5 * jerk.duration_s
+
+
+def test_bounds_over_shares_equal_the_closed_forms():
+    """The bounds of a path for many shares beta, their beta-independent part taken once, equal the closed forms
+    of ruckig_.path_bounds and ruckig_pieces.piece_bounds computed afresh."""
+    from planner.limits import Limits
+    from planner.solve import build_motion
+    from planner.timing.ruckig_ import bounds_table
+    from planner.timing.ruckig_pieces import _PieceTable, path_derivatives, piece_bounds, speed_scale
+
+    problem = planner.load_problem(PROBLEMS / "m_line_blend.yaml")
+    robot = problem.robot_model()
+    motion = build_motion(problem, robot)
+    limits = Limits.from_robot(robot)
+    j = np.full(robot.n_joints, 200.0)
+    limits = Limits(limits.q_min, limits.q_max, limits.v_max, limits.a_max, j_max=j)
+    path = motion.segments[0]
+    table = bounds_table(path, limits)
+    s = np.linspace(0.0, path.length, 2001)
+    d1, d2, d3 = (np.abs(path.eval(s, k)) for k in (1, 2, 3))
+    seen = set()
+    for beta in np.geomspace(1e-3, 1.0, 13):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            sd = beta * np.min(np.where(d1 > 1e-12, limits.v_max / d1, np.inf))
+            rem_a = limits.a_max - d2 * sd**2
+            sdd = np.min(np.where(d1 > 1e-12, rem_a / d1, np.inf)) if np.all(rem_a > 0) else 0.0
+            rem_j = j - d3 * sd**3 - 3 * d2 * sd * sdd
+            sddd = np.min(np.where(d1 > 1e-12, rem_j / d1, np.inf)) if sdd > 0 and np.all(rem_j > 0) else 0.0
+        assert table(beta) == (sd, sdd, sddd)
+        seen.add((sdd > 0, sddd > 0))
+    assert {(True, True), (True, False)} <= seen  # both outcomes of the jerk check met
+    _, e1, e2, e3 = path_derivatives(path)
+    w = speed_scale(e1, e2, e3, limits, j)
+    a, b = 100, 400
+    piece = _PieceTable(e1[a:b + 1], e2[a:b + 1], e3[a:b + 1], float(np.min(w[a:b + 1])), limits, j)
+    for beta in (0.5, 0.8, 0.995):
+        assert piece(beta) == piece_bounds(e1[a:b + 1], e2[a:b + 1], e3[a:b + 1], limits, j, beta)
