@@ -33,10 +33,10 @@ def call_dense(f: ca.Function, args: list[np.ndarray]) -> np.ndarray:
     buffer, evaluate = f.buffer()  # one per call: a buffer holds work vectors, not to be shared by threads
     flat = [np.ascontiguousarray(a.T).ravel() for a in args]  # each input's values in column-major order
     for i, a in enumerate(flat):
-        buffer.set_arg(i, memoryview(a))
+        buffer.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]  # SWIG takes (buffer, size) as one
     rows, cols = f.size_out(0)
     out = np.empty(rows * cols)
-    buffer.set_res(0, memoryview(out))
+    buffer.set_res(0, memoryview(out))  # type: ignore[call-arg, arg-type]
     evaluate()
     return np.ascontiguousarray(out.reshape(cols, rows).T)  # row-major, as np.asarray(DM) gives it
 
@@ -48,6 +48,9 @@ class GridMemo:
     """
 
     def __init__(self, size: int = 16):
+        self._empty(size)
+
+    def _empty(self, size: int) -> None:
         self.size = size
         self._store: OrderedDict[bytes, np.ndarray] = OrderedDict()
         self._lock = threading.Lock()  # dask runs problems in threads
@@ -83,4 +86,4 @@ class GridMemo:
         return {"size": self.size}
 
     def __setstate__(self, state: dict) -> None:
-        self.__init__(state["size"])
+        self._empty(state["size"])
