@@ -127,7 +127,7 @@ def build_motion(problem: Problem, robot):
                 "blend_tolerance unused: stop_at_waypoints is true, so the arm rests at every waypoint",))
         return motion
     if task.kind == "bug2":
-        from planner.paths.bug2_motion import bug2_motion
+        from planner.bug2.motion import bug2_motion
 
         circles = [(tuple(o.cylinder.center), o.cylinder.radius) for o in problem.obstacles]
         P = np.array(task.waypoints, float)

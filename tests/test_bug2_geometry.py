@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from planner.bug2.geometry import Arc, Line, line_circle_intersection, min_distance_to_circles
+from planner.bug2.plan import plan_both, plan_bug2
 from planner.errors import ObstacleError, UnreachableGoalError
-from planner.paths.bug2 import plan_both, plan_bug2
-from planner.paths.bug2_geometry import Arc, Line, line_circle_intersection, min_distance_to_circles
 
 TURNS = ("left", "right")
 

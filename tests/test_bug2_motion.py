@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 
 import planner
+from planner.bug2.motion import bug2_motion
 from planner.errors import InfeasibleError, ObstacleError, UnreachableGoalError
-from planner.paths.bug2_motion import bug2_motion
 from planner.solve import build_motion
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

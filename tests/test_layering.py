@@ -19,8 +19,9 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("foundation", ("planner.errors", "planner.limits", "planner.yamlio", "planner.ppoly", "planner.deadline",
                     "planner.deferred", "planner.trajectory")),
     ("robot", ("planner.robot",)),
-    ("paths", ("planner.paths",)),
-    ("timing", ("planner.timing",)),
+    # Bug2 sits with the paths; its online executor runs a timing controller and sits with the planners.
+    ("paths", ("planner.paths", "planner.bug2")),
+    ("timing", ("planner.timing", "planner.bug2.online")),
     ("problem", ("planner.problem", "planner.precheck")),
     ("verify", ("planner.verify", "planner.verify_task", "planner.checks")),
     # The package root (exactly "planner") re-exports load_problem, load_robot, solve and verify.
@@ -98,9 +99,36 @@ def test_no_import_from_a_layer_above(path):
     assert not upward
 
 
+VERIFIER = ("planner.verify", "planner.verify_task", "planner.checks")
+
+
+def _under(module: str, prefixes: tuple[str, ...]) -> bool:
+    return any(module == p or module.startswith(p + ".") for p in prefixes)
+
+
+def test_the_verifier_and_bug2_share_no_code():
+    """The verifier imports nothing from planner.bug2, and planner.bug2 nothing from the verifier (each has its
+    own clearance geometry); the layers alone would let the verifier import Bug2."""
+    crossing = []
+    for path in MODULES:
+        me = _module_name(path)
+        for mine, theirs in ((VERIFIER, ("planner.bug2",)), (("planner.bug2",), VERIFIER)):
+            if _under(me, mine):
+                crossing += [f"{me} imports {m}" for m in imports_of(path) if _under(m, theirs)]
+    assert not crossing
+
+
+def test_bug2_online_is_the_only_bug2_module_above_the_paths():
+    """The Bug2 package sits with paths/ except its online executor, which sits with timing/."""
+    assert layer_of("planner.bug2") == layer_of("planner.bug2.motion") == layer_of("planner.paths")
+    assert layer_of("planner.bug2.online") == layer_of("planner.timing")
+    assert "planner.bug2.online" not in imports_of(PACKAGE / "bug2" / "__init__.py")
+
+
 @pytest.mark.parametrize(("low", "high"), [
     ("robot", "plot"), ("robot", "paths"), ("robot", "timing"), ("robot", "verify"),
     ("paths", "verify"), ("paths", "timing"), ("paths", "plot"),
+    ("bug2", "timing"), ("bug2", "verify"), ("bug2.plan", "bug2.online"),
     ("timing", "plot"), ("timing", "verify"), ("timing", "solve"),
 ])
 def test_the_issue_pairs_are_ordered(low, high):

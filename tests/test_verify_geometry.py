@@ -1,12 +1,12 @@
-"""The verifier's clearance geometry (checks/geometry.py) agrees with the planners' (paths/capsules.py),
+"""The verifier's clearance geometry (checks/geometry.py) agrees with the planners' (bug2/clearance.py),
 written apart, on random arm configurations, and both with distances worked out by hand."""
 
 import numpy as np
 import pytest
 
 import planner
+from planner.bug2 import clearance as bug2_clearance
 from planner.checks import geometry
-from planner.paths import capsules
 
 
 def test_hand_computed_segment_distances():
@@ -30,16 +30,16 @@ def test_agrees_with_the_planners_geometry_on_random_configurations():
     Q = rng.uniform(arm.q_min, arm.q_max, (2000, arm.n_joints))
     pts = arm.chain_points(Q)
     radii = geometry.capsule_radii(arm)
-    assert geometry.capsule_names(arm) == capsules.link_names(arm)
+    assert geometry.capsule_names(arm) == bug2_clearance.link_names(arm)
     for center, r in (((0.0, 0.6), 0.1), ((0.3, -0.2), 0.05), ((0.05, 0.0), 0.2)):
         c = np.array(center)
         mine = geometry.capsule_clearance(pts[:, :-1], pts[:, 1:], radii, c, r)
-        theirs = capsules.segment_circle_clearance(pts[:, :-1], pts[:, 1:], c, r) - radii
+        theirs = bug2_clearance.segment_circle_clearance(pts[:, :-1], pts[:, 1:], c, r) - radii
         np.testing.assert_allclose(mine, theirs, atol=1e-12)
         assert (mine < 0).any() and (mine > 0).any()  # both sides of the surface are exercised
     # random segments in the plane, including degenerate (zero-length) ones
     A, B = rng.normal(size=(500, 3)), rng.normal(size=(500, 3))
     B[:50, :2] = A[:50, :2]
     c = rng.normal(size=2)
-    np.testing.assert_allclose(geometry.axis_distance(A, B, c), capsules.segment_circle_clearance(A, B, c, 0.0),
+    np.testing.assert_allclose(geometry.axis_distance(A, B, c), bug2_clearance.segment_circle_clearance(A, B, c, 0.0),
                                atol=1e-12)

@@ -1,7 +1,7 @@
 """The verifier's own clearance geometry: capsules against floor-to-ceiling pillars.
 
 Written apart from the planners' geometry (Bug2 chooses its side with
-:mod:`planner.paths.capsules`) so that a fault in one is not repeated by the other; a test
+:mod:`planner.bug2.clearance`) so that a fault in one is not repeated by the other; a test
 holds the two together on random configurations.
 
 A pillar is a vertical cylinder of infinite height, so the distance of a capsule (the segment

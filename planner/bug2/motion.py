@@ -1,6 +1,6 @@
 """Bug2 for the arm: the tool's Bug2 path as rest-to-rest joint paths, chosen for whole-arm clearance.
 
-The tool's planar Bug2 path (:mod:`planner.paths.bug2`) is lifted to the task height z as
+The tool's planar Bug2 path (:mod:`planner.bug2.plan`) is lifted to the task height z as
 :class:`~planner.paths.cartesian.Line3` / :class:`~planner.paths.cartesian.Arc3` primitives and
 split at its corners (hit, leave and pillar-switch points, where the tangent jumps): the arm rests
 at each corner, since a sharp corner cannot be passed at speed. Each piece becomes a joint path by
@@ -9,9 +9,9 @@ dense IK with branch continuity (:func:`~planner.paths.cartesian.joint_path`).
 Bug2 keeps only the tool clear. A floor-to-ceiling pillar can also hit the links (SEED_NOTES,
 "Bug2"): with the arm reaching out from its base, walking round the far side of a pillar puts the
 pillar between the base and the tool. With ``turn="auto"`` both directions are built and their
-whole-arm clearance computed at every IK sample, with the capsules of the verifier (one per pair
-of consecutive chain points, radii from the model file, :func:`planner.paths.capsules.segment_circle_clearance`);
-the direction whose arm stays clear is taken, the shorter if both are.
+whole-arm clearance computed at every IK sample, with capsules (one per pair of consecutive chain
+points, radii from the model file; :mod:`planner.bug2.clearance`); the direction whose arm stays
+clear is taken, the shorter if both are.
 """
 
 from __future__ import annotations
@@ -21,55 +21,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner.bug2.clearance import ArmClearance, arm_clearance, describe, thick_tool_hint
+from planner.bug2.geometry import Arc, Bug2Path, Circle
+from planner.bug2.plan import TURNS, plan_both, plan_bug2
 from planner.errors import InfeasibleError, PathError, PlannerError
 from planner.paths.base import SplinePath
-from planner.paths.bug2 import TURNS, plan_both, plan_bug2
-from planner.paths.bug2_geometry import Arc, Bug2Path, Circle
-from planner.paths.capsules import link_names, segment_circle_clearance
 from planner.paths.cartesian import Arc3, Curve, Line3, joint_path
 from planner.paths.motion import Motion, ik_waypoints
 
 REST_TOL = 1e-6      # [m] m1 and m2 must be reached this closely
-_ARM_TOL = 1e-9      # [m] a link this close to a pillar still counts as clear
-_TOOL_TOL = 1e-6     # [m] the tool may come this much inside its margin (IK and spline error)
 _REF_DS = 5e-4       # [m] spacing of the reference polyline
 PITCH_CANDIDATES = tuple(float(np.radians(d)) for d in (0, 15, -15, 30, -30, 45, -45))
 """Tool pitches [rad] tried, in order, when a Bug2 task gives none: upright (the seed's pint), then
 15, 30 and 45 degrees either way."""
-
-_LYNXMOTION_LINKS = {"base": "base column", "link 1": "turret", "link 2": "upper arm", "link 3": "forearm",
-                     "link 4": "wrist link", "link 5": "tool"}
-
-
-@dataclass(frozen=True)
-class ArmClearance:
-    """Whole-arm clearance of one candidate path, at the IK samples of its joint paths.
-
-    Attributes:
-        arm_m: Smallest distance of any link capsule from any pillar surface in [m] (< 0: inside).
-        link: Name of that capsule ("base", "link 1", ...), as :func:`planner.paths.capsules.link_names`.
-        pillar: 0-based pillar index.
-        tool_at: Tool position at that moment in [m]. Shape (3,).
-        s: Arc length along the Bug2 path at that moment in [m].
-        tool_m: Smallest distance of the tool point from any pillar surface in [m].
-        margin: The tool's required margin (the clearance) in [m].
-    """
-
-    arm_m: float
-    link: str
-    pillar: int
-    tool_at: np.ndarray
-    s: float
-    tool_m: float
-    margin: float
-
-    @property
-    def holds(self) -> bool:
-        return self.arm_m >= -_ARM_TOL and self.tool_m >= self.margin - _TOOL_TOL
-
-    def to_dict(self) -> dict:
-        return {"arm_m": self.arm_m, "link": self.link, "pillar": self.pillar, "tool_at": self.tool_at.tolist(),
-                "s": self.s, "tool_m": self.tool_m, "holds": self.holds}
 
 
 @dataclass(frozen=True)
@@ -102,13 +66,13 @@ def bug2_motion(robot, start, goal, circles: Sequence[Circle], clearance: float 
     Returns:
         The :class:`~planner.paths.motion.Motion`. ``extras``: ``turn``, ``clearances`` (per turn
         built, :meth:`ArmClearance.to_dict`), ``bug2_length`` [m], ``bug2_path`` (the
-        :class:`~planner.paths.bug2.Bug2Path` taken), ``z`` [m], ``pitch`` (per rest point),
+        :class:`~planner.bug2.geometry.Bug2Path` taken), ``z`` [m], ``pitch`` (per rest point),
         ``waypoint_names`` and ``waypoint_s`` [m] (aligned with ``joint_waypoints``).
 
     Raises:
         PathError: m1 and m2 at different heights or equal; for a forced turn, IK fails along the path.
         UnreachableError: m1 or m2 out of the arm's reach.
-        ObstacleError: m1 or m2 inside an inflated pillar (from :func:`~planner.paths.bug2.plan_bug2`).
+        ObstacleError: m1 or m2 inside an inflated pillar (from :func:`~planner.bug2.plan.plan_bug2`).
         UnreachableGoalError: the pillars enclose the goal (Bug2's walk returns to its hit point).
         InfeasibleError: with ``turn="auto"``, neither direction keeps the whole arm clear; the
             message names the link, the pillar and where.
@@ -185,7 +149,7 @@ def _take_turn(robot, plans, z: float, pillars, clearance: float, turn: str, pit
         chosen = built[turn]
         c = chosen.clearance
         verdict = "clear" if c.holds else "NOT clear (the verifier will judge)"
-        notes.append(f"turn {turn} (forced): whole arm {verdict}: {_describe(robot, c)}")
+        notes.append(f"turn {turn} (forced): whole arm {verdict}: {describe(robot, c)}")
     return chosen, notes, built
 
 
@@ -228,69 +192,10 @@ def _build(robot, path: Bug2Path, z: float, pillars, clearance: float, pitch, ro
     return _Candidate(path, tuple(segs), piece_s, pitches, Q0[0], clear)
 
 
-def arm_clearance(robot, segments: Sequence[SplinePath], piece_s: np.ndarray, pillars, margin: float) -> ArmClearance:
-    """Whole-arm and tool clearance at every IK sample of ``segments`` (spline knots).
-
-    Args:
-        robot: A serial robot with ``chain_points`` and capsule ``radii``.
-        segments: Joint paths, one per piece.
-        piece_s: Path arc length at each piece's start in [m]. Shape (P + 1,).
-        pillars: ((cx, cy), r) in [m].
-        margin: The tool's required margin in [m].
-    """
-    Q = np.vstack([seg.q_knots for seg in segments]) if segments else np.zeros((1, robot.n_joints))
-    s = np.concatenate([piece_s[i] + seg.s_knots for i, seg in enumerate(segments)]) if segments else np.zeros(1)
-    pts = robot.chain_points(Q)
-    radii = np.concatenate([[robot.radii[0]], robot.radii])  # the base column takes link 1's radius
-    names = link_names(robot)
-    best: tuple[float, str, int, int] = (np.inf, "", -1, 0)
-    tool_min = np.inf
-    for o, (c, r) in enumerate(pillars):
-        d = segment_circle_clearance(pts[:, :-1], pts[:, 1:], c, r) - radii
-        k, link = np.unravel_index(int(np.argmin(d)), d.shape)
-        if d[k, link] < best[0]:
-            best = (float(d[k, link]), names[link], o, int(k))
-        tool_min = min(tool_min, float(np.min(np.linalg.norm(pts[:, -1, :2] - c, axis=1) - r)))
-    arm, name, o_min, k_min = best
-    return ArmClearance(arm, name, o_min, pts[k_min, -1].copy(), float(s[k_min]), tool_min, margin)
-
-
-def _link_label(robot, link: str) -> str:
-    desc = _LYNXMOTION_LINKS.get(link) if robot.name == "lynxmotion" else None
-    return f"{desc} ({link})" if desc else link
-
-
-def _describe(robot, c: ArmClearance) -> str:
-    if not np.isfinite(c.arm_m):
-        return "no pillars"
-    p = ", ".join(f"{v:.3f}" for v in c.tool_at)
-    where = f"pillar {c.pillar}, tool at ({p}) m, s = {c.s:.3f} m"
-    if c.arm_m < -_ARM_TOL:
-        text = f"{_link_label(robot, c.link)} would pass {-c.arm_m * 1e3:.1f} mm inside {where}"
-    else:
-        text = f"closest link {_link_label(robot, c.link)} {c.arm_m * 1e3:.1f} mm from {where}"
-    if c.tool_m < c.margin - _TOOL_TOL:
-        text += f"; tool only {c.tool_m * 1e3:.1f} mm from a pillar (margin {c.margin * 1e3:.1f} mm)"
-    return text
-
-
-def _hint(robot, margin: float) -> str:
-    """Why no detour can do: the capsules at the tool are thicker than the tool's margin."""
-    pts = robot.chain_points(np.zeros((1, robot.n_joints)))[0]
-    radii = np.concatenate([[robot.radii[0]], robot.radii])  # base column, then link 1..n (capsules.link_names)
-    at_tool = np.linalg.norm(pts[1:] - pts[-1], axis=1) < 1e-9  # capsules ending at the tool point
-    r_tool = float(np.max(radii[at_tool], initial=0.0))
-    if r_tool > margin:
-        return (f" (the capsules at the tool are {r_tool * 1e3:.0f} mm in radius, more than the clearance "
-                f"{margin * 1e3:.0f} mm, so they touch every pillar the tool walks round: use clearance >= "
-                f"{r_tool:.3g} m)")
-    return ""
-
-
 def _choose(robot, built: dict[str, _Candidate], failed: dict[str, PlannerError], margin: float):
     """The direction whose whole arm stays clear (the shorter if both), and notes saying why."""
     ok = {t: c for t, c in built.items() if c.clearance.holds}
-    reasons = {t: _describe(robot, c.clearance) for t, c in built.items() if not c.clearance.holds}
+    reasons = {t: describe(robot, c.clearance) for t, c in built.items() if not c.clearance.holds}
     reasons.update({t: f"no joint path ({e})" for t, e in failed.items()})
     free_line = any(not c.path.detours for c in built.values())
     if not ok:
@@ -298,11 +203,11 @@ def _choose(robot, built: dict[str, _Candidate], failed: dict[str, PlannerError]
             raise InfeasibleError(f"the m-line is free of pillars for the tool, but the arm is not: "
                                   f"{next(iter(reasons.values()))}", s=_first_s(built))
         text = "; ".join(f"turn {t}: {reasons[t]}" for t in TURNS if t in reasons)
-        raise InfeasibleError(f"Bug2 cannot keep the whole arm clear either way: {text}{_hint(robot, margin)}",
-                              s=_first_s(built))
+        hint = thick_tool_hint(robot, margin)
+        raise InfeasibleError(f"Bug2 cannot keep the whole arm clear either way: {text}{hint}", s=_first_s(built))
     if free_line:
         (c,) = ok.values()
-        return c, [f"m-line free: no detour; whole arm clear ({_describe(robot, c.clearance)})"]
+        return c, [f"m-line free: no detour; whole arm clear ({describe(robot, c.clearance)})"]
     if len(ok) == 2:
         t = min(ok, key=lambda k: ok[k].path.length)
         other = "right" if t == "left" else "left"
@@ -312,7 +217,7 @@ def _choose(robot, built: dict[str, _Candidate], failed: dict[str, PlannerError]
     (t,) = ok
     other = "right" if t == "left" else "left"
     return ok[t], [f"turn {other}: {reasons[other]}; took {t} "
-                   f"(whole arm clear: {_describe(robot, ok[t].clearance)})"]
+                   f"(whole arm clear: {describe(robot, ok[t].clearance)})"]
 
 
 def _first_s(built: dict[str, _Candidate]) -> float | None:
@@ -391,4 +296,4 @@ def _ik_at(robot, p: np.ndarray, c: _Candidate, piece: int, s: float, pitch, rol
     return q_near + (((q - q_near) + np.pi) % (2 * np.pi) - np.pi)
 
 
-__all__ = ["bug2_motion", "arm_clearance", "ArmClearance", "lift"]
+__all__ = ["PITCH_CANDIDATES", "REST_TOL", "bug2_motion", "lift"]

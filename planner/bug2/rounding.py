@@ -2,7 +2,7 @@
 
 The hit, switch and leave corners of a Bug2 path are joined by fillets of radius rho, each
 tangent to both neighbours and outside the pillars; the rounded curve is then convolved with a
-Gaussian in s so that its curvature changes gradually (used by ``ruckig_online``).
+Gaussian in s so that its curvature changes gradually (used by :mod:`planner.bug2.online`).
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ import math
 
 import numpy as np
 
-from planner.paths.bug2_geometry import Arc, Bug2Path, Line
+from planner.bug2.geometry import Arc, Bug2Path, Line
 
 
 def _ang(v) -> float:
@@ -110,9 +110,6 @@ def rounded_detour(path: Bug2Path, k: int, p_from: np.ndarray, rho: float, extra
     s_first = prims[0].length
     s_last = sum(p.length for p in prims[:-1])
     return prims, s_first, s_last
-
-
-# ----------------------------------------------------------------------------- the planner
 
 
 class SmoothedCurve:

@@ -14,8 +14,8 @@ p(t) = m1 + t (m2 - m1); the seed report's slope form (sec. 4.3.3) has a wrong l
 and fails for vertical m-lines (SEED_NOTES, "Bug2").
 
 The result is exact geometry, lines and arcs parameterised by arc length s in [m] (the pieces are
-in :mod:`planner.paths.bug2_geometry`). Only the tool point is kept clear; the arm's links are
-checked by :mod:`planner.paths.bug2_motion`.
+in :mod:`planner.bug2.geometry`). Only the tool point is kept clear; the arm's links are
+checked by :mod:`planner.bug2.motion`.
 
 A leave point may lie beyond the goal on the m-line; the path then returns along it. Turn
 convention: "left" means the tool turns left at each hit point, so the pillar is on its
@@ -32,8 +32,7 @@ from typing import cast
 import numpy as np
 from numpy.typing import ArrayLike
 
-from planner.errors import ObstacleError, PlannerError, UnknownNameError, UnreachableGoalError
-from planner.paths.bug2_geometry import (
+from planner.bug2.geometry import (
     ANGLE_TOL,
     TOL,
     TWO_PI,
@@ -47,6 +46,7 @@ from planner.paths.bug2_geometry import (
     line_circle_intersection,
     unit_vector,
 )
+from planner.errors import ObstacleError, PlannerError, UnknownNameError, UnreachableGoalError
 
 TURNS = ("left", "right")
 
@@ -202,6 +202,23 @@ def plan_bug2(start: ArrayLike, goal: ArrayLike, circles: Sequence[Circle], clea
     m1, m2 = (np.asarray(p, float).reshape(2) for p in (start, goal))
     centres = np.array([np.asarray(c, float).reshape(2) for c, _ in circles]).reshape(-1, 2)
     radii = np.array([float(r) for _, r in circles])
+    _check_ends(m1, m2, centres, radii, clearance)
+    if np.hypot(*(m2 - m1)) <= TOL:
+        return Bug2Path(m1, m2, (), (), turn, clearance)
+    inflated = radii + clearance
+    keep = _outer_discs(centres, inflated)
+    scene = _Scene(m1, m2, centres[keep], inflated[keep], -1.0 if turn == "left" else 1.0)
+    prims, detours = _follow(scene, m1, m2, keep, turn, clearance)
+    path = Bug2Path(m1, m2, tuple(prims), (), turn, clearance)
+    found = []
+    for pillars, j0, j1, h, q in detours:
+        bypass, s_by = _bypass(cast("list[Arc]", prims[j0:j1]), m1, scene.u)  # a detour's primitives are arcs
+        found.append(Detour(pillars, h, bypass, q, path.breaks[j0], path.breaks[j0] + s_by, path.breaks[j1]))
+    return Bug2Path(m1, m2, tuple(prims), tuple(found), turn, clearance)
+
+
+def _check_ends(m1: np.ndarray, m2: np.ndarray, centres: np.ndarray, radii: np.ndarray, clearance: float) -> None:
+    """Raise :class:`ObstacleError` for a negative radius, or for start or goal inside an inflated pillar."""
     for k, r in enumerate(radii):
         if not r >= 0:
             raise ObstacleError(f"pillar {k}: radius must be >= 0 m, got {r}", obstacle=k)
@@ -212,25 +229,39 @@ def plan_bug2(start: ArrayLike, goal: ArrayLike, circles: Sequence[Circle], clea
             raise ObstacleError(
                 f"{name} {fmt_point(p)} lies inside pillar {k} (centre {fmt_point(centres[k])}, radius {radii[k]:.6g} "
                 f"+ clearance {clearance:.6g} m; {dist[k]:.6g} m from the centre)", obstacle=int(k))
-    if np.hypot(*(m2 - m1)) <= TOL:
-        return Bug2Path(m1, m2, (), (), turn, clearance)
 
-    # A disc inside another never reaches the boundary of the union; of equal discs keep the first.
+
+def _outer_discs(centres: np.ndarray, inflated: np.ndarray) -> list[int]:
+    """Indices of the discs that can reach the boundary of the union.
+
+    A disc inside another never does; of equal discs the first is kept, and so are no empty ones.
+    """
     dist = np.hypot(*(centres[:, None] - centres[None]).transpose(2, 0, 1))
     contained = dist + inflated[:, None] <= inflated[None] + TOL  # [i, j]: disc i inside disc j
-    keep = [i for i in range(len(radii)) if inflated[i] > 0
-            and not any(contained[i, j] and (j < i or not contained[j, i]) for j in range(len(radii)) if j != i)]
-    scene = _Scene(m1, m2, centres[keep], inflated[keep], -1.0 if turn == "left" else 1.0)
+    n = len(inflated)
+    return [i for i in range(n) if inflated[i] > 0
+            and not any(contained[i, j] and (j < i or not contained[j, i]) for j in range(n) if j != i)]
 
+
+_DetourSpan = tuple[tuple[int, ...], int, int, np.ndarray, np.ndarray]
+"""One detour while the path is built: pillars, first and end primitive index, hit and leave point."""
+
+
+def _follow(scene: _Scene, m1: np.ndarray, m2: np.ndarray, keep: list[int], turn: str, clearance: float
+            ) -> tuple[list[Primitive], list[_DetourSpan]]:
+    """Bug2's alternation of m-line and boundary walks from ``m1`` to ``m2``: the primitives and detours.
+
+    ``keep`` maps the scene's circles back to the pillars' indices.
+    """
     prims: list[Primitive] = []
-    detours: list[tuple[tuple[int, ...], int, int, np.ndarray, np.ndarray]] = []  # pillars, first/end arc, hit, leave
+    detours: list[_DetourSpan] = []
     p, t = m1, 0.0
     for _ in range(2 * len(keep) + 2):
         hit = scene.next_hit(t) if abs(1.0 - t) * scene.D > TOL else None
         if hit is None:
             if np.hypot(*(m2 - p)) > TOL or not prims:
                 prims.append(Line(p, m2))
-            break
+            return prims, detours
         i, t_hit = hit
         h = scene.at(t_hit)
         try:
@@ -252,15 +283,7 @@ def plan_bug2(start: ArrayLike, goal: ArrayLike, circles: Sequence[Circle], clea
         p = scene.at(t)
         pillars = tuple(dict.fromkeys(keep[j] for j, _, _ in walked))
         detours.append((pillars, len(prims) - len(walked), len(prims), h, p))
-    else:
-        raise PlannerError(f"Bug2 from {fmt_point(m1)} to {fmt_point(m2)} did not reach the goal")
-
-    path = Bug2Path(m1, m2, tuple(prims), (), turn, clearance)
-    found = []
-    for pillars, j0, j1, h, q in detours:
-        bypass, s_by = _bypass(cast("list[Arc]", prims[j0:j1]), m1, scene.u)  # a detour's primitives are arcs
-        found.append(Detour(pillars, h, bypass, q, path.breaks[j0], path.breaks[j0] + s_by, path.breaks[j1]))
-    return Bug2Path(m1, m2, tuple(prims), tuple(found), turn, clearance)
+    raise PlannerError(f"Bug2 from {fmt_point(m1)} to {fmt_point(m2)} did not reach the goal")
 
 
 def plan_both(start: ArrayLike, goal: ArrayLike, circles: Sequence[Circle], clearance: float = 0.0
