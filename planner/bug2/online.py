@@ -8,7 +8,7 @@ q_dot = q' s_dot, q_ddot = q'' s_dot^2 + q' s_ddot):
 
 1. *m-line*: the joint path of the straight line from the tool to m2 (dense IK, branch
    continuity); Ruckig on its arc length s towards (L, 0, 0) under uniform bounds
-   (s_dot, s_ddot, s_dddot) holding the joint limits (:func:`planner.timing.ruckig_.path_bounds`),
+   (s_dot, s_ddot, s_dddot) holding the joint limits (:func:`planner.timing.ruckig_motion.path_bounds`),
    its speed capped so that the tool could stop within half the free sensing distance
    (sensing range minus clearance).
 2. *sensing*: when the tool comes within the sensing range of a pillar of the next Bug2 detour,
@@ -52,7 +52,7 @@ from planner.limits import Limits
 from planner.paths.base import SplinePath
 from planner.paths.cartesian import Curve, joint_path
 from planner.timing.online import OnlineController, hermite_ppoly
-from planner.timing.ruckig_ import UNLIMITED_JERK, path_bounds
+from planner.timing.ruckig_motion import UNLIMITED_JERK, path_bounds
 
 RHO_MAX = 0.05     # [m] largest fillet radius
 RHO_MIN = 2e-3     # [m] smallest fillet radius tried

@@ -37,8 +37,8 @@ from planner import deadline
 from planner.errors import SolverError
 from planner.limits import Limits
 from planner.robot.chain import Payload
+from planner.timing.path_torque import torque_coefficients
 from planner.timing.qp import solve_qp
-from planner.timing.toppra_ import torque_coefficients
 
 MARGIN = 5e-4        # relative margin on every limit inside the QPs
 N_GRID = 100         # uniform grid intervals per segment (denser spline knots are added)

@@ -15,7 +15,7 @@ import ruckig
 from planner.errors import SolverError
 from planner.limits import Limits
 from planner.ppoly import PPoly
-from planner.timing.ruckig_ import UNLIMITED_JERK
+from planner.timing.ruckig_motion import UNLIMITED_JERK
 
 DT = 1e-3          # [s] control period
 

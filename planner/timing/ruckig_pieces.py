@@ -1,6 +1,6 @@
 """Ruckig along a path cut into pieces, each with its own path-parameter limits.
 
-Uniform limits on s (``ruckig_.path_bounds``) are set by the worst point of the whole path: on
+Uniform limits on s (``ruckig_motion.path_bounds``) are set by the worst point of the whole path: on
 a blended Cartesian path the 1 cm blends have millimetre curvature radii, and the straight lines
 are then crawled at the blends' speed. Here the path is cut where its pointwise speed scale
 ``w(s) = min_j min(v_j / |q_j'|, sqrt(a_j / |q_j''|), cbrt(j_j / |q_j'''|))`` changes by more than a
@@ -23,6 +23,7 @@ from planner import deadline
 from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.ppoly import PPoly
+from planner.timing.ruckig_motion import profile_ppoly
 
 N_POINTS = 4001  # grid on which the path's derivatives bound the limits
 RATIO = 0.8      # a piece ends where its speed scale leaves [RATIO, 1/RATIO] of its running extremes
@@ -116,8 +117,6 @@ def junction_speeds(lengths: np.ndarray, bounds: np.ndarray) -> np.ndarray:
 def state_to_state(p0: float, v0: float, p1: float, v1: float, bounds) -> tuple[PPoly, float]:
     """Ruckig's time-optimal 1-DoF motion (p0, v0, 0) -> (p1, v1, 0) under ``bounds`` (v, a, j);
     the cubic PPoly s(t) and its lowest speed."""
-    from planner.timing.ruckig_ import profile_ppoly
-
     otg, inp, traj = ruckig.Ruckig(1), ruckig.InputParameter(1), ruckig.Trajectory(1)
     inp.current_position, inp.current_velocity, inp.current_acceleration = [p0], [v0], [0.0]
     inp.target_position, inp.target_velocity, inp.target_acceleration = [p1], [v1], [0.0]

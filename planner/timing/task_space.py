@@ -272,6 +272,12 @@ def segment_time_scale(seg, robot, lim: TaskLimits, rate: float = 4000.0, safety
     return k * (1 + safety) if k > 1.0 else 1.0
 
 
+def task_limit_names(lim: TaskLimits) -> str:
+    """The task-space limits set, in words: e.g. "tool speed, liquid tilt"."""
+    names = {"tool_speed": "tool speed", "tool_acceleration": "tool acceleration", "liquid_tilt": "liquid tilt"}
+    return ", ".join(words for key, words in names.items() if getattr(lim, key) is not None)
+
+
 def static_tilt_check(robot, path, lim: TaskLimits | None, segment: int, s=None) -> None:
     """Raise InfeasibleError where the container is tilted past the limit at rest (e = -g) along the path.
 
@@ -294,4 +300,4 @@ def static_tilt_check(robot, path, lim: TaskLimits | None, segment: int, s=None)
 
 __all__ = ["POLYGON", "ToolCoefficients", "cone_rows", "essential_rows", "path_coefficients", "ratios",
            "segment_time_scale", "slow_segment", "static_tilt_check", "tilt_angle", "tilt_lambda_max", "time_scale",
-           "tool_coefficients", "worst_ratio", "x_max"]
+           "task_limit_names", "tool_coefficients", "worst_ratio", "x_max"]

@@ -48,8 +48,9 @@ from planner.timing.jerk_profile import (
     start_profile,
 )
 from planner.timing.jerk_time import s_of_t_quintic, time_scaled
-from planner.timing.task_space import static_tilt_check
-from planner.timing.toppra_ import parameterize, static_torque_check, task_limit_names
+from planner.timing.path_torque import static_torque_check
+from planner.timing.task_space import static_tilt_check, task_limit_names
+from planner.timing.toppra_ import parameterize
 from planner.trajectory import PathSegment, Trajectory
 
 REFINE_SHARE = 0.2   # a second pass when refining adds at least 20% to the grid
@@ -209,7 +210,7 @@ def solve_segment(path, limits: Limits, robot, payload: float | Payload, segment
 def joint_line_segment(path: JointLine, limits: Limits) -> PathSegment:
     """The exact optimum on a joint line without torque bounds: q' is constant, so the path-parameter
     limits are too, and Ruckig's 1-DoF rest-to-rest motion in s is time-optimal (a cubic PPoly)."""
-    from planner.timing.ruckig_ import rest_to_rest
+    from planner.timing.ruckig_motion import rest_to_rest
 
     d1 = np.abs(path.direction)
     act = d1 > 1e-12
@@ -276,7 +277,9 @@ class ToppJerk(Planner):
 
 def _fallback(path, ctx: PlanContext, segment: int):
     """The ``ruckig`` planner's segment (uniform path-parameter limits, torque by time scaling)."""
-    from planner.timing.ruckig_ import Ruckig, _segment, meet_task_limits, torque_ratio
+    from planner.timing.ruckig_ import Ruckig
+    from planner.timing.ruckig_segment import meet_task_limits, torque_ratio
+    from planner.timing.ruckig_segment import ruckig_segment as _segment
 
     seg, _ = _segment(path, ctx.limits)
     if ctx.limits.tau_max is not None and torque_ratio(seg, ctx.robot, ctx.limits, ctx.payload) > 1.0:

@@ -25,6 +25,8 @@ from planner.limits import Limits
 from planner.ppoly import PPoly
 from planner.robot.chain import Payload
 from planner.timing.base import PlanContext, Planner
+from planner.timing.path_torque import static_torque_check, torque_coefficients
+from planner.timing.task_space import task_limit_names
 from planner.trajectory import PathSegment, Trajectory
 
 with deferred("matplotlib", "matplotlib.pyplot", "scipy.interpolate"):  # toppra: its own plots, splines
@@ -90,11 +92,6 @@ class CasadiTorqueConstraint(LinearConstraint):
         return canlinear_colloc_to_interpolate(a, b, c, F, g, None, None, gridpoints, identical=True)
 
 
-def torque_coefficients(robot, path, s: np.ndarray, payload: float | Payload):
-    """a(s), b(s), c(s) of tau = a s_ddot + b s_dot^2 + c on the grid ``s``; each shape (N, n)."""
-    return robot.path_torque_coefficients(*(path.eval(s, k) for k in range(3)), payload)
-
-
 @lru_cache(maxsize=64)
 def _kinematic_constraints(v: tuple, a: tuple) -> tuple:
     """toppra's joint velocity and acceleration constraints, built once per bound (their constructors format
@@ -119,24 +116,6 @@ def grid_for(path, n_min: int = 100) -> np.ndarray:
         grid = grid[np.concatenate([[True], np.diff(grid) > 1e-9 * max(L, 1.0)])]
         grid[-1] = L
     return grid
-
-
-def static_torque_check(robot, path, tau_max, payload, segment: int, s=None, g=None) -> None:
-    """Raise InfeasibleError where gravity alone exceeds a torque bound along the path.
-
-    Checked at ``s`` (default 501 points) with gravity torques ``g`` there when already known.
-    """
-    s = np.linspace(0.0, path.length, 501) if s is None else np.asarray(s, float)
-    if g is None:
-        g = robot.gravity_torque(path.eval(s), payload)
-    ratio = np.abs(g) / tau_max
-    k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
-    if ratio[k, j] > 1.0:
-        p = robot.tool_positions(path.eval(s[[k]]))[0]
-        raise InfeasibleError(
-            f"segment {segment}: holding the arm against gravity needs |tau{j + 1}| = {abs(g[k, j]):.3f} N m at "
-            f"s = {s[k]:.4f} (tool at ({p[0]:.3f}, {p[1]:.3f}, {p[2]:.3f}) m), above its bound {tau_max[j]:.3f} N m: "
-            "no trajectory can follow this path", joint=j + 1, s=float(s[k]))
 
 
 def parameterize(path, limits: Limits, robot=None, payload: float | Payload = 0.0, gridpoints=None, segment: int = 1,
@@ -279,12 +258,6 @@ class Toppra(Planner):
         if ctx.limits.task is not None:
             torque = f"{torque}, and task-space ({task_limit_names(ctx.limits.task)})"
         return Trajectory(tuple(segs), jerk_defined=False), f"time-optimal under {torque} limits", {"grid": grids}
-
-
-def task_limit_names(lim) -> str:
-    """The task-space limits set, in words: e.g. "tool speed, liquid tilt"."""
-    names = {"tool_speed": "tool speed", "tool_acceleration": "tool acceleration", "liquid_tilt": "liquid tilt"}
-    return ", ".join(words for key, words in names.items() if getattr(lim, key) is not None)
 
 
 def _is_line(path) -> bool:
