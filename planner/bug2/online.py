@@ -51,6 +51,7 @@ from planner.errors import InfeasibleError, PathError, PlannerError, SolverError
 from planner.limits import Limits
 from planner.paths.base import SplinePath
 from planner.paths.cartesian import Curve, joint_path
+from planner.paths.motion import Motion
 from planner.timing.online import OnlineController, hermite_ppoly
 from planner.timing.ruckig_motion import UNLIMITED_JERK, path_bounds
 
@@ -154,7 +155,7 @@ class OnlineBug2:
         limits: Joint limits the run holds (v, a, j).
     """
 
-    def __init__(self, robot, motion, sensing: float, dt: float, limits: Limits):
+    def __init__(self, robot, motion: Motion, sensing: float, dt: float, limits: Limits):
         m = motion
         ex = m.extras
         self.robot, self.limits, self.dt = robot, limits, dt
@@ -218,7 +219,8 @@ class OnlineBug2:
         self._record(path, rows)
         return rows[-1]
 
-    def run(self):
+    def run(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Drive the tool from m1 to m2: the samples (t [s] (N,), q, q_dot, q_ddot (N, n)), one per control period."""
         lim, bug2 = self.limits, self.bug2
         goal = bug2.goal
         p, prev, sd, sdd = bug2.start.copy(), None, 0.0, 0.0
