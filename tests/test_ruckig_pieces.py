@@ -66,7 +66,7 @@ def test_bounds_over_shares_equal_the_closed_forms():
     of ruckig_.path_bounds and ruckig_pieces.piece_bounds computed afresh."""
     from planner.limits import Limits
     from planner.solve import build_motion
-    from planner.timing.ruckig_ import bounds_table
+    from planner.timing.ruckig_motion import bounds_table
     from planner.timing.ruckig_pieces import _PieceTable, path_derivatives, piece_bounds, speed_scale
 
     problem = planner.load_problem(PROBLEMS / "m_line_blend.yaml")

@@ -1,0 +1,179 @@
+"""Ruckig's rest-to-rest motion as a PPoly, and uniform path-parameter bounds that hold the joint limits.
+
+Berscheid & Kroeger, "Jerk-limited Real-time Trajectory Generation with Arbitrary Target States",
+RSS 2021. :func:`rest_to_rest` is Ruckig's time-optimal jerk-limited motion between two rests,
+as a cubic PPoly. Along a path q(s), a 1-DoF motion in s holds the joint limits under the uniform
+bounds of :func:`path_bounds` (q_dot = q' s_dot, q_ddot = q'' s_dot^2 + q' s_ddot,
+q_dddot = q''' s_dot^3 + 3 q'' s_dot s_ddot + q' s_dddot); :func:`best_path_bounds` searches the
+velocity share for the shortest such motion. Shared by ``ruckig``, ``topp_jerk`` (its exact joint
+lines), the piecewise s(t) and the online controller.
+"""
+
+from __future__ import annotations
+
+import weakref
+
+import numpy as np
+import ruckig
+
+from planner import deadline
+from planner.errors import InfeasibleError, SolverError
+from planner.limits import Limits
+from planner.ppoly import PPoly
+from planner.timing.base import merge_ppolys
+
+UNLIMITED_JERK = 1e7  # [rad/s^3] stands in for "no jerk limit"
+
+
+def profile_ppoly(profile) -> PPoly:
+    """A Ruckig 1-DoF profile (brake phases, then seven phases of constant jerk) as a cubic PPoly."""
+    durations, jerks, p, v, a = [], [], [], [], []
+    brake = getattr(profile, "brake", None)
+    if brake is not None and sum(brake.t) > 0:
+        for k in range(len(brake.t)):
+            if brake.t[k] > 0:
+                durations.append(brake.t[k]); jerks.append(brake.j[k])  # noqa: E702
+                p.append(brake.p[k]); v.append(brake.v[k]); a.append(brake.a[k])  # noqa: E702
+    for k in range(7):
+        durations.append(profile.t[k]); jerks.append(profile.j[k])  # noqa: E702
+        p.append(profile.p[k]); v.append(profile.v[k]); a.append(profile.a[k])  # noqa: E702
+    dt = np.array(durations)
+    keep = dt > 0
+    if not keep.any():
+        return PPoly(np.array([[0.0], [0.0], [0.0], [profile.p[-1]]]), [0.0, 1e-12])
+    d = dt[keep]
+    c = np.vstack([np.array(jerks)[keep] / 6, np.array(a)[keep] / 2, np.array(v)[keep], np.array(p)[keep]])
+    return PPoly(c, np.concatenate([[0.0], np.cumsum(d)]))
+
+
+def rest_to_rest(q0, q1, v_max, a_max, j_max, synchronization=ruckig.Synchronization.Phase) -> PPoly:
+    """Time-optimal jerk-limited rest-to-rest motion from ``q0`` to ``q1`` (shape (n,)); an (n,)-valued PPoly."""
+    return merge_ppolys(_rest_to_rest_joints(q0, q1, v_max, a_max, j_max, synchronization))
+
+
+def _rest_to_rest_joints(q0, q1, v_max, a_max, j_max, synchronization=ruckig.Synchronization.Phase) -> list[PPoly]:
+    """:func:`rest_to_rest` joint by joint: one scalar PPoly each, all ending at the common duration.
+
+    Its duration, ``max(p.x[-1])``, is that of the merged PPoly: a search compares durations and
+    merges only the motion it keeps.
+    """
+    q0, q1 = np.atleast_1d(np.asarray(q0, float)), np.atleast_1d(np.asarray(q1, float))
+    n = len(q0)
+    otg = ruckig.Ruckig(n)
+    inp = ruckig.InputParameter(n)
+    inp.current_position, inp.target_position = q0.tolist(), q1.tolist()
+    inp.current_velocity = inp.current_acceleration = [0.0] * n
+    inp.target_velocity = inp.target_acceleration = [0.0] * n
+    inp.max_velocity = np.broadcast_to(v_max, (n,)).tolist()
+    inp.max_acceleration = np.broadcast_to(a_max, (n,)).tolist()
+    inp.max_jerk = np.broadcast_to(j_max, (n,)).tolist()
+    inp.synchronization = synchronization
+    traj = ruckig.Trajectory(n)
+    try:
+        result = otg.calculate(inp, traj)
+    except (ruckig.RuckigError, ValueError, RuntimeError) as e:  # ValueError: a result code Python does not know
+        raise SolverError(f"ruckig failed: {e}") from e
+    if result not in (ruckig.Result.Working, ruckig.Result.Finished):
+        raise SolverError(f"ruckig failed: {result}")
+    polys = [profile_ppoly(traj.profiles[0][k]) for k in range(n)]
+    T = traj.duration
+    out = []
+    for p in polys:  # pad every joint to the common duration (holding its final state)
+        if p.x[-1] < T - 1e-12:
+            end = [p(p.x[-1], k) for k in range(3)]
+            p = PPoly(np.hstack([p.c, np.array([[0.0], [0.0], [end[1]], [end[0]]])]), np.append(p.x, T))
+        out.append(p)
+    return out
+
+
+_DERIVATIVES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _abs_derivatives(path, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Absolute first, second and third path derivatives on n points, once per path (searches reuse them)."""
+    cached = _DERIVATIVES.get(path)
+    if cached is None or cached[0] != n:
+        s = np.linspace(0.0, path.length, n)
+        cached = (n, tuple(np.abs(path.eval(s, k)) for k in (1, 2, 3)))
+        _DERIVATIVES[path] = cached
+    return cached[1]
+
+
+def path_bounds(path, limits: Limits, beta: float, n: int = 2001) -> tuple[float, float, float]:
+    """Uniform (s_dot, s_ddot, s_dddot) bounds holding the joint limits along ``path`` for share beta.
+
+    s_dot_max = beta * min v/|q'|; s_ddot_max = min (a - |q''| s_dot^2)/|q'|;
+    s_dddot_max = min (j - |q'''| s_dot^3 - 3 |q''| s_dot s_ddot)/|q'| (triangle inequality: sufficient).
+    """
+    return _BoundsTable(path, limits, n)(beta)
+
+
+def bounds_table(path, limits: Limits, n: int = 2001):
+    """:func:`path_bounds` of ``path`` and ``limits`` as a function of beta, for searches over many shares."""
+    return _BoundsTable(path, limits, n)
+
+
+class _BoundsTable:
+    """:func:`path_bounds` of one path and limits for many shares beta: what does not depend on beta, once.
+
+    Only the grid points where |q'| > 0 bound s_ddot and s_dddot (elsewhere the bound is inf); the
+    sign checks on the remainders take every point.
+    """
+
+    TINY = 1e-12
+
+    def __init__(self, path, limits: Limits, n: int = 2001):
+        d1, d2, d3 = _abs_derivatives(path, n)
+        j = limits.j_max if limits.j_max is not None else np.full_like(limits.v_max, UNLIMITED_JERK)
+        shape = d1.shape
+        self.a, self.j = (np.broadcast_to(x, shape) for x in (limits.a_max, j))
+        self.d2, self.d3 = d2, d3
+        m = d1 > self.TINY
+        self.any_point = bool(m.any())
+        self.d1m, self.d2m, self.d3m, self.am, self.jm = (x[m] for x in (d1, d2, d3, self.a, self.j))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            self.sd_unit = float(np.min(np.where(m, limits.v_max / d1, np.inf)))
+
+    def _min(self, values: np.ndarray) -> float:
+        return float(np.min(values)) if self.any_point else float("inf")
+
+    def __call__(self, beta: float) -> tuple[float, float, float]:
+        sd = beta * self.sd_unit
+        with np.errstate(divide="ignore", invalid="ignore"):
+            if np.any(self.a - self.d2 * sd**2 <= 0):
+                return sd, 0.0, 0.0
+            sdd = self._min((self.am - self.d2m * sd**2) / self.d1m)
+            if np.any(self.j - self.d3 * sd**3 - 3 * self.d2 * sd * sdd <= 0):
+                return sd, sdd, 0.0
+            sddd = self._min((self.jm - self.d3m * sd**3 - 3 * self.d2m * sd * sdd) / self.d1m)
+        return sd, sdd, sddd
+
+
+def best_path_bounds(path, limits: Limits) -> tuple[tuple[float, float, float], PPoly]:
+    """Search beta in (0, 1] for the shortest 1-DoF Ruckig motion along the path; returns bounds and s(t)."""
+    bounds = _BoundsTable(path, limits)
+    best = None  # (bounds, s(t), its duration): merged into a PPoly once, for the share kept
+    for beta in np.geomspace(1e-3, 1.0, 31):
+        deadline.check()
+        b = bounds(beta)
+        if min(b) <= 0 or not np.all(np.isfinite(b)):
+            continue
+        (s_t,) = _rest_to_rest_joints([0.0], [path.length], b[0], b[1], b[2])
+        if best is None or s_t.x[-1] < best[2]:
+            best = (b, s_t, s_t.x[-1])
+    if best is None:
+        raise InfeasibleError("ruckig: no uniform path-parameter limits satisfy the joint limits along the path")
+    # Refine beta locally around the best coarse value.
+    b0 = best[0][0] / bounds(1.0)[0]
+    for beta in np.linspace(b0 / 1.25, min(1.0, b0 * 1.25), 11):
+        b = bounds(beta)
+        if min(b) <= 0:
+            continue
+        (s_t,) = _rest_to_rest_joints([0.0], [path.length], b[0], b[1], b[2])
+        if s_t.x[-1] < best[2]:
+            best = (b, s_t, s_t.x[-1])
+    merged = merge_ppolys([best[1]])
+    return best[0], PPoly(merged.c[:, :, 0], merged.x)
+
+
+__all__ = ["UNLIMITED_JERK", "best_path_bounds", "bounds_table", "path_bounds", "profile_ppoly", "rest_to_rest"]
