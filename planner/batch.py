@@ -13,7 +13,6 @@ import shutil
 import signal
 import threading
 import time
-import traceback
 from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -23,6 +22,7 @@ from pathlib import Path
 from planner.deadline import Timeout, deadline
 from planner.errors import PlannerError, ProblemFileError
 from planner.problem import load_problem, problem_paths
+from planner.status import Status, failure
 
 SCHEDULER_TIMEOUT = 10  # [s] to connect to a dask scheduler
 
@@ -100,13 +100,13 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
         if stage is not None and stage.exists():  # not committed: timed out or failed
             shutil.rmtree(stage, ignore_errors=True)
     if alarm["fired"]:
-        return _failure_row(problem.name, "timeout", f"timed out after {timeout:g} s", problem)
+        return _failure_row(problem.name, Status.TIMEOUT, f"timed out after {timeout:g} s", problem)
     met, why = result.met_expected(problem.expected)
     return {"name": problem.name, "rows": rows, "met": met, "why": why, "status": result.status,
             "expected": problem.expected.status}
 
 
-def _failure_row(name: str, status: str, message: str, problem=None) -> dict:
+def _failure_row(name: str, status: Status, message: str, problem=None) -> dict:
     exp = problem.expected.status if problem is not None and problem.expected is not None else ""
     row = {"problem": name, "planner": "", "status": status, "feasible": False, "expected": exp,
            "met_expected": False, "message": message}
@@ -207,7 +207,7 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
             rows = completed_rows(Path(out) / problem.name, f, planners)
             if rows is not None:
                 _collect(batch, {"name": problem.name, "rows": rows, "met": all(r.get("met_expected") for r in rows),
-                                 "why": "", "status": "resumed"})
+                                 "why": "", "status": Status.RESUMED})
                 if progress:
                     progress(str(f), {"status": "skipped (complete)"})
                 continue
@@ -243,16 +243,10 @@ def _guarded(path: str, *args) -> dict:
     try:
         return solve_file(path, *args)
     except Timeout:  # the alarm struck after solve_file's own handler (while it was switching the alarm off)
-        return _failure_row(Path(path).stem, "timeout", f"timed out after {args[2]:g} s")
-    except PlannerError as e:
-        return _failure_row(Path(path).stem, "failed", str(e))
-    except Exception as e:  # a bug in one problem must not stop the batch
-        return _failure_row(Path(path).stem, "error", f"{type(e).__name__}: {e} ({_where(e)})")
-
-
-def _where(e: Exception) -> str:
-    tb = traceback.extract_tb(e.__traceback__)
-    return f"{tb[-1].filename}:{tb[-1].lineno}" if tb else ""
+        return _failure_row(Path(path).stem, Status.TIMEOUT, f"timed out after {args[2]:g} s")
+    except Exception as e:  # one problem's failure (a bug, or our error outside solve) must not stop the batch
+        status, message, _ = failure(e)
+        return _failure_row(Path(path).stem, status, message)
 
 
 def _run_on(executor: Executor, todo: list[str], args: tuple, batch: BatchResult, progress, workers: int,
@@ -290,11 +284,11 @@ def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: Batc
             except BrokenProcessPool:
                 broken.append(f)
             except Exception as e:  # the executor itself failed on this task (e.g. a dask worker died)
-                _finish(batch, f, _failure_row(Path(f).stem, "error", f"worker failed: {type(e).__name__}: {e}"),
+                _finish(batch, f, _failure_row(Path(f).stem, Status.ERROR, f"worker failed: {type(e).__name__}: {e}"),
                         progress)
         if broken and not rebuild:  # not our pool: what it lost is reported, never dropped
             for f in broken:
-                _finish(batch, f, _failure_row(Path(f).stem, "error", "a worker process died"), progress)
+                _finish(batch, f, _failure_row(Path(f).stem, Status.ERROR, "a worker process died"), progress)
         if broken and rebuild:
             # Every task still in the broken pool is lost with it: collect them, rebuild, resubmit once.
             for fut in list(pending):
@@ -306,7 +300,8 @@ def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: Batc
                 try:
                     _finish(batch, f, executor.submit(_guarded, f, *args).result(), progress)
                 except BrokenProcessPool:
-                    _finish(batch, f, _failure_row(Path(f).stem, "error", "the worker process died (twice)"), progress)
+                    _finish(batch, f, _failure_row(Path(f).stem, Status.ERROR, "the worker process died (twice)"),
+                            progress)
                     executor = fresh()
             for f in [f for f in broken if f not in retried]:
                 retried.add(f)

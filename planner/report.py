@@ -7,7 +7,7 @@ import io
 import math
 import re
 
-from planner.timing.base import Status
+from planner.status import Status
 
 COLUMNS = [
     "problem", "planner", "status", "feasible", "duration_s", "baseline_s", "speedup", "max_vel_ratio",
@@ -36,7 +36,7 @@ def rows_for(result, expected=None) -> list[dict]:
         d = o.duration_s
         row = {
             "problem": result.problem, "planner": o.planner,
-            "status": "feasible" if o.feasible else (o.status.value if o.status != Status.OK else "violates"),
+            "status": Status.FEASIBLE if o.feasible else (o.status if o.status != Status.OK else Status.VIOLATES),
             "feasible": o.feasible, "duration_s": d, "baseline_s": result.baseline_s,
             "speedup": (result.baseline_s / d) if (d and result.baseline_s) else None,
             "solve_ms": o.solve_ms, "expected": exp, "met_expected": met, "baseline": o.baseline, "task": result.kind,

@@ -8,10 +8,11 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from planner import deadline
-from planner.errors import InfeasibleError, ObstacleError, PathError, UnreachableError, UnreachableGoalError
+from planner.errors import PathError
 from planner.problem import Problem, limits_for
 from planner.robot.serial import payload_of
-from planner.timing import PLANNERS, PlanContext, Status, get_planner
+from planner.status import Status, failure
+from planner.timing import PLANNERS, PlanContext, get_planner
 from planner.trajectory import Trajectory
 from planner.verify import Report, verify
 
@@ -50,7 +51,8 @@ class SolveResult:
 
     Attributes:
         status: ``feasible`` (some planner's trajectory passed the verifier), ``computed`` (an
-            analysis task ran), ``unreachable``, ``infeasible`` or ``invalid``.
+            analysis task ran), ``unreachable``, ``infeasible``, ``invalid``, ``failed`` (another of
+            our errors) or ``error`` (an unexpected exception; its traceback is in ``extras``).
         outcomes: Per planner, in the order run (baselines first).
         baseline_s: Duration of the 2 s-per-segment baselines in [s], or None.
         extras: Task detail: notes, key configurations, analysis tables.
@@ -58,7 +60,7 @@ class SolveResult:
 
     problem: str
     kind: str
-    status: str
+    status: Status
     message: str
     outcomes: dict
     baseline_s: float | None = None
@@ -158,25 +160,30 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
         out_dir: Where analysis tasks (workspaces) write their figures; None writes nothing.
 
     Returns:
-        A :class:`SolveResult`; failures are statuses, never exceptions (except programming errors).
+        A :class:`SolveResult`. Failures are statuses, never exceptions: any exception becomes the
+        status :func:`planner.status.failure` gives it (an unexpected one ``error``, its traceback
+        in ``extras["traceback"]``). Only a :class:`~planner.deadline.Timeout` or a
+        ``KeyboardInterrupt`` passes through (neither is an ``Exception``).
     """
     t0 = time.perf_counter()
-    kind = problem.task.kind
     try:
-        robot = problem.robot_model()
-        if kind not in TRAJECTORY_TASKS:
-            from planner.analysis import run_analysis
+        return _solve(problem, planners, dt, out_dir, t0)
+    except Exception as e:
+        status, message, extras = failure(e)
+        return SolveResult(problem.name, problem.task.kind, status, message, {}, extras=extras,
+                           solve_ms=(time.perf_counter() - t0) * 1e3)
 
-            status, message, extras = run_analysis(problem, robot, out_dir)
-            return SolveResult(problem.name, kind, status, message, {}, extras=extras,
-                               solve_ms=(time.perf_counter() - t0) * 1e3)
-        motion = build_motion(problem, robot)
-    except (UnreachableError, UnreachableGoalError) as e:
-        return SolveResult(problem.name, kind, "unreachable", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3)
-    except ObstacleError as e:
-        return SolveResult(problem.name, kind, "invalid", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3)
-    except (PathError, InfeasibleError) as e:
-        return SolveResult(problem.name, kind, "infeasible", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3)
+
+def _solve(problem: Problem, planners: list[str] | None, dt: float, out_dir, t0: float) -> SolveResult:
+    kind = problem.task.kind
+    robot = problem.robot_model()
+    if kind not in TRAJECTORY_TASKS:
+        from planner.analysis import run_analysis
+
+        verdict, note, details = run_analysis(problem, robot, out_dir)
+        return SolveResult(problem.name, kind, Status(verdict), note, {}, extras=details,
+                           solve_ms=(time.perf_counter() - t0) * 1e3)
+    motion = build_motion(problem, robot)
 
     limits = limits_for(problem, robot)
     payload = robot.payload if problem.payload is None else payload_of(problem.payload)
@@ -205,11 +212,11 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
     n_seg = len(motion.joint_waypoints) - 1
     baseline_s = problem.baseline.segment_time * n_seg
     if any(o.feasible for o in outcomes.values()):
-        status, message = "feasible", "; ".join(motion.notes)
+        status, message = Status.FEASIBLE, "; ".join(motion.notes)
     else:
         from planner.report import common_message
 
-        status = "infeasible"
+        status = Status.INFEASIBLE
         tried = [o for o in outcomes.values() if o.status != Status.NOT_APPLICABLE]
         shared = common_message([_why(o) for o in tried])
         message = f"every planner: {shared}" if shared else "; ".join(f"{o.planner}: {_why(o)}" for o in tried)

@@ -1,31 +1,21 @@
-"""The planner interface: a planner takes a motion and limits and returns a :class:`PlanResult`."""
+"""The planner interface: a planner takes a motion and limits and returns a :class:`PlanResult`.
+
+``Status`` lives in :mod:`planner.status` and is re-exported here.
+"""
 
 from __future__ import annotations
 
-import enum
 import time
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from planner.errors import PlannerError
 from planner.limits import Limits
 from planner.ppoly import PPoly
 from planner.robot.chain import Payload
+from planner.status import Status, failure
 from planner.trajectory import Trajectory
-
-
-class Status(str, enum.Enum):
-    """Outcome of one planner on one problem."""
-
-    OK = "ok"
-    INFEASIBLE = "infeasible"
-    UNREACHABLE = "unreachable"
-    FAILED = "failed"
-    NOT_APPLICABLE = "not_applicable"
-    TIMEOUT = "timeout"
-    INVALID = "invalid"
 
 
 @dataclass(frozen=True)
@@ -87,20 +77,15 @@ class Planner:
         return True
 
     def plan(self, ctx: PlanContext) -> PlanResult:
-        """Run the planner, timing it and turning our errors into a status."""
+        """Run the planner, timing it; an exception becomes its status (:func:`planner.status.failure`)."""
         t0 = time.perf_counter()
+        traj: Trajectory | None
         try:
             traj, message, extras = self._plan(ctx)
             status = Status.OK
-        except PlannerError as e:
-            from planner.errors import InfeasibleError, UnreachableError
-
-            traj, message, extras = None, str(e), {"error": type(e).__name__}
-            status = Status.INFEASIBLE if isinstance(e, InfeasibleError) else (
-                Status.UNREACHABLE if isinstance(e, UnreachableError) else Status.FAILED)
         except Exception as e:  # a bug in one planner must not take the other planners' results with it
-            traj, message = None, f"internal error: {type(e).__name__}: {e}"
-            extras, status = {"error": type(e).__name__}, Status.FAILED
+            traj = None
+            status, message, extras = failure(e)
         ms = (time.perf_counter() - t0) * 1e3
         return PlanResult(self.name, status, traj, message, ms, self.follows_path, self.claims_jerk, extras)
 
