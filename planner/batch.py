@@ -64,9 +64,11 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
     # Written into a hidden staging folder, renamed into place once complete: an interrupted or
     # timed-out problem leaves no half-written folder (and an older complete one stays).
     stage = None if out is None else stage_folder(Path(out), problem.name)
-    use_alarm = timeout and threading.current_thread() is threading.main_thread() and hasattr(signal, "SIGALRM")
+    main = threading.current_thread() is threading.main_thread() and hasattr(signal, "SIGALRM")
+    alarm_s = timeout if timeout and main else None  # [s] the alarm, or None (no limit, or not the main thread)
+    use_alarm = alarm_s is not None
     alarm = {"armed": True, "fired": False}
-    if use_alarm:
+    if alarm_s is not None:
         def _raise(signum, frame):
             if alarm["armed"]:
                 alarm["fired"] = True
@@ -75,7 +77,7 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
         old = signal.signal(signal.SIGALRM, _raise)
         # Repeating: a back-end that turns the alarm's exception into its own error (SWIG's
         # argument conversion in CasADi does) meets the next one; ``fired`` decides the verdict.
-        signal.setitimer(signal.ITIMER_REAL, timeout, 0.05)
+        signal.setitimer(signal.ITIMER_REAL, alarm_s, 0.05)
     try:
         # Without the alarm (a dask worker's thread), the solver's loops check the deadline themselves.
         with deadline(None if use_alarm else timeout):
@@ -83,7 +85,7 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
             # they draw none (their summary still reaches result.json).
             result = solve(problem, planners, out_dir=stage if plots else None)
             rows = rows_for(result, problem.expected)
-            if out is not None and not alarm["fired"]:  # a timed-out problem must not look complete to --resume
+            if out is not None and stage is not None and not alarm["fired"]:  # timed out: not complete to --resume
                 write_problem_outputs(problem, result, rows, Path(out), plots=plots, planners=planners,
                                       compress=compress, folder=stage)
                 commit_folder(stage, Path(out) / problem.name)
@@ -220,8 +222,8 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
         executor, close = make_executor(workers, scheduler)
     try:
         if executor is None:
-            for f in todo:
-                _finish(batch, f, _guarded(f, *args), progress)
+            for path in todo:
+                _finish(batch, path, _guarded(path, *args), progress)
         else:
             _run_on(executor, todo, args, batch, progress, workers, rebuild=own and not scheduler)
     except KeyboardInterrupt:  # Ctrl-C: stop now, keep what finished; the caller writes the summary

@@ -11,11 +11,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from planner.limits import Limits
 from planner.timing import PlanContext
+
+if TYPE_CHECKING:
+    from planner.paths.motion import Motion
+    from planner.robot.chain import Payload
+    from planner.robot.serial import SerialRobot
 
 PROBLEMS_DIR = Path(__file__).resolve().parents[2] / "problems"
 M_PROBLEMS = ("m_free", "m_line", "m_line_blend", "m_line_torque")
@@ -35,16 +41,16 @@ class Case:
         robot: The serial robot.
         motion: The geometry (:class:`~planner.paths.motion.Motion`).
         limits: Joint limits; ``tau_max`` set on torque cases.
-        payload: Payload in [kg].
+        payload: A mass in [kg] at the tool point, or a :class:`~planner.robot.chain.Payload`.
         segment_time: Baseline time per segment in [s].
     """
 
     name: str
     kind: str
-    robot: object
-    motion: object
+    robot: SerialRobot
+    motion: Motion
     limits: Limits
-    payload: float
+    payload: float | Payload
     segment_time: float = 2.0
 
     @property
@@ -58,13 +64,14 @@ class Case:
 def m_cases() -> list[Case]:
     """The M problems, loaded and built the way ``planner solve`` does."""
     from planner.problem import limits_for, load_problem
+    from planner.robot.serial import payload_of
     from planner.solve import build_motion
 
     out = []
     for name in M_PROBLEMS:
         problem = load_problem(PROBLEMS_DIR / f"{name}.yaml")
         robot = problem.robot_model()
-        payload = robot.payload if problem.payload is None else problem.payload
+        payload = robot.payload if problem.payload is None else payload_of(problem.payload)
         out.append(Case(name, "m", robot, build_motion(problem, robot), limits_for(problem, robot), payload,
                         problem.baseline.segment_time))
     return out

@@ -9,18 +9,25 @@ default for spline paths).
 from __future__ import annotations
 
 import time
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from planner.bench.optimum import REL_TOL, extrapolate, segment_optimum
 from planner.bench.table import Row, ratio
+from planner.limits import Limits
 from planner.timing.toppra_ import grid_for, solve_segment
+
+if TYPE_CHECKING:
+    from planner.paths.base import GeometricPath
+    from planner.robot.chain import Payload
+    from planner.robot.serial import SerialRobot
 
 DEFAULT_N = 400
 
 
-def convergence_rows(label: str, path, limits, robot, payload: float, grid_sizes: list[int], repeats: int,
-                     n_max: int, optimum: tuple | None = None) -> list[Row]:
+def convergence_rows(label: str, path: GeometricPath, limits: Limits, robot: SerialRobot, payload: float | Payload,
+                     grid_sizes: list[int], repeats: int, n_max: int, optimum: tuple | None = None) -> list[Row]:
     """Rows ``duration_s``, ``solve_ms`` and ``grid_points`` for each N in ``grid_sizes`` on one path.
 
     ``optimum`` is the path's (duration, last change, extrapolated limit or None, final N) when

@@ -12,7 +12,10 @@ Imported only where Drake is installed.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 def drake_plant(robot):
@@ -38,6 +41,12 @@ def drake_plant(robot):
     return plant, tool
 
 
+def _eigen(x: ArrayLike) -> Any:
+    """``x`` as a float vector for a pydrake call. Typed Any: pydrake's generated stubs spell an Eigen vector
+    ``ndarray[float64, dtype[Any]]`` (the dtype in the shape's place), which no numpy array type matches."""
+    return np.asarray(x, float)
+
+
 def drake_segment(robot, path, limits, gridpoints: np.ndarray, box: tuple[np.ndarray, np.ndarray], cache=None):
     """Drake's Toppra along one spline path under joint velocity and acceleration limits and the tool
     frame's acceleration box ``(lower, upper)`` (each (6,), [alpha; a] in the world frame).
@@ -55,10 +64,10 @@ def drake_segment(robot, path, limits, gridpoints: np.ndarray, box: tuple[np.nda
     knots = np.asarray(path.s_knots, float)
     q_path = PiecewisePolynomial.CubicHermite(knots, path.eval(knots, 0).T, path.eval(knots, 1).T)
     interp = ToppraDiscretization.kInterpolation
-    toppra = Toppra(q_path, plant, np.asarray(gridpoints, float))
+    toppra = Toppra(q_path, plant, _eigen(gridpoints))
     toppra.AddJointVelocityLimit(-limits.v_max, limits.v_max)
     toppra.AddJointAccelerationLimit(-limits.a_max, limits.a_max, interp)
-    toppra.AddFrameAccelerationLimit(tool, box[0], box[1], interp)
+    toppra.AddFrameAccelerationLimit(tool, _eigen(box[0]), _eigen(box[1]), interp)
     s_t = toppra.SolvePathParameterization()
     if s_t is None:
         return None

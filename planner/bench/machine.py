@@ -24,6 +24,7 @@ def cpu_model() -> str:
 
 def machine_info() -> dict:
     """CPU model, logical cores (and those this process may use), Python, OS, load average."""
+    usable: int | None
     try:
         usable = len(os.sched_getaffinity(0))
     except AttributeError:  # pragma: no cover - not on Linux

@@ -91,10 +91,10 @@ def run_method(method: str, case, repeats: int = 1, budget_s: float = float("inf
     ctx = case.context()
     if not planner.applies(ctx):
         return Run(method, False, None, [], planner.follows_path, planner.claims_jerk, "does not apply")
-    first = planner.plan(ctx)
-    runs = _repeat(lambda: planner.plan(ctx), first, lambda r: r.solve_ms, repeats, budget_s)
-    return Run(method, first.trajectory is not None, first.trajectory, runs, planner.follows_path,
-               planner.claims_jerk, first.message)
+    result = planner.plan(ctx)
+    runs = _repeat(lambda: planner.plan(ctx), result, lambda r: r.solve_ms, repeats, budget_s)
+    return Run(method, result.trajectory is not None, result.trajectory, runs, planner.follows_path,
+               planner.claims_jerk, result.message)
 
 
 def _repeat(once, first, ms_of, repeats: int, budget_s: float) -> list[float]:

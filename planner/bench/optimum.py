@@ -10,9 +10,17 @@ shrinking by a constant factor), reported as such.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from planner.errors import PlannerError
+from planner.limits import Limits
 from planner.timing.toppra_ import grid_for, parameterize
+
+if TYPE_CHECKING:
+    from planner.bench.cases import Case
+    from planner.paths.base import GeometricPath
+    from planner.robot.chain import Payload
+    from planner.robot.serial import SerialRobot
 
 REL_TOL = 1e-4  # 0.01 %
 
@@ -51,8 +59,9 @@ def extrapolate(history: list[tuple[int, float]]) -> float | None:
     return t3 - d2 * r / (1 - r)
 
 
-def segment_optimum(path, limits, robot, payload: float, n_start: int = 200, n_max: int = 51200,
-                    rel_tol: float = REL_TOL, segment: int = 1) -> tuple[float, float, list[tuple[int, float]]]:
+def segment_optimum(path: GeometricPath, limits: Limits, robot: SerialRobot, payload: float | Payload,
+                    n_start: int = 200, n_max: int = 51200, rel_tol: float = REL_TOL,
+                    segment: int = 1) -> tuple[float, float, list[tuple[int, float]]]:
     """Refined duration of one path rest to rest: (duration [s], last relative change, [(N, duration)]).
 
     Raises:
@@ -71,9 +80,10 @@ def segment_optimum(path, limits, robot, payload: float, n_start: int = 200, n_m
         n *= 2
 
 
-def converged_duration(case, n_start: int = 200, n_max: int = 51200, rel_tol: float = REL_TOL) -> Optimum | None:
+def converged_duration(case: Case, n_start: int = 200, n_max: int = 51200, rel_tol: float = REL_TOL) -> Optimum | None:
     """The converged optimum of ``case`` (segments summed), or None where toppra finds no parameterisation."""
-    total, extrap, worst, n_used, all_ok, segs = 0.0, 0.0, 0.0, 0, True, []
+    total, extrap, worst, n_used, all_ok = 0.0, 0.0, 0.0, 0, True
+    segs: list[tuple[float, float, float | None, int]] = []
     for i, path in enumerate(case.motion.segments):
         if path.length <= 1e-12:
             segs.append((0.0, 0.0, None, 0))

@@ -9,7 +9,7 @@ from __future__ import annotations
 from planner.bench.aggregate import GAP_TARGET_PCT, overshoot
 from planner.bench.cases import M_PROBLEMS
 from planner.bench.methods import FIXED, FIXED_TORQUE, README, README_TORQUE
-from planner.bench.table import Row, one, pick
+from planner.bench.table import Row, one, pick, with_ratio
 from planner.verify import RATIO_TOL
 
 _LIMIT = {"max_vel_ratio": "velocity", "max_acc_ratio": "acceleration", "max_torque_ratio": "torque"}
@@ -98,20 +98,20 @@ def optimality(rows: list[Row]) -> list[str]:
         out.append(txt + ".")
         if unconv:
             caps = {r.case: r.value for r in pick(rows, section="quality", method="optimum", metric="n_final")}
-            ex = [r for r in pick(rows, section="quality", method="optimum", metric="extrapolated_duration_s")
-                  if r.ratio]
+            ex = [(k, r) for k, r in with_ratio(pick(rows, section="quality", method="optimum",
+                                                     metric="extrapolated_duration_s")) if k]
             txt = (f"On {len(unconv)} case(s) the refinement reached its cap (N = {max(caps[c] for c in unconv):.0f}) "
                    "before the duration settled to 0.01%")
             if ex:
-                worst = min(ex, key=lambda r: r.ratio)  # the extrapolated limit furthest below ours
+                k_min, worst = min(ex, key=lambda kr: kr[0])  # the extrapolated limit furthest below ours
                 txt += (f"; against the geometric extrapolation of its last refinements our largest gap is "
-                        f"{100 * (1 / worst.ratio - 1):+.3f}% ({worst.case})")
+                        f"{100 * (1 / k_min - 1):+.3f}% ({worst.case})")
             out.append(txt + ".")
     for g_prefix, peer, name in (("random", README, "(b)"), ("random+tau", README_TORQUE, "(c)")):
         g = _group(rows, g_prefix)
         med = one(rows, case=g, method=peer, metric="duration_vs_toppra_median") if g else None
         lo = one(rows, case=g, method=peer, metric="duration_vs_toppra_min") if g else None
-        if med is None:
+        if med is None or lo is None:
             continue
         word = "shorter" if med.value < 1 else "longer"
         gp = one(rows, case=g, method=peer, metric="gap_to_optimum_pct_median")
@@ -122,13 +122,14 @@ def optimality(rows: list[Row]) -> list[str]:
             txt += f"; median gap to the optimum {gp.value:+.3f}% for {name}, {go.value:+.3f}% for ours"
         out.append(txt + ".")
     for peer, name in ((README, "(b)"), (README_TORQUE, "(c)")):
-        d = [r for r in pick(rows, section="quality", method=peer, metric="duration_s") if r.case in M_PROBLEMS]
+        d = [kr for kr in with_ratio(pick(rows, section="quality", method=peer, metric="duration_s"))
+             if kr[1].case in M_PROBLEMS]
         if d:
-            lo, hi = min(d, key=lambda r: r.ratio), max(d, key=lambda r: r.ratio)
+            (k_lo, lo), (k_hi, hi) = min(d, key=lambda kr: kr[0]), max(d, key=lambda kr: kr[0])
             if lo is hi:
-                out.append(f"On {lo.case} {name} takes {lo.ratio:.4f}x our duration.")
+                out.append(f"On {lo.case} {name} takes {k_lo:.4f}x our duration.")
             else:
-                out.append(f"On the M problems {name} takes {lo.ratio:.4f}x ({lo.case}) to {hi.ratio:.4f}x "
+                out.append(f"On the M problems {name} takes {k_lo:.4f}x ({lo.case}) to {k_hi:.4f}x "
                            f"({hi.case}) our duration.")
     for fixed, peer, name in ((FIXED, README, "(b')"), (FIXED_TORQUE, README_TORQUE, "(c')")):
         cases = list(dict.fromkeys(r.case for r in pick(rows, section="quality", method=fixed, metric="ok")))
@@ -157,9 +158,9 @@ def other_methods(rows: list[Row]) -> list[str]:
         out.append(f"ruckig's longest M-problem duration against ours: {worst.case}, {worst.value:.3f} s = "
                    f"{worst.ratio:.2f}x ours.")
     for g in dict.fromkeys(r.case for r in rows if r.metric == "duration_vs_toppra_median"):
-        base = [(m, one(rows, case=g, method=m, metric="duration_vs_toppra_median"),
-                 one(rows, case=g, method=m, metric="feasible_count")) for m in ("lspb", "cubic", "spline")]
-        base = [b for b in base if b[1] is not None and b[2] is not None]
+        found = [(m, one(rows, case=g, method=m, metric="duration_vs_toppra_median"),
+                  one(rows, case=g, method=m, metric="feasible_count")) for m in ("lspb", "cubic", "spline")]
+        base = [(m, d, f) for m, d, f in found if d is not None and f is not None]
         if base:
             out.append(f"Baselines on {g}: median duration " + ", ".join(
                 f"{m} {d.value:.2f}x ours (feasible {int(f.value)}/{round(f.value / f.ratio) if f.ratio else 0})"
@@ -201,13 +202,12 @@ def speed(rows: list[Row]) -> list[str]:
         out.append(f"The verifier needs {r.value:.1f} ms per second of trajectory at 1 kHz (median over {r.case}).")
     tot = one(rows, section="micro", case="m_line", metric="total_ms")
     if tot is not None:
-        parts = [r for r in pick(rows, section="micro", case="m_line")
-                 if r.metric != "total_ms" and r.ratio is not None]
+        parts = [kr for kr in with_ratio(pick(rows, section="micro", case="m_line")) if kr[1].metric != "total_ms"]
         if parts:
-            big = max(parts, key=lambda r: r.ratio)
+            share, big = max(parts, key=lambda kr: kr[0])
             name = big.metric if big.method == "end_to_end" else f"{big.method} planning"
             out.append(f"m_line end to end takes {tot.value / 1e3:.2f} s; the largest part is {name} "
-                       f"({100 * big.ratio:.0f}%).")
+                       f"({100 * share:.0f}%).")
     two = one(rows, section="batch", case="2 workers", metric="problems_per_s")
     dask = one(rows, section="batch", case="dask LocalCluster, 2 workers", metric="problems_per_s")
     if two is not None and two.ratio is not None:

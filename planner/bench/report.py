@@ -6,7 +6,7 @@ from planner.bench.aggregate import GAP_TARGET_PCT
 from planner.bench.methods import FIXED, FIXED_TORQUE, README, README_TORQUE
 from planner.bench.reading import reading
 from planner.bench.speed import speed_table
-from planner.bench.table import Row, fmt, md_table, one, pick
+from planner.bench.table import Row, fmt, md_table, one, pick, ratio_of, value_of
 from planner.bench.task_space import task_space_section
 
 LABELS = {
@@ -101,8 +101,8 @@ def _quality_table(rows: list[Row], cases: list[str]) -> str:
         conv = one(rows, section="quality", case=case, method="optimum", metric="converged")
         if opt is not None:
             nf = one(rows, section="quality", case=case, method="optimum", metric="n_final")
-            body.append([case, "optimum", f"({'converged' if conv and conv.value else 'cap'} at N = "
-                         f"{fmt(nf and nf.value, '.0f')})", fmt(opt.value, ".4f"), "", "", "", "", ""])
+            body.append([case, "optimum", f"({'converged' if value_of(conv) else 'cap'} at N = "
+                         f"{fmt(value_of(nf), '.0f')})", fmt(opt.value, ".4f"), "", "", "", "", ""])
             ex = one(rows, section="quality", case=case, method="optimum", metric="extrapolated_duration_s")
             if ex is not None:
                 body.append([case, "optimum, extrapolated", "", fmt(ex.value, ".4f"), "", "", "", "", ""])
@@ -111,9 +111,9 @@ def _quality_table(rows: list[Row], cases: list[str]) -> str:
             get = lambda metric: one(rows, section="quality", case=case, method=m, metric=metric)  # noqa: E731
             d, gap, feas = get("duration_s"), get("gap_to_optimum_pct"), get("feasible")
             v, a, t = get("max_vel_ratio"), get("max_acc_ratio"), get("max_torque_ratio")
-            body.append([case, label(m), "yes" if feas and feas.value else ("no" if feas else "failed"),
-                         fmt(d and d.value, ".4f"), fmt(d and d.ratio, ".4f"), fmt(gap and gap.value, "+.3f"),
-                         fmt(v and v.value, ".5f"), fmt(a and a.value, ".5f"), fmt(t and t.value, ".5f")])
+            body.append([case, label(m), "yes" if value_of(feas) else ("no" if feas else "failed"),
+                         fmt(value_of(d), ".4f"), fmt(ratio_of(d), ".4f"), fmt(value_of(gap), "+.3f"),
+                         fmt(value_of(v), ".5f"), fmt(value_of(a), ".5f"), fmt(value_of(t), ".5f")])
     return md_table(["case", "method", "feasible", "duration s", "x ours", "gap %", "max v/v_max", "max a/a_max",
                      "max tau/tau_max"], body)
 
@@ -131,19 +131,20 @@ def _random_table(rows: list[Row]) -> str:
             dmax = get("duration_vs_toppra_max")
             gmed, gmax = get("gap_to_optimum_pct_median"), get("gap_to_optimum_pct_max")
             n = int(paths.value) if paths else 0
-            rng = f"{fmt(dmin and dmin.value, '.4f')} - {fmt(dmax and dmax.value, '.4f')}" if dmin else ""
+            rng = f"{fmt(value_of(dmin), '.4f')} - {fmt(value_of(dmax), '.4f')}" if dmin else ""
             body.append([label(m), f"{int(r.value)}/{n}", f"{int(over.value)}/{n}" if over else "",
-                         fmt(dmed and dmed.value, ".4f"), rng, fmt(gmed and gmed.value, "+.3f"),
-                         fmt(gmax and gmax.value, "+.3f"),
-                         *(fmt(x and x.value, ".5f") for x in (get("max_vel_ratio_max"), get("max_acc_ratio_max"),
+                         fmt(value_of(dmed), ".4f"), rng, fmt(value_of(gmed), "+.3f"),
+                         fmt(value_of(gmax), "+.3f"),
+                         *(fmt(value_of(x), ".5f") for x in (get("max_vel_ratio_max"), get("max_acc_ratio_max"),
                                                              get("max_torque_ratio_max")))])
         out.append(f"**{g}**\n\n" + md_table(
             ["method", "feasible", "overshoots", "duration x ours (median)", "range", "gap % median", "gap % max",
              "worst v/v_max", "worst a/a_max", "worst tau/tau_max"], body))
         w = one(rows, case=g, method="toppra", metric=f"within_{GAP_TARGET_PCT}pct_count")
-        n = one(rows, case=g, method="toppra", metric="paths")
-        if w is not None and n is not None:
-            out[-1] += f"\n\nOur toppra within {GAP_TARGET_PCT}% of the optimum on {int(w.value)}/{int(n.value)} paths."
+        total = one(rows, case=g, method="toppra", metric="paths")
+        if w is not None and total is not None:
+            out[-1] += (f"\n\nOur toppra within {GAP_TARGET_PCT}% of the optimum on {int(w.value)}/{int(total.value)} "
+                        "paths.")
     return "\n\n".join(out)
 
 
@@ -197,7 +198,7 @@ def _batch_table(rows: list[Row]) -> str:
     for r in pick(rows, section="batch", metric="problems_per_s"):
         st = one(rows, section="batch", case=r.case, metric="startup_s")
         met = one(rows, section="batch", case=r.case, metric="problems_met")
-        body.append([r.case, fmt(r.value, ".2f"), fmt(r.ratio, ".3f"), fmt(st and st.value, ".2f"),
+        body.append([r.case, fmt(r.value, ".2f"), fmt(r.ratio, ".3f"), fmt(value_of(st), ".2f"),
                      f"{int(met.value)}" if met else ""])
     return ("Generated free-motion problems (2-3 joint waypoints, planners cubic and toppra, outputs without "
             "figures); the executor is started and warmed before the clock starts.\n\n"
@@ -214,16 +215,16 @@ def _convergence_tables(rows: list[Row]) -> str:
                 continue
             g, t, n = (one(rows, section="convergence", case=case, method=r.method, metric=metric)
                        for metric in ("gap_to_optimum_pct", "solve_ms", "grid_points"))
-            body.append([r.method.replace("toppra ", ""), fmt(n and n.value, ".0f"), fmt(r.value, ".6f"),
-                         fmt(g and g.value, "+.4f"), fmt(t and t.value, ".1f"), fmt(t and t.ratio, ".3f")])
+            body.append([r.method.replace("toppra ", ""), fmt(value_of(n), ".0f"), fmt(r.value, ".6f"),
+                         fmt(value_of(g), "+.4f"), fmt(value_of(t), ".1f"), fmt(ratio_of(t), ".3f")])
         ex = one(rows, section="convergence", case=case, method="optimum", metric="extrapolated_duration_s")
         nf = one(rows, section="convergence", case=case, method="optimum", metric="n_final")
         lc = one(rows, section="convergence", case=case, method="optimum", metric="last_change_pct")
-        note = f", refined to N = {fmt(nf and nf.value, '.0f')}"
+        note = f", refined to N = {fmt(value_of(nf), '.0f')}"
         if lc is not None and lc.value >= 0.01:
             note += f", last change {lc.value:.4f}%, not settled to 0.01%"
         if ex is not None:
             note += f"; extrapolated limit {ex.value:.6f} s"
-        out.append(f"**{case}** (optimum {fmt(opt and opt.value, '.6f')} s{note})\n\n"
+        out.append(f"**{case}** (optimum {fmt(value_of(opt), '.6f')} s{note})\n\n"
                    + md_table(["N", "grid points", "duration s", "gap %", "solve ms", "x N=400"], body))
     return "\n\n".join(out)

@@ -7,6 +7,7 @@ import time
 from dataclasses import asdict, dataclass
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -72,7 +73,7 @@ def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
     from planner.robot import load_robot
 
     t_start = time.perf_counter()
-    header = {"machine": machine_info(), "versions": package_versions(), "settings": asdict(settings),
+    header: dict[str, Any] = {"machine": machine_info(), "versions": package_versions(), "settings": asdict(settings),
               "started": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")}
     rows: list[Row] = []
     results = []

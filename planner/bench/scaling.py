@@ -60,6 +60,7 @@ def run_scaling(n_problems: int) -> list[Row]:
             out = Path(tmp) / f"out-{workers}-{scheduler or 'pool'}"
             t0 = time.perf_counter()
             executor, close = make_executor(workers, scheduler)
+            assert executor is not None, "every configuration has a worker"  # None only for 0 workers
             try:
                 wait([executor.submit(_warm, str(files[0]), 0.3) for _ in range(2 * workers)])
                 t1 = time.perf_counter()

@@ -62,6 +62,21 @@ def one(rows: list[Row], **match) -> Row | None:
     return found[0] if found else None
 
 
+def value_of(row: Row | None) -> float | None:
+    """The row's value, or None for no row."""
+    return None if row is None else row.value
+
+
+def ratio_of(row: Row | None) -> float | None:
+    """The row's ratio, or None for no row (or a row without one)."""
+    return None if row is None else row.ratio
+
+
+def with_ratio(rows: list[Row]) -> list[tuple[float, Row]]:
+    """``(ratio, row)`` for each of ``rows`` that has a ratio, in order."""
+    return [(r.ratio, r) for r in rows if r.ratio is not None]
+
+
 def md_table(header: list[str], body: list[list]) -> str:
     """A Markdown table; floats are formatted by the caller (str cells), None as an empty cell."""
     lines = ["| " + " | ".join(header) + " |", "|" + "|".join("---" for _ in header) + "|"]

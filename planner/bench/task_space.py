@@ -38,6 +38,7 @@ def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
     import planner
     from planner.bench.cases import PROBLEMS_DIR
     from planner.problem import limits_for
+    from planner.robot.serial import payload_of
     from planner.solve import build_motion
     from planner.timing import PlanContext, get_planner
     from planner.timing.task_space import segment_time_scale
@@ -53,7 +54,7 @@ def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
         robot = problem.robot_model()
         motion = build_motion(problem, robot)
         lim = limits_for(problem, robot)
-        payload = robot.payload if problem.payload is None else problem.payload
+        payload = robot.payload if problem.payload is None else payload_of(problem.payload)
         free_lim = dataclasses.replace(lim, task=None)
         for name in planners:
             p = get_planner(name)
@@ -76,8 +77,9 @@ def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
                     "unconstrained solve + finding k"),
                 Row("task_space", case, name, "unconstrained_solve_ms", free_ms),
                 Row("task_space", case, name, "feasible", float(rep.feasible)),
-                Row("task_space", case, name, "unconstrained_tilt_deg", free_rep.max_tilt_deg),
             ]
+            if free_rep.max_tilt_deg is not None:
+                rows.append(Row("task_space", case, name, "unconstrained_tilt_deg", free_rep.max_tilt_deg))
             for metric in ("max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio", "max_tilt_deg"):
                 if getattr(rep, metric) is not None:
                     rows.append(Row("task_space", case, name, metric, getattr(rep, metric)))
@@ -140,9 +142,11 @@ def _drake_rows(case, robot, motion, lim, payload, ours_s: float, ours_ms: float
         return []
     d, ms, share, tilt = best
     method = f"Drake Toppra, box (a_z >= -{share:g} g)"
-    return [Row("task_space", case, method, "duration_s", d, ratio(d, ours_s), "toppra (ours)"),
-            Row("task_space", case, method, "solve_ms", ms, ratio(ms, ours_ms), "toppra (ours)"),
-            Row("task_space", case, method, "max_tilt_ratio", tilt)]
+    rows = [Row("task_space", case, method, "duration_s", d, ratio(d, ours_s), "toppra (ours)"),
+            Row("task_space", case, method, "solve_ms", ms, ratio(ms, ours_ms), "toppra (ours)")]
+    if tilt is not None:
+        rows.append(Row("task_space", case, method, "max_tilt_ratio", tilt))
+    return rows
 
 
 def task_space_section(rows: list[Row]) -> str:

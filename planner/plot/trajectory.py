@@ -17,6 +17,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -254,7 +255,8 @@ def plot_tool_path(paths: Mapping[str, np.ndarray], path: Path | str, waypoints:
     for c, r in obstacles:
         lo[:2], hi[:2] = np.minimum(lo[:2], c - r), np.maximum(hi[:2], c + r)
     thin = int(np.argmin(hi - lo))
-    view = (0, 1) if obstacles else tuple(i for i in range(3) if i != thin)
+    wide = [j for j in range(3) if j != thin]
+    view = (0, 1) if obstacles else (wide[0], wide[1])
     lines = _merge_coincident(paths, tol=min(2e-3, 5e-3 * float(np.max(hi - lo))))
 
     fig = _new_figure((13, 6.2))
@@ -493,7 +495,7 @@ def plot_overview(table: Sequence[Mapping], path: Path | str) -> Path:
     ax.set_ylim(0, top * 1.12)
     ax.set_ylabel("speed-up over the baseline [×]")
     ax.grid(True, axis="y", lw=0.4, alpha=0.5)
-    handles = [Patch(color=planner_colour(p)) for p in planners]
+    handles: list[Artist] = [Patch(color=planner_colour(p)) for p in planners]
     handles += [Patch(fc="white", ec="0.3", hatch="///"), Line2D([], [], color="0.3", ls="--")]
     ax.legend(handles, planners + ["infeasible", "baseline (×1)"], fontsize=8, loc="upper left",
               bbox_to_anchor=(1.01, 1.0), frameon=False)
