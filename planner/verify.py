@@ -19,6 +19,7 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from planner.checks import dynamics, fd, geometry
+from planner.checks.path import distance_to_polyline
 from planner.checks.records import Violation, messages
 from planner.limits import Limits
 from planner.robot.chain import Payload
@@ -166,30 +167,10 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
     for m in mismatch:
         if m.ratio > 1:
             viol.append(Violation("derivative_mismatch", m.joint, m.t, m.residual, m.tol, m.name))
-    margin = float(np.min(np.minimum(q - limits.q_min, limits.q_max - q)))
-    if margin < -1e-9:
-        k, j = np.unravel_index(int(np.argmin(np.minimum(q - limits.q_min, limits.q_max - q))), q.shape)
-        bad = limits.q_min[j] if q[k, j] < limits.q_min[j] else limits.q_max[j]
-        viol.append(Violation("position_limit", int(j) + 1, float(t[k]), float(q[k, j]), float(bad),
-                              f"[{limits.q_min[j]:.4f}, {limits.q_max[j]:.4f}]"))
+    margin = _position_margin(t, q, limits, viol)
     rest_start, rest_end = _rest(t, d, qd if claimed[0] else None, qd_fd, qdd, delta, viol)
 
-    wp_err = path_err = clear_tool = clear_arm = orient_err = None
-    clear_link = None
-    if motion is not None:
-        tool = robot.tool_positions(q)
-        if motion.cart_waypoints is not None:
-            extra = tool if rests is None else np.vstack([tool, robot.tool_positions(rests[1])])
-            wp_err = _waypoints(extra, motion, viol)
-        if motion.reference is not None:
-            dist = _distance_to_polyline(tool, motion.reference)
-            path_err = float(dist.max())
-            if judge_path and path_err > path_tol:
-                viol.append(Violation("path", None, float(t[int(np.argmax(dist))]), path_err, path_tol))
-        if motion.obstacles:
-            clear_tool, clear_arm, clear_link = _clearance(robot, q, t, motion, viol)
-        orient_err = _orientation(rests, robot, q, qd, t, motion, judge_path, viol)
-
+    geo = {} if motion is None else _task_geometry(robot, t, q, qd, motion, rests, judge_path, path_tol, viol)
     task, task_viol = check_task_space(robot, limits.task, t, q, qd, qdd, RATIO_TOL)
     viol.extend(task_viol)
     power = np.abs(tau_id * qd)
@@ -200,13 +181,48 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload:
     return Report(
         feasible=not viol, duration_s=float(t[-1]), dt=dt, max_vel_ratio=v_ratio, max_acc_ratio=a_ratio,
         max_jerk_ratio=j_ratio, max_torque_ratio=tau_ratio, joint_margin_rad=margin, rest_start=rest_start,
-        rest_end=rest_end, waypoint_error_m=wp_err, path_error_m=path_err, min_clearance_tool_m=clear_tool,
-        min_clearance_arm_m=clear_arm, clearance_link=clear_link, continuity_ok=continuity,
+        rest_end=rest_end, waypoint_error_m=geo.get("waypoint_error_m"), path_error_m=geo.get("path_error_m"),
+        min_clearance_tool_m=geo.get("min_clearance_tool_m"), min_clearance_arm_m=geo.get("min_clearance_arm_m"),
+        clearance_link=geo.get("clearance_link"), continuity_ok=continuity,
         jerk_judged=bool(judge_jerk and limits.j_max is not None), path_judged=judge_path, sizing=sizing,
-        violations=viol, orientation_error_rad=orient_err,
-        orientation_judged=bool(judge_path and orient_err is not None), **task, derivatives=source,
-        max_mismatch_ratio=worst_mismatch,
+        violations=viol, orientation_error_rad=geo.get("orientation_error_rad"),
+        orientation_judged=bool(judge_path and geo.get("orientation_error_rad") is not None), **task,
+        derivatives=source, max_mismatch_ratio=worst_mismatch,
     )
+
+
+def _position_margin(t: np.ndarray, q: np.ndarray, limits: Limits, viol: list) -> float:
+    """Smallest distance of q inside its limits in [rad] (negative: outside), the worst sample recorded."""
+    inside = np.minimum(q - limits.q_min, limits.q_max - q)
+    margin = float(np.min(inside))
+    if margin < -1e-9:
+        k, j = np.unravel_index(int(np.argmin(inside)), q.shape)
+        bad = limits.q_min[j] if q[k, j] < limits.q_min[j] else limits.q_max[j]
+        viol.append(Violation("position_limit", int(j) + 1, float(t[k]), float(q[k, j]), float(bad),
+                              f"[{limits.q_min[j]:.4f}, {limits.q_max[j]:.4f}]"))
+    return margin
+
+
+def _task_geometry(robot, t: np.ndarray, q: np.ndarray, qd: np.ndarray, motion, rests: tuple | None,
+                   judge_path: bool, path_tol: float, viol: list) -> dict:
+    """The tool against the task's waypoints, intended path, pillars and fixed orientation: the
+    :class:`Report` fields ``waypoint_error_m``, ``path_error_m``, ``min_clearance_*``, ``clearance_link``
+    and ``orientation_error_rad`` that apply (the others are None)."""
+    out: dict = {}
+    tool = robot.tool_positions(q)
+    if motion.cart_waypoints is not None:
+        extra = tool if rests is None else np.vstack([tool, robot.tool_positions(rests[1])])
+        out["waypoint_error_m"] = _waypoints(extra, motion, viol)
+    if motion.reference is not None:
+        dist = distance_to_polyline(tool, motion.reference)
+        out["path_error_m"] = path_err = float(dist.max())
+        if judge_path and path_err > path_tol:
+            viol.append(Violation("path", None, float(t[int(np.argmax(dist))]), path_err, path_tol))
+    if motion.obstacles:
+        keys = ("min_clearance_tool_m", "min_clearance_arm_m", "clearance_link")
+        out.update(zip(keys, _clearance(robot, q, t, motion, viol)))
+    out["orientation_error_rad"] = _orientation(rests, robot, q, qd, t, motion, judge_path, viol)
+    return out
 
 
 def _rate(kind: str, readings, xmax: np.ndarray, judged: bool, viol: list) -> float:
@@ -323,42 +339,6 @@ def _orientation(rests, robot, q, qd, t, motion, judged: bool, viol: list) -> fl
         what = "orientation" if R_task is not None else "tool axis"
         viol.append(Violation("orientation", None, float(times[k]), float(err[k]), ORIENTATION_TOL, what))
     return float(err[k])
-
-
-def _distance_to_polyline(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
-    """Distance from each point (N, 3) to the polyline (M, 3), in [m].
-
-    The polyline is first densified so that no edge is longer than 1 mm; the nearest vertex is
-    found with a KD-tree and the exact distance taken to the edges within reach of it.
-    """
-    from scipy.spatial import cKDTree
-
-    poly = _densify(np.asarray(poly, float), 1e-3)
-    tree = cKDTree(poly)
-    k = min(8, len(poly))
-    _, idx = tree.query(points, k=k)
-    idx = np.atleast_2d(idx.T).T if k > 1 else idx[:, None]
-    best = np.full(len(points), np.inf)
-    for shift in (-1, 0):  # the edges before and after each candidate vertex
-        i0 = np.clip(idx + shift, 0, len(poly) - 2)
-        a, b = poly[i0], poly[i0 + 1]
-        ab = b - a
-        L2 = np.maximum(np.einsum("nkj,nkj->nk", ab, ab), 1e-300)
-        ap = points[:, None, :] - a
-        u = np.clip(np.einsum("nkj,nkj->nk", ap, ab) / L2, 0.0, 1.0)
-        d = np.linalg.norm(ap - u[..., None] * ab, axis=-1).min(axis=1)
-        best = np.minimum(best, d)
-    return best
-
-
-def _densify(poly: np.ndarray, step: float) -> np.ndarray:
-    if len(poly) < 2:
-        return np.vstack([poly, poly])
-    ab = poly[1:] - poly[:-1]
-    m = np.maximum(1, np.ceil(np.linalg.norm(ab, axis=1) / step).astype(int))  # pieces per edge
-    edge = np.repeat(np.arange(len(ab)), m)
-    k = np.arange(len(edge)) - np.repeat(np.cumsum(m) - m, m) + 1  # 1 .. m within each edge
-    return np.vstack([poly[:1], poly[:-1][edge] + ab[edge] * (k / m[edge])[:, None]])
 
 
 def segment_circle_clearance(A: np.ndarray, B: np.ndarray, center: np.ndarray, radius: float) -> np.ndarray:

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import casadi as ca
 
-_BUILDERS = ("serial.py", "chain.py")  # the modules whose code shapes the Functions
+_BUILDERS = ("serial.py", "chain.py", "newton_euler.py")  # the modules whose code shapes the Functions
 
 
 def cache_dir() -> Path | None:

@@ -9,16 +9,12 @@ u_i = -r_p (cos(pi/6 + 2 pi (i-1)/3), sin(pi/6 + 2 pi (i-1)/3)), is joined to M_
 link of length L.
 
 Inverse kinematics is the law of cosines of eq. 50-52, theta_i = gamma_i + sigma_i delta_i, one
-elbow sign sigma_i = +-1 per leg: 8 working modes. Forward kinematics follows the classic
-reduction of Gosselin & Sefrioui, "Polynomial solutions for the direct kinematic problem of
-planar three-degree-of-freedom parallel manipulators" (ICAR 1991): the two differences of the
-three circle constraints are linear in C, which leaves one trigonometric polynomial in the
-platform angle a whose real roots are the (at most 6) assembly modes; they are found as the
-unit-circle roots of a polynomial in z = exp(i a) and polished by Newton's method on the full
-system. Velocities obey A [xd, yd, ad] = B thetad (Gosselin & Angeles, "Singularity analysis of
-closed-loop kinematic chains", IEEE TRA 6(3), 1990): type I (B singular) when a leg is stretched
-or folded, type II (A singular) when the three distal-link lines meet in one point or are
-parallel.
+elbow sign sigma_i = +-1 per leg: 8 working modes. Forward kinematics, the (at most 6)
+assembly modes, is Gosselin & Sefrioui's polynomial reduction (ICAR 1991), in
+:mod:`planner.robot.parallel_fk`. Velocities obey A [xd, yd, ad] = B thetad (Gosselin & Angeles,
+"Singularity analysis of closed-loop kinematic chains", IEEE TRA 6(3), 1990): type I (B
+singular) when a leg is stretched or folded, type II (A singular) when the three distal-link
+lines meet in one point or are parallel.
 """
 
 from __future__ import annotations
@@ -30,21 +26,13 @@ from dataclasses import dataclass
 import numpy as np
 
 from planner.errors import UnreachableError
+from planner.robot.parallel_fk import assembly_modes
+from planner.robot.planar import cross2, wrap_angle
 from planner.robot.spec import Parallel3RRRSpec
 
 MODES: tuple[tuple[int, int, int], ...] = tuple(itertools.product((1, -1), (1, -1), (1, -1)))
 """The 8 working modes as elbow signs (sigma_1, sigma_2, sigma_3), in the order of ``ik``:
 (+,+,+), (+,+,-), (+,-,+), (+,-,-), (-,+,+), ... (the seed's Listing 5 ``combos`` order)."""
-
-
-def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """2-D cross product u_x v_y - u_y v_x over the last axis."""
-    return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
-
-
-def _wrap(angle):
-    """Angle(s) wrapped to [-pi, pi)."""
-    return (np.asarray(angle) + np.pi) % (2.0 * np.pi) - np.pi
 
 
 @dataclass(frozen=True)
@@ -233,7 +221,7 @@ class Parallel3RRR:
             theta in [rad], wrapped to [-pi, pi). Shape (..., 3).
         """
         gamma, delta, _ = self._leg_angles(x, y, a)
-        return _wrap(gamma + np.asarray(signs, float) * delta)
+        return wrap_angle(gamma + np.asarray(signs, float) * delta)
 
     def ik_modes(self, x: float, y: float, a: float,
                  tol: float = 1e-7) -> list[tuple[tuple[int, int, int], np.ndarray]]:
@@ -275,7 +263,7 @@ class Parallel3RRR:
         for signs in MODES:
             if any(sg < 0 and delta[i] < tol for i, sg in enumerate(signs)):
                 continue
-            out.append((signs, _wrap(gamma + np.asarray(signs, float) * delta)))
+            out.append((signs, wrap_angle(gamma + np.asarray(signs, float) * delta)))
         return out
 
     def ik(self, x: float, y: float, a: float) -> list[np.ndarray]:
@@ -296,87 +284,18 @@ class Parallel3RRR:
         e = self.platform_vertices(x, y, a) - self.elbows(theta)
         return np.linalg.norm(e, axis=-1) - self.L
 
-    def _reduced(self, a: np.ndarray, m: np.ndarray, u: np.ndarray, l: float):
-        """C(a) = N / D and g(a) = |N - D P_1|^2 - l^2 D^2 of the one-angle reduction, vectorised in a."""
-        c, s = np.cos(a)[:, None], np.sin(a)[:, None]
-        P = np.stack([m[:, 0] - (c * u[:, 0] - s * u[:, 1]), m[:, 1] - (s * u[:, 0] + c * u[:, 1])], axis=-1)
-        K = 2.0 * (P[:, 1:] - P[:, :1])                        # (n, 2, 2): rows 2 (P_j - P_1)
-        q = np.sum(P ** 2, axis=-1)
-        h = q[:, 1:] - q[:, :1]                                # (n, 2)
-        D = K[:, 0, 0] * K[:, 1, 1] - K[:, 0, 1] * K[:, 1, 0]
-        N = np.stack([K[:, 1, 1] * h[:, 0] - K[:, 0, 1] * h[:, 1],
-                      K[:, 0, 0] * h[:, 1] - K[:, 1, 0] * h[:, 0]], axis=-1)
-        r = N - D[:, None] * P[:, 0]
-        g = np.sum(r ** 2, axis=-1) - (l * D) ** 2
-        return g, N, D, P
-
-    def _newton(self, pose: np.ndarray, M: np.ndarray, iters: int = 30) -> np.ndarray:
-        """Polish (x, y, a) on |C + R(a) u_i - M_i|^2 = L^2 (least-squares steps, safe at type II)."""
-        for _ in range(iters):
-            w = self.platform_vertices(pose[0], pose[1], pose[2]) - pose[:2]
-            e = pose[:2] + w - M
-            F = np.sum(e ** 2, axis=-1) - self.L ** 2
-            J = 2.0 * np.column_stack([e, _cross(w, e)])
-            step = np.linalg.lstsq(J, -F, rcond=None)[0]
-            pose = pose + step
-            if np.max(np.abs(step)) < 1e-13 * self.reach_max:
-                break
-        return pose
-
     def fk(self, theta, tol: float = 1e-8) -> list[tuple[float, float, float]]:
-        """Every assembly mode (up to 6) of the actuated angles.
+        """Every assembly mode (up to 6) of the actuated angles (:func:`~planner.robot.parallel_fk.assembly_modes`).
 
         Args:
             theta: Actuated joint angles in [rad]. Shape (3,).
             tol: Largest accepted |M_i PP_i| - L in [mm] after polishing.
 
         Returns:
-            Poses (x [mm], y [mm], a [rad]) with a in [-pi, pi), sorted by a, distinct by more than
-            1e-6 mm or 1e-6 rad (the two modes merging at a type II singularity come out once);
-            empty when the elbows admit no assembly. A design whose assembly modes form a
-            continuum (identically vanishing polynomial) is outside this method and also gives [].
+            Poses (x [mm], y [mm], a [rad]) with a in [-pi, pi), sorted by a; empty when the elbows
+            admit no assembly.
         """
-        M = self.elbows(np.asarray(theta, float).reshape(3))
-        scale = self.reach_max
-        m, u, l = M / scale, self.platform_offsets / scale, self.L / scale
-        n_samp = 32
-        g = self._reduced(2.0 * np.pi * np.arange(n_samp) / n_samp, m, u, l)[0]
-        coef = np.fft.fft(g) / n_samp                           # coef[k] of exp(i k a); k < 0 at n_samp + k
-        big = np.max(np.abs(coef))
-        ks = [k for k in range(1, n_samp // 2) if abs(coef[k]) > 1e-11 * big]
-        n = max(ks, default=0)
-        if n == 0:
-            return []
-        poly = [coef[k % n_samp] for k in range(n, -n - 1, -1)]   # highest power of z first
-        roots = np.roots(poly)
-        cand = np.angle(roots[np.abs(np.abs(roots) - 1.0) < 1e-3])
-        found: list[np.ndarray] = []
-        for a0 in cand:
-            for start in self._centres(np.array([a0]), m, u, l):
-                pose = self._newton(np.array([start[0] * scale, start[1] * scale, a0]), M)
-                if not np.all(np.isfinite(pose)):
-                    continue
-                if np.max(np.abs(self.constraint_residuals(pose[0], pose[1], pose[2], np.asarray(theta, float)))) > tol:
-                    continue
-                pose[2] = float(_wrap(pose[2]))
-                if not any(np.max(np.abs(pose[:2] - f[:2])) < 1e-6 and abs(_wrap(pose[2] - f[2])) < 1e-6
-                           for f in found):
-                    found.append(pose)
-        found.sort(key=lambda p: p[2])
-        return [(float(p[0]), float(p[1]), float(p[2])) for p in found]
-
-    def _centres(self, a: np.ndarray, m: np.ndarray, u: np.ndarray, l: float) -> list[np.ndarray]:
-        """Candidate centres (scaled) at a root a: C = N / D, or the circle 1-2 intersections if D ~ 0."""
-        g, N, D, P = self._reduced(a, m, u, l)
-        if abs(D[0]) > 1e-9 * max(1.0, float(np.max(np.abs(N)))):
-            return [N[0] / D[0]]
-        p1, p2 = P[0, 0], P[0, 1]
-        mid, half = (p1 + p2) / 2.0, np.linalg.norm(p2 - p1) / 2.0
-        if half == 0.0 or half > l:
-            return [mid]
-        nrm = np.array([-(p2 - p1)[1], (p2 - p1)[0]]) / (2.0 * half)
-        off = math.sqrt(max(l * l - half * half, 0.0))
-        return [mid + off * nrm, mid - off * nrm]
+        return assembly_modes(self, theta, tol)
 
     # ------------------------------------------------------------------ Jacobians and singularities
     def jacobians(self, x: float, y: float, a: float, theta) -> tuple[np.ndarray, np.ndarray]:
@@ -394,16 +313,16 @@ class Parallel3RRR:
         PP = self.platform_vertices(x, y, a)
         M = self.elbows(theta)
         e, s, w = PP - M, M - self.base_vertices, PP - np.array([x, y], float)
-        A = np.column_stack([e, _cross(w, e)])
-        B = np.diag(_cross(s, e))
+        A = np.column_stack([e, cross2(w, e)])
+        B = np.diag(cross2(s, e))
         return A, B
 
     def _measures(self, PP: np.ndarray, M: np.ndarray, C: np.ndarray):
         """(type1, type2) measures vectorised over leading axes of PP, M (..., 3, 2) and C (..., 2)."""
         e, s, w = PP - M, M - self.base_vertices, PP - C[..., None, :]
-        t1 = np.min(np.abs(_cross(s, e)), axis=-1) / (self.S * self.L)
+        t1 = np.min(np.abs(cross2(s, e)), axis=-1) / (self.S * self.L)
         eh = e / np.maximum(np.linalg.norm(e, axis=-1, keepdims=True), 1e-300)
-        An = np.concatenate([eh, (_cross(w, eh) / self.r_platform)[..., None]], axis=-1)
+        An = np.concatenate([eh, (cross2(w, eh) / self.r_platform)[..., None]], axis=-1)
         sv = np.linalg.svd(An, compute_uv=False)
         t2 = sv[..., -1] / sv[..., 0]
         return t1, t2

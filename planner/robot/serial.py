@@ -1,12 +1,10 @@
 """Serial arms: CasADi forward kinematics, Jacobian and Newton-Euler dynamics of a :class:`Chain`.
 
 Every model source (DH rows of either convention, a URDF) compiles to one
-:class:`~planner.robot.chain.Chain`; this module builds from it the tool frame, the geometric
-Jacobian and the recursive Newton-Euler algorithm of Craig, *Introduction to Robotics*, 4th ed.,
-§6.5 (eq. 6.45-6.53), generalised to any joint axis and to prismatic joints (eq. 6.47, 6.49),
-with gravity entered as a base acceleration and the payload as a rigid body on the tool frame.
-Every ``casadi.Function`` is built once per robot; ``*_map`` members evaluate whole grids
-(columns are samples).
+:class:`~planner.robot.chain.Chain`; this module builds from it the tool frame and the geometric
+Jacobian, and the dynamics through :mod:`planner.robot.newton_euler` (Craig's recursive
+Newton-Euler algorithm). Every ``casadi.Function`` is built once per robot; ``*_map`` members
+evaluate whole grids (columns are samples).
 """
 
 from __future__ import annotations
@@ -19,11 +17,12 @@ import numpy as np
 
 from planner.robot.chain import Chain, Payload, chain_from_dh, transform, xyz_rpy
 from planner.robot.ik_api import ArmIK
+from planner.robot.newton_euler import N_PAYLOAD as N_PAYLOAD  # re-exported: its home was here
+from planner.robot.newton_euler import clean_small, dynamics_functions
 from planner.robot.spec import SerialSpec
 
 BUCKET = 64   # mapped calls take a multiple of this many samples (the rest padded)
 CHUNK = 1024  # samples per mapped call beyond which long inputs are split
-N_PAYLOAD = 10  # [m, com (3), inertia (6)]: the payload argument of the dynamics Functions
 
 
 @dataclass(frozen=True)
@@ -103,12 +102,6 @@ def _columns(v: np.ndarray, N: int) -> np.ndarray:
     return np.repeat(np.asarray(v, float)[:, None], N, axis=1)
 
 
-def _clean_small(v: np.ndarray) -> np.ndarray:
-    v = np.asarray(v, float).copy()
-    v[np.abs(v) < 1e-15] = 0.0
-    return v
-
-
 class SerialRobot(ArmIK):
     """A serial arm modelled symbolically in CasADi from its :class:`~planner.robot.chain.Chain`.
 
@@ -173,7 +166,7 @@ class SerialRobot(ArmIK):
         for i, j in enumerate(self.chain.joints):
             Ro, po = ca.DM(j.origin[:3, :3]), ca.DM(j.origin[:3, 3])
             if j.prismatic:
-                out.append((Ro, po + Ro @ ca.DM(_clean_small(j.axis)) * q[i]))
+                out.append((Ro, po + Ro @ ca.DM(clean_small(j.axis)) * q[i]))
             else:
                 out.append((Ro @ _rotation(j.axis, q[i]), po))
         return out
@@ -204,7 +197,7 @@ class SerialRobot(ArmIK):
         # Geometric Jacobian of the tool frame: revolute [a x (p_tool - p_i); a], prismatic [a; 0].
         cols = []
         for i, j in enumerate(self.chain.joints):
-            a = Rs[i] @ ca.DM(_clean_small(j.axis))
+            a = Rs[i] @ ca.DM(clean_small(j.axis))
             cols.append(ca.vertcat(a, ca.SX.zeros(3)) if j.prismatic else ca.vertcat(ca.cross(a, tool - ps[i]), a))
         self.jacobian_fun = ca.Function("jacobian", [q], [ca.horzcat(*cols)], ["q"], ["J"])
 
@@ -217,33 +210,8 @@ class SerialRobot(ArmIK):
             setattr(self, name, fun)
 
     def _dynamics(self, point: bool) -> dict[str, ca.Function]:
-        """The dynamics Functions; their ``payload`` argument is a mass [kg] at the tool point if ``point``,
-        else the 10-vector [m, com (3), inertia (6)] in the tool frame (130 more operations on a 5-joint arm)."""
-        n = self.n_joints
-        q, local = self._q, self._local_sx
-        qd = ca.SX.sym("qd", n)
-        qdd = ca.SX.sym("qdd", n)
-        pl = ca.SX.sym("payload", 1 if point else N_PAYLOAD)
-        body = ca.vertcat(pl, ca.DM.zeros(N_PAYLOAD - 1)) if point else pl
-        sfx = "" if point else "_body"
-        g0 = ca.DM(self.gravity)
-        out = {}
-        tau = self._rnea(local, qd, qdd, body, g0)
-        out["id_fun"] = ca.Function("inverse_dynamics" + sfx, [q, qd, qdd, pl], [tau],
-                                    ["q", "qd", "qdd", "payload"], ["tau"])
-        zeros = ca.DM.zeros(n)
-        g = self._rnea(local, zeros, zeros, body, g0)
-        out["gravity_fun"] = ca.Function("gravity_torque" + sfx, [q, pl], [g], ["q", "payload"], ["g"])
-        M = ca.horzcat(*[self._rnea(local, zeros, ca.DM(np.eye(n)[:, i]), body, ca.DM.zeros(3)) for i in range(n)])
-        out["mass_fun"] = ca.Function("mass_matrix" + sfx, [q, pl], [M], ["q", "payload"], ["M"])
-        # Along a path q(s): tau = a s_ddot + b s_dot^2 + c with a = M q', b = M q'' + C(q, q') q', c = g,
-        # in one Function so that the three recursions share the frame poses.
-        dq, ddq = ca.SX.sym("dq", n), ca.SX.sym("ddq", n)
-        no_g = ca.DM.zeros(3)
-        abc = ca.vertcat(self._rnea(local, zeros, dq, body, no_g), self._rnea(local, dq, ddq, body, no_g), g)
-        out["path_torque_fun"] = ca.Function("path_torque_coefficients" + sfx, [q, dq, ddq, pl], [abc],
-                                             ["q", "dq", "ddq", "payload"], ["abc"])
-        return out
+        """The dynamics Functions (:func:`~planner.robot.newton_euler.dynamics_functions`)."""
+        return dynamics_functions(self.chain, self._q, self._local_sx, self.gravity, point)
 
     @cached_property
     def _body_dynamics(self) -> dict[str, ca.Function]:
@@ -255,60 +223,6 @@ class SerialRobot(ArmIK):
         if not p.com.any() and not p.inertia.any():
             return getattr(self, key), np.array([p.mass])
         return self._body_dynamics[key], p.vector()
-
-    def _payload_body(self, pl):
-        """Payload mass, centre of mass and inertia about it in frame n, from its tool-frame 10-vector."""
-        Tt = self.chain.tool
-        Rt = ca.DM(Tt[:3, :3])
-        I = ca.vertcat(ca.horzcat(pl[4], pl[7], pl[8]), ca.horzcat(pl[7], pl[5], pl[9]),
-                       ca.horzcat(pl[8], pl[9], pl[6]))
-        return pl[0], ca.DM(Tt[:3, 3]) + Rt @ pl[1:4], Rt @ I @ Rt.T
-
-    def _rnea(self, local, qd, qdd, pl, gravity):
-        """Craig §6.5: outward velocities and accelerations, inward forces; tau_i = n_i . a_i (prismatic f_i . a_i)."""
-        n = self.n_joints
-        joints, bodies = self.chain.joints, self.chain.bodies
-        w = ca.SX.zeros(3)
-        dw = ca.SX.zeros(3)
-        dv = -gravity  # a fictitious upward base acceleration stands in for gravity
-        F, N = [], []
-        m_pl, c_pl, I_pl = self._payload_body(pl)
-        for i in range(n):
-            R, p = local[i]
-            Rt = R.T
-            a = ca.DM(_clean_small(joints[i].axis))
-            dv = Rt @ (ca.cross(dw, p) + ca.cross(w, ca.cross(w, p)) + dv)
-            if joints[i].prismatic:
-                w = Rt @ w
-                dw = Rt @ dw
-                dv = dv + 2 * ca.cross(w, qd[i] * a) + qdd[i] * a
-            else:
-                dw = Rt @ dw + ca.cross(Rt @ w, qd[i] * a) + qdd[i] * a
-                w = Rt @ w + qd[i] * a
-            body = bodies[i]
-            c, Ic = ca.DM(body.com), ca.DM(body.inertia)
-            Fi = body.mass * (ca.cross(dw, c) + ca.cross(w, ca.cross(w, c)) + dv)
-            Ni = Ic @ dw + ca.cross(w, Ic @ w) + ca.cross(c, Fi)  # moment about frame i's origin
-            if i == n - 1:  # the payload rides on the last body
-                Fp = m_pl * (ca.cross(dw, c_pl) + ca.cross(w, ca.cross(w, c_pl)) + dv)
-                Fi = Fi + Fp
-                Ni = Ni + I_pl @ dw + ca.cross(w, I_pl @ w) + ca.cross(c_pl, Fp)
-            F.append(Fi)
-            N.append(Ni)
-        f, nn = ca.SX.zeros(3), ca.SX.zeros(3)
-        tau = []
-        for i in reversed(range(n)):
-            if i + 1 < n:
-                R, p = local[i + 1]
-                f_child = R @ f
-                n_child = R @ nn + ca.cross(p, f_child)
-            else:
-                f_child, n_child = f, nn
-            f = f_child + F[i]
-            nn = N[i] + n_child
-            a = ca.DM(_clean_small(joints[i].axis))
-            tau.append(ca.dot(f, a) if joints[i].prismatic else ca.dot(nn, a))
-        return ca.vertcat(*reversed(tau))
 
     # ------------------------------------------------------------------ vectorised forms
     def _mapped(self, fun: ca.Function, n: int) -> ca.Function:
