@@ -12,12 +12,13 @@ from __future__ import annotations
 from functools import cached_property
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.errors import UnreachableError
 from planner.robot.so3 import rpy_to_matrix
 
 
-def as_rotation(orientation) -> np.ndarray | None:
+def as_rotation(orientation: ArrayLike | None) -> np.ndarray | None:
     """A rotation matrix (3, 3) from a matrix or [roll, pitch, yaw] in [rad]; None stays None."""
     if orientation is None:
         return None
@@ -62,8 +63,9 @@ class ArmIK:
         chosen = seed if seed is not None else near
         return None if chosen is None else np.asarray(chosen, float).reshape(self.n_joints)
 
-    def ik(self, position, orientation=None, *, seed=None, axis=None, pitch: float | None = None,
-           roll: float = 0.0, near=None) -> list[np.ndarray]:
+    def ik(self, position: ArrayLike, orientation: ArrayLike | None = None, *, seed: ArrayLike | None = None,
+           axis: ArrayLike | None = None, pitch: float | None = None,
+           roll: float = 0.0, near: ArrayLike | None = None) -> list[np.ndarray]:
         """Inverse kinematics of a tool position, pose or axis.
 
         Args:
@@ -102,13 +104,15 @@ class ArmIK:
                              "orientation ([roll, pitch, yaw] or a rotation matrix) or an axis")
         return self.numeric_ik.solve(position, None, None, self.home if seed is None else seed)
 
-    def ik_nearest(self, position, q_ref, pitch: float | None = None, roll: float = 0.0) -> np.ndarray:
+    def ik_nearest(self, position: ArrayLike, q_ref: ArrayLike, pitch: float | None = None,
+                   roll: float = 0.0) -> np.ndarray:
         """The IK branch nearest ``q_ref`` (continuity along a path). Shapes (3,), (n,) -> (n,)."""
         sols = self.ik(position, pitch=pitch, roll=roll, seed=q_ref)
         q_ref = np.asarray(q_ref, float)
         return min(sols, key=lambda s: float(np.sum((s - q_ref) ** 2)))
 
-    def ik_path(self, points, s, q_start, rotations=None, axis=None, q_rest=None) -> np.ndarray:
+    def ik_path(self, points: ArrayLike, s: ArrayLike, q_start: ArrayLike, rotations: ArrayLike | None = None,
+                axis: ArrayLike | None = None, q_rest: ArrayLike | None = None) -> np.ndarray:
         """Numeric IK along a sampled path, each sample continuing from the previous one.
 
         Args:
@@ -152,7 +156,7 @@ class ArmIK:
         a :class:`~planner.robot.ik_numeric.TaskSpace` (``jacobian(q, target)``, shape (m, n))."""
         return self.numeric_ik.task(mode)
 
-    def check_reach(self, points) -> None:
+    def check_reach(self, points: ArrayLike) -> None:
         """Raise for the first point (k, 3) beyond the arm's reach, before any IK, whatever the orientation.
 
         Raises:
@@ -165,16 +169,16 @@ class ArmIK:
                 raise UnreachableError(f"point {i + 1} {why}", point=p, index=i + 1,
                                        distance=float(np.linalg.norm(p - solver.base)), reach=solver.reach)
 
-    def ik_branch_name(self, position, pitch: float) -> str | None:
+    def ik_branch_name(self, position: ArrayLike, pitch: float) -> str | None:
         """Name of the first analytic IK branch at ``position`` and ``pitch``, or None for numeric IK."""
         names = getattr(self.ik_solver, "branch_names", None)
         return None if names is None else names(position, pitch)[0]
 
-    def choose_pitch(self, position) -> float:
+    def choose_pitch(self, position: ArrayLike) -> float:
         """Tool pitch that keeps IK farthest from joint limits and the reach boundary [rad]; nan for numeric IK."""
         return self.ik_solver.choose_pitch(np.asarray(position, float))
 
-    def choose_common_pitch(self, points) -> tuple[float, np.ndarray] | None:
+    def choose_common_pitch(self, points: ArrayLike) -> tuple[float, np.ndarray] | None:
         """One tool pitch and IK branch for every point (k, 3): the pair that keeps the worst of them farthest
         from the joint limits and the reach boundary. Returns the pitch [rad] and the branch's configuration
         at the first point, or None if no pair reaches them all (or the IK has no pitch)."""

@@ -11,9 +11,15 @@ reaching over its shoulder. "Elbow up" puts the elbow above the shoulder-wrist l
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.errors import UnreachableError
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 BRANCHES = ("front/elbow-up", "front/elbow-down", "back/elbow-up", "back/elbow-down")
 _AXIS_EPS = 1e-9
@@ -30,7 +36,7 @@ def _wrap(a):
 class LynxmotionIK:
     """Closed-form IK for the DH geometry of ``models/lynxmotion.yaml``."""
 
-    def __init__(self, robot):
+    def __init__(self, robot: SerialRobot):
         dh = robot.spec.dh
         self.robot = robot
         self.d1 = float(dh[0][2])
@@ -41,7 +47,7 @@ class LynxmotionIK:
         self.base = np.array([0.0, 0.0, self.d1])  # the shoulder
         self.q_min, self.q_max = robot.q_min, robot.q_max
 
-    def out_of_reach(self, position) -> str | None:
+    def out_of_reach(self, position: ArrayLike) -> str | None:
         """Why ``position`` is beyond the shoulder's reach L1 + L2 + L3, whatever the pitch, or None."""
         position = np.asarray(position, float)
         dist = float(np.linalg.norm(position - self.base))
@@ -50,7 +56,7 @@ class LynxmotionIK:
                     f"{self.reach:.2f} m (L1 + L2 + L3)")
         return None
 
-    def solve_rotation(self, position, R, near=None) -> list[np.ndarray]:
+    def solve_rotation(self, position: ArrayLike, R: ArrayLike, near: ArrayLike | None = None) -> list[np.ndarray]:
         """Every branch that reaches ``position`` with the tool frame's orientation R (3, 3).
 
         The arm's rotation is Rz(q1) Rx(pi/2) Rz(psi) Rx(-pi/2) Rz(q5) (the model's DH rows): for
@@ -124,7 +130,7 @@ class LynxmotionIK:
     def _within(self, q):
         return np.all((q >= self.q_min - 1e-12) & (q <= self.q_max + 1e-12), axis=-1)
 
-    def solve(self, position, pitch, roll, near):
+    def solve(self, position: ArrayLike, pitch, roll, near: ArrayLike | None):
         position = np.asarray(position, float)
         dist = float(np.linalg.norm(position - self.base))
         why = self.out_of_reach(position)
@@ -154,7 +160,7 @@ class LynxmotionIK:
             )
         return [sols[b].copy() for b in range(4) if ok[b]]
 
-    def branch_names(self, position, pitch, roll=0.0, near=None) -> list[str]:
+    def branch_names(self, position: ArrayLike, pitch, roll=0.0, near: ArrayLike | None = None) -> list[str]:
         """Names (see ``BRANCHES``) of the branches :meth:`solve` returns, in its order."""
         sols = self._branches(np.asarray(position, float), float(pitch), float(roll), self._q1(position, near))
         real = ~np.isnan(sols[:, 0])
@@ -185,7 +191,8 @@ class LynxmotionIK:
             out[real, b] = _wrap(rows[real])
         return out
 
-    def pitch_scores(self, position, near=None, n: int = 721) -> tuple[np.ndarray, np.ndarray]:
+    def pitch_scores(self, position: ArrayLike, near: ArrayLike | None = None, n: int = 721) -> tuple[np.ndarray,
+                     np.ndarray]:
         """``n`` pitches psi in [-pi, pi] and, per pitch and branch (shape (n, 4)), the score
         min(joint-limit margin, reach margin), -inf where the branch is not real or leaves the limits.
 
@@ -201,7 +208,7 @@ class LynxmotionIK:
         ok = ~np.isnan(Q[..., 0]) & self._within(np.nan_to_num(Q))
         return psis, np.where(ok, score, -np.inf)
 
-    def choose_pitch(self, position, near=None, n: int = 721) -> float:
+    def choose_pitch(self, position: ArrayLike, near: ArrayLike | None = None, n: int = 721) -> float:
         """The pitch psi whose best branch has the best :meth:`pitch_scores` score at ``position``."""
         psis, scores = self.pitch_scores(position, near, n)
         best = scores.max(axis=1)
@@ -214,7 +221,7 @@ class LynxmotionIK:
             )
         return float(psis[int(np.argmax(best))])
 
-    def choose_common_pitch(self, points, n: int = 361) -> tuple[float, np.ndarray] | None:
+    def choose_common_pitch(self, points: ArrayLike, n: int = 361) -> tuple[float, np.ndarray] | None:
         """One pitch and one branch for every point: the pair whose worst score over the points is best, the
         front branches (facing the points) preferred to reaching over the base.
 
@@ -237,7 +244,7 @@ class LynxmotionIK:
                 return psi, self._branches(points[0], psi, 0.0, self._q1(points[0], None))[branches[b]].copy()
         return None
 
-    def singularity_measure(self, Q) -> np.ndarray:
+    def singularity_measure(self, Q: ArrayLike) -> np.ndarray:
         """Smallest singular value of the position Jacobian at fixed pitch, per configuration.
 
         With q4 = psi - q2 - q3, the tool moves with (q1, q2, q3); the Jacobian loses rank on the

@@ -22,11 +22,17 @@ detected from their Jacobians; position targets off that plane raise.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.errors import UnreachableError
 from planner.robot.so3 import rotation_angle
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 TWO_PI = 2.0 * np.pi
 MODES = ("position", "axis", "pose")
@@ -41,7 +47,7 @@ def _wrap(a):
     return (np.asarray(a) + np.pi) % TWO_PI - np.pi
 
 
-def axis_basis(axis) -> np.ndarray:
+def axis_basis(axis: ArrayLike) -> np.ndarray:
     """Unit ``axis`` a and two unit vectors b1, b2 completing it to an orthonormal frame. (3,) -> (3, 3)
     with columns (b1, b2, a)."""
     a = np.asarray(axis, float) / np.linalg.norm(axis)
@@ -64,7 +70,7 @@ class TaskSpace:
         jacobian: CasADi Function (q, target) -> de/dq, shape (m, n), exact, from the geometric Jacobian.
     """
 
-    def __init__(self, robot, mode: str, plane_basis: np.ndarray):
+    def __init__(self, robot: SerialRobot, mode: str, plane_basis: np.ndarray):
         if mode not in MODES:
             raise ValueError(f"unknown IK mode {mode!r}; expected one of {', '.join(MODES)}")
         self.mode = mode
@@ -98,12 +104,15 @@ class TaskSpace:
         self.jacobian = ca.Function(f"task_jacobian_{mode}", [q, tgt], [self.J_sym], ["q", "target"], ["J"])
 
     @staticmethod
-    def target(mode: str, position, rotation=None, axis=None) -> np.ndarray:
+    def target(mode: str, position: ArrayLike, rotation: ArrayLike | None = None,
+               axis: ArrayLike | None = None) -> np.ndarray:
         """The flat target vector of a task: shape (3,) or (12,)."""
         p = np.asarray(position, float).reshape(3)
         if mode == "position":
             return p
         if mode == "axis":
+            if axis is None:
+                raise ValueError("an axis task needs its axis")
             B = axis_basis(axis)
             return np.concatenate([p, B[:, 0], B[:, 1], B[:, 2]])
         return np.concatenate([p, np.asarray(rotation, float).reshape(3, 3).T.ravel()])
@@ -127,7 +136,7 @@ class NumericIK:
         plane_normal: Unit normal of the plane the tool moves in, shape (3,), or None.
     """
 
-    def __init__(self, robot, n_starts: int = 16, seed: int = 0, max_iter: int = 200, tol: float = 1e-12,
+    def __init__(self, robot: SerialRobot, n_starts: int = 16, seed: int = 0, max_iter: int = 200, tol: float = 1e-12,
                  damping: float = 1e-4, max_step: float = 0.5):
         self.robot = robot
         self.n = robot.n_joints
@@ -169,7 +178,7 @@ class NumericIK:
         return self._tasks[mode]
 
     @staticmethod
-    def mode_of(rotation=None, axis=None) -> str:
+    def mode_of(rotation: ArrayLike | None = None, axis: ArrayLike | None = None) -> str:
         """``pose`` with a rotation, ``axis`` with an axis, else ``position``."""
         if rotation is not None and axis is not None:
             raise ValueError("give a tool orientation or a tool axis, not both")
@@ -237,7 +246,7 @@ class NumericIK:
         return np.where(np.isfinite(cost.min(axis=-1)), best, Q)
 
     # ------------------------------------------------------------------ checks
-    def out_of_reach(self, position) -> str | None:
+    def out_of_reach(self, position: ArrayLike) -> str | None:
         """Why ``position`` (3,) in [m] cannot be reached whatever the orientation, or None."""
         position = np.asarray(position, float).reshape(3)
         dist = float(np.linalg.norm(position - self.base))
@@ -266,7 +275,8 @@ class NumericIK:
         return out
 
     # ------------------------------------------------------------------ solve
-    def solve(self, position, rotation=None, axis=None, seed=None) -> list[np.ndarray]:
+    def solve(self, position: ArrayLike, rotation: ArrayLike | None = None, axis: ArrayLike | None = None,
+              seed: ArrayLike | None = None) -> list[np.ndarray]:
         """Joint configurations within the limits that reach the target.
 
         Args:
@@ -339,7 +349,7 @@ class NumericIK:
                 out.append(q.copy())
         return out
 
-    def choose_pitch(self, position) -> float:
+    def choose_pitch(self, position: ArrayLike) -> float:
         """Numeric IK has no pitch to choose: returns nan."""
         return float("nan")
 

@@ -22,6 +22,7 @@ from typing import Any
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.errors import UnreachableError
 from planner.robot.ik_numeric import CONVERGED, NumericIK
@@ -145,7 +146,8 @@ class PathIK:
         inside = np.all((Q >= self.ik.q_min - 1e-12) & (Q <= self.ik.q_max + 1e-12), axis=1)
         return ~(np.isfinite(err) & (err < CONVERGED) & (jump <= np.maximum(JUMP_RAD, JUMP_PER_M * ds)) & inside)
 
-    def track(self, targets: np.ndarray, q0, s: np.ndarray, points: np.ndarray, q_rest=None) -> np.ndarray:
+    def track(self, targets: np.ndarray, q0: ArrayLike, s: np.ndarray, points: np.ndarray,
+              q_rest: ArrayLike | None = None) -> np.ndarray:
         """Configurations along the path, the first one ``q0``.
 
         Args:

@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Literal, Protocol, runtime_checkable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:
     from planner.robot.chain import Payload
@@ -49,19 +50,21 @@ class SerialArm(Protocol):
     payload: float | Payload
     gravity: np.ndarray
 
-    def fk(self, q) -> np.ndarray:
+    def fk(self, q: ArrayLike) -> np.ndarray:
         """Tool frame in the base frame. q: shape (n,) -> homogeneous transform, shape (4, 4)."""
         ...
 
-    def jacobian(self, q) -> np.ndarray:
+    def jacobian(self, q: ArrayLike) -> np.ndarray:
         """Geometric Jacobian of the tool frame in the base frame, linear rows first. Shape (6, n)."""
         ...
 
-    def inverse_dynamics(self, q, qd, qdd, payload=None) -> np.ndarray:
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
+                         payload: float | Payload | None = None) -> np.ndarray:
         """Joint torques in [N m] for q, qd, qdd of shape (n,) or (N, n); same shape out."""
         ...
 
-    def ik(self, position, orientation=None, *, seed=None) -> list[np.ndarray]:
+    def ik(self, position: ArrayLike, orientation: ArrayLike | None = None, *,
+           seed: ArrayLike | None = None) -> list[np.ndarray]:
         """Inverse kinematics of a tool pose.
 
         Args:

@@ -21,9 +21,11 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.errors import UnreachableError
 from planner.robot.parallel_fk import assembly_modes
@@ -133,7 +135,7 @@ class Parallel3RRR:
                 f"r_platform={self.r_platform:g})")
 
     # ------------------------------------------------------------------ geometry
-    def platform_vertices(self, x, y, a) -> np.ndarray:
+    def platform_vertices(self, x: ArrayLike, y: ArrayLike, a: ArrayLike) -> np.ndarray:
         """Platform vertices PP_i = C + R(a) u_i, vectorised over poses.
 
         Args:
@@ -148,7 +150,7 @@ class Parallel3RRR:
         ux, uy = self.platform_offsets[:, 0], self.platform_offsets[:, 1]
         return np.stack([x[..., None] + c * ux - s * uy, y[..., None] + s * ux + c * uy], axis=-1)
 
-    def elbows(self, theta) -> np.ndarray:
+    def elbows(self, theta: ArrayLike) -> np.ndarray:
         """Elbows M_i = PB_i + S (cos theta_i, sin theta_i).
 
         Args:
@@ -160,7 +162,7 @@ class Parallel3RRR:
         theta = np.asarray(theta, float)
         return self.base_vertices + self.S * np.stack([np.cos(theta), np.sin(theta)], axis=-1)
 
-    def legs(self, x: float, y: float, a: float, theta) -> LegGeometry:
+    def legs(self, x: float, y: float, a: float, theta: ArrayLike) -> LegGeometry:
         """Base vertices, elbows and platform vertices of one configuration.
 
         Args:
@@ -171,7 +173,7 @@ class Parallel3RRR:
         return LegGeometry(base=self.base_vertices.copy(), elbows=self.elbows(theta),
                            platform=self.platform_vertices(x, y, a), center=np.array([x, y], float))
 
-    def leg_distances(self, x, y, a) -> np.ndarray:
+    def leg_distances(self, x: ArrayLike, y: ArrayLike, a: ArrayLike) -> np.ndarray:
         """|PB_i PP_i| for every leg, vectorised over poses.
 
         Args:
@@ -183,7 +185,7 @@ class Parallel3RRR:
         """
         return np.linalg.norm(self.platform_vertices(x, y, a) - self.base_vertices, axis=-1)
 
-    def reachable(self, x, y, a) -> np.ndarray:
+    def reachable(self, x: ArrayLike, y: ArrayLike, a: ArrayLike) -> np.ndarray:
         """True where every leg has a real IK solution: |S - L| <= |PB_i PP_i| <= S + L.
 
         Args:
@@ -208,7 +210,7 @@ class Parallel3RRR:
         delta = np.where(ok, np.arccos(np.clip(cos_delta, -1.0, 1.0)), np.nan)
         return gamma, delta, rho
 
-    def ik_mode(self, x, y, a, signs) -> np.ndarray:
+    def ik_mode(self, x: ArrayLike, y: ArrayLike, a: ArrayLike, signs: ArrayLike) -> np.ndarray:
         """Joint angles of one working mode, vectorised over poses (NaN where a leg cannot reach).
 
         Args:
@@ -279,12 +281,12 @@ class Parallel3RRR:
         return [theta for _, theta in self.ik_modes(x, y, a)]
 
     # ------------------------------------------------------------------ forward kinematics
-    def constraint_residuals(self, x: float, y: float, a: float, theta) -> np.ndarray:
+    def constraint_residuals(self, x: float, y: float, a: float, theta: ArrayLike) -> np.ndarray:
         """|M_i PP_i| - L for every leg in [mm]; zero on a valid configuration. Shape (3,)."""
         e = self.platform_vertices(x, y, a) - self.elbows(theta)
         return np.linalg.norm(e, axis=-1) - self.L
 
-    def fk(self, theta, tol: float = 1e-8) -> list[tuple[float, float, float]]:
+    def fk(self, theta: ArrayLike, tol: float = 1e-8) -> list[tuple[float, float, float]]:
         """Every assembly mode (up to 6) of the actuated angles (:func:`~planner.robot.parallel_fk.assembly_modes`).
 
         Args:
@@ -298,7 +300,7 @@ class Parallel3RRR:
         return assembly_modes(self, theta, tol)
 
     # ------------------------------------------------------------------ Jacobians and singularities
-    def jacobians(self, x: float, y: float, a: float, theta) -> tuple[np.ndarray, np.ndarray]:
+    def jacobians(self, x: float, y: float, a: float, theta: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
         """Direct and inverse Jacobians of the loop closure, A [xd, yd, ad] = B thetad.
 
         Args:
@@ -327,7 +329,7 @@ class Parallel3RRR:
         t2 = sv[..., -1] / sv[..., 0]
         return t1, t2
 
-    def singularity(self, x: float, y: float, a: float, theta, tol: float = 1e-6) -> Singularity:
+    def singularity(self, x: float, y: float, a: float, theta: ArrayLike, tol: float = 1e-6) -> Singularity:
         """Type I and type II measures of one configuration (see :class:`Singularity`).
 
         Args:
@@ -343,7 +345,8 @@ class Parallel3RRR:
         legs = tuple(int(i) + 1 for i in np.flatnonzero(per_leg < tol))
         return Singularity(type1=float(t1), type2=float(t2), legs_type1=legs, tol=tol, A=A, B=B)
 
-    def singularity_distance(self, x, y, a, signs=None) -> np.ndarray:
+    def singularity_distance(self, x: ArrayLike, y: ArrayLike, a: ArrayLike,
+                             signs: Sequence[int] | None = None) -> np.ndarray:
         """min(type I, type II) measure of :class:`Singularity`, vectorised over poses.
 
         Args:

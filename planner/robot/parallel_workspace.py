@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.robot.parallel import Parallel3RRR
 
@@ -61,7 +62,7 @@ class ParallelWorkspace:
         return self.points[self.feasible]
 
 
-def in_base_triangle(robot: Parallel3RRR, x, y, tol: float = 1e-9) -> np.ndarray:
+def in_base_triangle(robot: Parallel3RRR, x: ArrayLike, y: ArrayLike, tol: float = 1e-9) -> np.ndarray:
     """True where (x, y) [mm] lies inside or on the base triangle PB1 PB2 PB3 (``inpolygon`` in|on).
 
     Args:

@@ -14,6 +14,7 @@ from functools import cached_property
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.robot.chain import Chain, Payload, chain_from_dh, transform, xyz_rpy
 from planner.robot.ik_api import ArmIK
@@ -257,7 +258,7 @@ class SerialRobot(ArmIK):
                              f"(N, {self.n_joints}), got {q.shape}")
         return q
 
-    def fk(self, q) -> np.ndarray:
+    def fk(self, q: ArrayLike) -> np.ndarray:
         """Tool frame in the base frame.
 
         Args:
@@ -268,22 +269,23 @@ class SerialRobot(ArmIK):
         """
         return np.asarray(self.fk_fun(self._joints(q)))
 
-    def tool_positions(self, Q) -> np.ndarray:
+    def tool_positions(self, Q: ArrayLike) -> np.ndarray:
         """Tool points for many configurations. Q: shape (N, n) in [rad]; returns (N, 3) in [m]."""
         Q = np.atleast_2d(self._joints(Q))
         return self.call_mapped(self.tool_fun, Q.T).T
 
-    def chain_points(self, Q) -> np.ndarray:
+    def chain_points(self, Q: ArrayLike) -> np.ndarray:
         """Base origin, frame origins and tool point. Q: (N, n); returns (N, n + 2, 3) in [m]."""
         Q = np.atleast_2d(self._joints(Q))
         out = self.call_mapped(self.points_fun, Q.T).T
         return out.reshape(len(Q), self.n_joints + 2, 3)
 
-    def jacobian(self, q) -> np.ndarray:
+    def jacobian(self, q: ArrayLike) -> np.ndarray:
         """Geometric Jacobian of the tool point, linear rows first. Shape (6, n)."""
         return np.asarray(self.jacobian_fun(self._joints(q)))
 
-    def inverse_dynamics(self, q, qd, qdd, payload: float | Payload | None = None) -> np.ndarray:
+    def inverse_dynamics(self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike,
+                         payload: float | Payload | None = None) -> np.ndarray:
         """Joint torques by recursive Newton-Euler, gravity and payload included.
 
         Args:
@@ -301,7 +303,7 @@ class SerialRobot(ArmIK):
             return np.asarray(fun(q, np.asarray(qd, float), np.asarray(qdd, float), pl)).ravel()
         return self.call_mapped(fun, q.T, np.asarray(qd, float).T, np.asarray(qdd, float).T, _columns(pl, len(q))).T
 
-    def gravity_torque(self, q, payload: float | Payload | None = None) -> np.ndarray:
+    def gravity_torque(self, q: ArrayLike, payload: float | Payload | None = None) -> np.ndarray:
         """Static torques holding q against gravity in [N m]. q: (n,) or (N, n)."""
         fun, pl = self._dyn("gravity_fun", payload)
         q = self._joints(q)
@@ -309,7 +311,8 @@ class SerialRobot(ArmIK):
             return np.asarray(fun(q, pl)).ravel()
         return self.call_mapped(fun, q.T, _columns(pl, len(q))).T
 
-    def path_torque_coefficients(self, q, dq, ddq, payload: float | Payload | None = None):
+    def path_torque_coefficients(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike,
+                                 payload: float | Payload | None = None):
         """a, b, c of tau = a s_ddot + b s_dot^2 + c along a path, from q(s), q'(s), q''(s).
 
         Args:
@@ -328,7 +331,7 @@ class SerialRobot(ArmIK):
                                 np.atleast_2d(np.asarray(ddq, float)).T, _columns(pl, len(q))).T
         return out[:, :n], out[:, n:2 * n], out[:, 2 * n:]
 
-    def mass_matrix(self, q, payload: float | Payload | None = None) -> np.ndarray:
+    def mass_matrix(self, q: ArrayLike, payload: float | Payload | None = None) -> np.ndarray:
         """Joint-space inertia matrix M(q). Shape (n, n)."""
         fun, pl = self._dyn("mass_fun", payload)
         return np.asarray(fun(self._joints(q), pl))

@@ -8,10 +8,13 @@ Slerp is the constant-angular-velocity interpolation R(u) = R0 exp(u log(R0^T R1
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 
-def rpy_to_matrix(rpy) -> np.ndarray:
+def rpy_to_matrix(rpy: Iterable[float]) -> np.ndarray:
     """Rotation matrix of [roll, pitch, yaw] in [rad]. Shape (3,) -> (3, 3)."""
     r, p, y = (float(v) for v in rpy)
     cr, sr, cp, sp, cy, sy = np.cos(r), np.sin(r), np.cos(p), np.sin(p), np.cos(y), np.sin(y)
@@ -22,7 +25,7 @@ def rpy_to_matrix(rpy) -> np.ndarray:
     ])
 
 
-def matrix_to_rpy(R) -> np.ndarray:
+def matrix_to_rpy(R: ArrayLike) -> np.ndarray:
     """[roll, pitch, yaw] in [rad] of a rotation matrix (pitch in [-pi/2, pi/2]). (3, 3) -> (3,)."""
     R = np.asarray(R, float)
     pitch = np.arctan2(-R[2, 0], np.hypot(R[0, 0], R[1, 0]))
@@ -31,7 +34,7 @@ def matrix_to_rpy(R) -> np.ndarray:
     return np.array([np.arctan2(R[2, 1], R[2, 2]), pitch, np.arctan2(R[1, 0], R[0, 0])])
 
 
-def rotation_angle(Ra, Rb) -> np.ndarray:
+def rotation_angle(Ra: ArrayLike, Rb: ArrayLike) -> np.ndarray:
     """Geodesic angle between rotations in [rad], in [0, pi]. Shapes (..., 3, 3) -> (...)."""
     Ra, Rb = np.asarray(Ra, float), np.asarray(Rb, float)
     M = np.einsum("...ji,...jk->...ik", Ra, Rb)  # Ra^T Rb
@@ -40,7 +43,7 @@ def rotation_angle(Ra, Rb) -> np.ndarray:
     return np.arctan2(0.5 * np.linalg.norm(w, axis=-1), 0.5 * (np.trace(M, axis1=-2, axis2=-1) - 1.0))
 
 
-def log_so3(R) -> np.ndarray:
+def log_so3(R: ArrayLike) -> np.ndarray:
     """Rotation vector (axis times angle, [rad]) of a rotation matrix. (3, 3) -> (3,)."""
     R = np.asarray(R, float)
     angle = float(rotation_angle(np.eye(3), R))
@@ -57,7 +60,7 @@ def log_so3(R) -> np.ndarray:
     return angle / (2 * np.sin(angle)) * w
 
 
-def exp_so3(v) -> np.ndarray:
+def exp_so3(v: ArrayLike) -> np.ndarray:
     """Rotation matrix of a rotation vector in [rad] (Rodrigues' formula). (3,) -> (3, 3)."""
     v = np.asarray(v, float)
     th = float(np.linalg.norm(v))
@@ -67,7 +70,7 @@ def exp_so3(v) -> np.ndarray:
     return np.eye(3) + np.sin(th) / th * K + (1 - np.cos(th)) / th**2 * (K @ K)
 
 
-def slerp(R0, R1, u) -> np.ndarray:
+def slerp(R0: ArrayLike, R1: ArrayLike, u: ArrayLike) -> np.ndarray:
     """Rotations R0 exp(u log(R0^T R1)) at fractions ``u`` in [0, 1]. Shape (N,) -> (N, 3, 3)."""
     R0 = np.asarray(R0, float)
     v = log_so3(R0.T @ np.asarray(R1, float))

@@ -10,10 +10,14 @@ limits, or the model file's ``seed_ranges`` (the seed's theta2..4 in [-pi/2, pi/
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from planner.errors import ModelFileError
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 
 @dataclass(frozen=True)
@@ -115,7 +119,7 @@ def hull_size(points: np.ndarray) -> tuple[float, str]:
     return size, "volume" if len(keep) == 3 else "area"
 
 
-def sample_workspace(robot, samples_per_joint: int = 15, seed_ranges: bool = False) -> Workspace:
+def sample_workspace(robot: SerialRobot, samples_per_joint: int = 15, seed_ranges: bool = False) -> Workspace:
     """Tool positions on a regular grid over the joint ranges.
 
     Args:
