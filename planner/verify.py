@@ -15,6 +15,7 @@ is a jump. Violations are typed records (:class:`~planner.checks.records.Violati
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,6 +25,11 @@ from planner.checks.records import Violation, messages
 from planner.limits import Limits
 from planner.robot.chain import Payload
 from planner.verify_task import check_task_space
+
+if TYPE_CHECKING:
+    from planner.paths.motion import Motion
+    from planner.robot.serial import SerialRobot
+    from planner.trajectory import Trajectory
 
 RATIO_TOL = 1e-6      # feasible <=> every ratio <= 1 + RATIO_TOL
 PATH_TOL = 1e-3       # [m] allowed deviation from the intended path for path-following planners
@@ -99,7 +105,8 @@ class Report:
         return out
 
 
-def verify(trajectory, robot, limits: Limits, payload: float | Payload, motion=None, *, judge_jerk: bool = False,
+def verify(trajectory: Trajectory, robot: SerialRobot, limits: Limits, payload: float | Payload,
+           motion: Motion | None = None, *, judge_jerk: bool = False,
            judge_path: bool = False, dt: float = 1e-3, path_tol: float = PATH_TOL) -> Report:
     """Check a trajectory against the limits and the task.
 
@@ -123,7 +130,8 @@ def verify(trajectory, robot, limits: Limits, payload: float | Payload, motion=N
                           judge_path=judge_path, dt=dt, path_tol=path_tol, rests=rests)
 
 
-def verify_samples(t: np.ndarray, q: np.ndarray, robot, limits: Limits, payload: float | Payload, motion=None, *,
+def verify_samples(t: np.ndarray, q: np.ndarray, robot: SerialRobot, limits: Limits, payload: float | Payload,
+                   motion: Motion | None = None, *,
                    qd: np.ndarray | None = None, qdd: np.ndarray | None = None, tau: np.ndarray | None = None,
                    delta: np.ndarray | None = None, judge_jerk: bool = False, judge_path: bool = False,
                    dt: float = 1e-3, path_tol: float = PATH_TOL, rests: tuple | None = None) -> Report:

@@ -9,10 +9,15 @@ norms and the angle are exact (no polyhedra): tilt = atan2(|e x c|, e . c) with 
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import casadi as ca
 import numpy as np
 
 from planner.limits import TaskLimits
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 STEP = 1e-6  # [s] the central difference of J along q_dot: J_dot q_dot to ~1e-11 relative
 
@@ -29,7 +34,7 @@ def _mapped_columns(robot, fun: ca.Function, q: np.ndarray) -> np.ndarray:
     return robot.call_mapped(flat, q.T).T
 
 
-def tool_motion(robot, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, axis: np.ndarray):
+def tool_motion(robot: SerialRobot, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, axis: np.ndarray):
     """Tool velocity [m/s], acceleration [m/s^2] and the container axis in the base frame, each (N, 3)."""
     n = robot.n_joints
 
@@ -45,7 +50,7 @@ def tool_motion(robot, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, axis: np.
     return v, a, c
 
 
-def check_task_space(robot, lim: TaskLimits | None, t: np.ndarray, q: np.ndarray, qd: np.ndarray,
+def check_task_space(robot: SerialRobot, lim: TaskLimits | None, t: np.ndarray, q: np.ndarray, qd: np.ndarray,
                      qdd: np.ndarray, tol: float) -> tuple[dict, list[str]]:
     """Peak tool speed, tool acceleration and tilt ratios and the largest tilt in [deg], with violations.
 

@@ -10,10 +10,15 @@ The tolerance is that error plus the columns' own rounding and 1e-6 of the peak 
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from planner.checks.fd import CLAIM_REL, SAFETY, Differences, Mismatch, _window_max, _worst
 from planner.robot.chain import Payload
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 
 def _node_steps(t: np.ndarray) -> np.ndarray:
@@ -37,7 +42,8 @@ def derivative_errors(t: np.ndarray, d: Differences, qd: np.ndarray, qdd: np.nda
     return e_v, e_a
 
 
-def torque_mismatch(robot, t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, payload: float | Payload,
+def torque_mismatch(robot: SerialRobot, t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
+                    payload: float | Payload,
                     tau: np.ndarray, tau_id: np.ndarray, e_v: np.ndarray, e_a: np.ndarray) -> Mismatch:
     """Worst |tau - tau_id| over its tolerance.
 

@@ -13,7 +13,12 @@ perpendicular falls inside the segment, the perpendicular distance |cross(B - A,
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 
 def axis_distance(A: np.ndarray, B: np.ndarray, center: np.ndarray) -> np.ndarray:
@@ -60,12 +65,12 @@ def point_clearance(P: np.ndarray, center: np.ndarray, radius: float) -> np.ndar
     return np.hypot(d[:, 0], d[:, 1]) - radius
 
 
-def capsule_radii(robot) -> np.ndarray:
+def capsule_radii(robot: SerialRobot) -> np.ndarray:
     """Radii of the capsules between consecutive chain points in [m]: the base column takes
     link 1's radius, then link 1..n. Shape (n + 1,)."""
     return np.concatenate([[robot.radii[0]], robot.radii])
 
 
-def capsule_names(robot) -> list[str]:
+def capsule_names(robot: SerialRobot) -> list[str]:
     """Names of the capsules between chain points: the base column, then link 1..n."""
     return ["base"] + [f"link {i + 1}" for i in range(robot.n_joints)]

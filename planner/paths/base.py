@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.ppoly import PPoly, cubic_spline
 
@@ -28,7 +29,7 @@ class GeometricPath:
         """Number of joints."""
         raise NotImplementedError
 
-    def eval(self, s, order: int = 0) -> np.ndarray:  # pragma: no cover - interface
+    def eval(self, s: ArrayLike, order: int = 0) -> np.ndarray:  # pragma: no cover - interface
         raise NotImplementedError
 
     @property
@@ -63,7 +64,7 @@ class JointLine(GeometricPath):
         L = self.length
         return (self.q1 - self.q0) / L if L > 0 else np.zeros_like(self.q0)
 
-    def eval(self, s, order: int = 0) -> np.ndarray:
+    def eval(self, s: ArrayLike, order: int = 0) -> np.ndarray:
         s = np.atleast_1d(np.asarray(s, float))
         if order == 0:
             return self.q0 + s[:, None] * self.direction
@@ -95,7 +96,7 @@ class SplinePath(GeometricPath):
     def dof(self) -> int:
         return self.q_knots.shape[1]
 
-    def eval(self, s, order: int = 0) -> np.ndarray:
+    def eval(self, s: ArrayLike, order: int = 0) -> np.ndarray:
         s = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
         return self._spline(s, order)
 

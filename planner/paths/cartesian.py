@@ -11,12 +11,17 @@ and the point.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner import deadline
 from planner.errors import PathError, PlannerError, UnreachableError
 from planner.paths.base import SplinePath
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 _SINGULAR = 1e-3  # smallest singular value of the task Jacobian treated as singular [m/rad]
 
@@ -97,8 +102,9 @@ class Curve:
         return np.vstack(pts), np.concatenate(ss)
 
 
-def joint_path(robot, curve: Curve, pitch0: float | None, pitch1: float | None, q_start: np.ndarray,
-               segment: int, ds: float = 0.002, roll: float = 0.0, tool=None, q_rest=None) -> SplinePath:
+def joint_path(robot: SerialRobot, curve: Curve, pitch0: float | None, pitch1: float | None, q_start: np.ndarray,
+               segment: int, ds: float = 0.002, roll: float = 0.0, tool=None,
+               q_rest: ArrayLike | None = None) -> SplinePath:
     """Joint path following ``curve`` by IK with branch continuity.
 
     Args:

@@ -7,6 +7,7 @@ Builders turn task waypoints into a :class:`Motion`: ``free_motion`` (joint line
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -14,6 +15,9 @@ from planner.errors import PathError, UnreachableError
 from planner.paths.base import GeometricPath, JointLine
 from planner.paths.blend import blend_polyline
 from planner.paths.cartesian import Curve, Line3, joint_path
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 _REST_TOL = 1e-6  # [m] a resting waypoint must be reached this closely
 _CORNER_SLACK = 2e-5  # [m] beyond its deviation, a blended corner's allowance (numeric IK tasks)
@@ -56,7 +60,7 @@ class Motion:
     orientation_on_path: bool = False
 
 
-def ik_waypoints(robot, points: np.ndarray, pitch: float | None, q_start: np.ndarray | None = None,
+def ik_waypoints(robot: SerialRobot, points: np.ndarray, pitch: float | None, q_start: np.ndarray | None = None,
                  tool=None) -> tuple[np.ndarray, list[float | None], list[str]]:
     """IK at every waypoint with branch continuity (the branch nearest the previous one).
 
@@ -102,7 +106,7 @@ def ik_waypoints(robot, points: np.ndarray, pitch: float | None, q_start: np.nda
                                    reach=e.reach, joint=e.joint) from e
         if q_prev is None:
             q = sols[0]
-            branch = robot.ik_branch_name(p, psi) if has_pitch else None
+            branch = robot.ik_branch_name(p, psi) if has_pitch and psi is not None else None
             if branch is not None:
                 notes.append(f"branch {branch} at point 1")
         else:
@@ -131,12 +135,12 @@ def _tool_waypoints(robot, P: np.ndarray, q_start, tool) -> tuple[np.ndarray, li
     return np.array(Q), no_pitch, [tool.why] if tool.why else []
 
 
-def reach_check(robot, points: np.ndarray) -> None:
+def reach_check(robot: SerialRobot, points: np.ndarray) -> None:
     """Raise for the first point beyond the arm's reach, before any IK (orientation-independent)."""
     robot.check_reach(points)
 
 
-def free_motion(robot, joint_waypoints: np.ndarray, cart_waypoints: np.ndarray | None = None,
+def free_motion(robot: SerialRobot, joint_waypoints: np.ndarray, cart_waypoints: np.ndarray | None = None,
                 notes: tuple[str, ...] = ()) -> Motion:
     """Joint-space lines between joint waypoints, resting at each (the seed's free motion)."""
     Q = np.asarray(joint_waypoints, float)
@@ -150,7 +154,7 @@ def free_motion(robot, joint_waypoints: np.ndarray, cart_waypoints: np.ndarray |
     )
 
 
-def line_motion(robot, points: np.ndarray, pitch: float | None, stop_at_waypoints: bool = True,
+def line_motion(robot: SerialRobot, points: np.ndarray, pitch: float | None, stop_at_waypoints: bool = True,
                 blend_tolerance: float | None = None, ds: float = 0.002, tool=None,
                 q_start: np.ndarray | None = None) -> Motion:
     """Straight Cartesian lines through ``points`` (k, 3), resting at each or with blended corners.

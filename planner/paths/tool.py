@@ -11,11 +11,14 @@ arms with fewer are position-only; the Lynxmotion keeps its tool pitch (no ToolT
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import cast
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
 from planner.robot.so3 import rotation_angle, rpy_to_matrix, slerp
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 
 @dataclass(frozen=True, eq=False)
@@ -106,7 +109,7 @@ class ToolTask:
         return R
 
 
-def tool_task_for(task, robot, points: np.ndarray, q_start: np.ndarray) -> ToolTask | None:
+def tool_task_for(task, robot: SerialRobot, points: np.ndarray, q_start: np.ndarray) -> ToolTask | None:
     """The tool task of a ``line`` or Cartesian ``free`` task (see the module docstring).
 
     Args:

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 import ruckig
+from numpy.typing import ArrayLike
 
 from planner.errors import SolverError
 from planner.limits import Limits
@@ -50,7 +51,7 @@ class OnlineController:
         self._inp.max_jerk = _vec(j, n)
         self._finished = False
 
-    def reset(self, q, qd=None, qdd=None) -> None:
+    def reset(self, q: ArrayLike, qd: ArrayLike | None = None, qdd: ArrayLike | None = None) -> None:
         """Set the current state (positions, velocities in units/s, accelerations in units/s^2; shape (n,))."""
         n = self.n
         self._inp.current_position = _vec(q, n)
@@ -58,7 +59,7 @@ class OnlineController:
         self._inp.current_acceleration = _vec(0.0 if qdd is None else qdd, n)
         self._finished = False
 
-    def set_target(self, q, qd=None, qdd=None) -> None:
+    def set_target(self, q: ArrayLike, qd: ArrayLike | None = None, qdd: ArrayLike | None = None) -> None:
         """Target state (shape (n,)); velocity and acceleration default to rest. Takes effect at the next step."""
         n = self.n
         self._inp.target_position = _vec(q, n)
@@ -106,7 +107,8 @@ class OnlineController:
             raise SolverError(f"ruckig (online) failed: {result}")
         return traj
 
-    def run_to_target(self, q0, qd0, qdd0, target_q, target_qd=None, target_qdd=None,
+    def run_to_target(self, q0: ArrayLike, qd0: ArrayLike, qdd0: ArrayLike, target_q: ArrayLike,
+                      target_qd: ArrayLike | None = None, target_qdd: ArrayLike | None = None,
                       max_steps: int = 100_000) -> tuple[np.ndarray, ...]:
         """Run from a (possibly moving) state to a target state.
 

@@ -21,12 +21,18 @@ from __future__ import annotations
 
 import weakref
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.errors import InfeasibleError
 from planner.limits import TaskLimits
+
+if TYPE_CHECKING:
+    from planner.paths.base import GeometricPath
+    from planner.robot.serial import SerialRobot
 
 POLYGON = 32  # sides of the inner polygon of each cone: conservatism 1 - cos(pi / 32) = 0.48%
 
@@ -70,7 +76,8 @@ class ToolCoefficients:
     c: np.ndarray
 
 
-def tool_coefficients(robot, q, dq, ddq, axis) -> ToolCoefficients:
+def tool_coefficients(robot: SerialRobot, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike,
+                      axis: ArrayLike) -> ToolCoefficients:
     """p, J dq, J ddq + dJ(dq) dq and R c_tool for samples (N, n) of q, dq, ddq; ``axis`` shape (3,)."""
     q = np.atleast_2d(q)
     N = len(q)
@@ -79,7 +86,7 @@ def tool_coefficients(robot, q, dq, ddq, axis) -> ToolCoefficients:
     return ToolCoefficients(out[:, :3], out[:, 3:6], out[:, 6:9], out[:, 9:12])
 
 
-def path_coefficients(robot, path, s, axis) -> ToolCoefficients:
+def path_coefficients(robot: SerialRobot, path: GeometricPath, s: ArrayLike, axis: ArrayLike) -> ToolCoefficients:
     """p(s), p_s, p_ss and c(s) along ``path`` at path positions ``s`` (N,)."""
     s = np.atleast_1d(np.asarray(s, float))
     q, dq, ddq = (path.eval(s, k) for k in range(3))
@@ -260,7 +267,7 @@ def slow_segment(seg, k: float):
     raise TypeError(f"cannot time-scale a {type(seg).__name__}")
 
 
-def segment_time_scale(seg, robot, lim: TaskLimits, rate: float = 4000.0, safety: float = 1e-4) -> float:
+def segment_time_scale(seg, robot: SerialRobot, lim: TaskLimits, rate: float = 4000.0, safety: float = 1e-4) -> float:
     """The uniform time scaling k >= 1 (times 1 + ``safety`` when > 1) after which a segment holds the task-space
     limits, from samples at ``rate`` [Hz] and at every breakpoint of its polynomial."""
     poly = getattr(seg, "s_of_t", None) or seg.poly
@@ -278,7 +285,8 @@ def task_limit_names(lim: TaskLimits) -> str:
     return ", ".join(words for key, words in names.items() if getattr(lim, key) is not None)
 
 
-def static_tilt_check(robot, path, lim: TaskLimits | None, segment: int, s=None) -> None:
+def static_tilt_check(robot: SerialRobot, path: GeometricPath, lim: TaskLimits | None, segment: int,
+                      s: ArrayLike | None = None) -> None:
     """Raise InfeasibleError where the container is tilted past the limit at rest (e = -g) along the path.
 
     Checked at ``s`` (default 501 points). No speed helps there: slowing down only brings e to -g.

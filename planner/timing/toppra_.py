@@ -15,6 +15,7 @@ the default ``ParametrizeSpline`` overshoots acceleration ~10% at switch points)
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -28,6 +29,10 @@ from planner.timing.base import PlanContext, Planner
 from planner.timing.path_torque import static_torque_check, torque_coefficients
 from planner.timing.task_space import task_limit_names
 from planner.trajectory import PathSegment, Trajectory
+
+if TYPE_CHECKING:
+    from planner.paths.base import GeometricPath
+    from planner.robot.serial import SerialRobot
 
 with deferred("matplotlib", "matplotlib.pyplot", "scipy.interpolate"):  # toppra: its own plots, splines
     import toppra
@@ -43,7 +48,7 @@ MARGIN = 1e-4  # relative margin on every limit, absorbing what the grid does no
 class ToppraPath(toppra.interpolator.AbstractGeometricPath):
     """Adapter: a :class:`~planner.paths.base.GeometricPath` as a toppra geometric path."""
 
-    def __init__(self, path):
+    def __init__(self, path: GeometricPath):
         self.path = path
 
     def __call__(self, path_positions, order=0):
@@ -70,7 +75,7 @@ class CasadiTorqueConstraint(LinearConstraint):
     ``coefficients`` (s, a, b, c), when given, are reused if toppra asks for the same grid.
     """
 
-    def __init__(self, robot, tau_max: np.ndarray, payload: float | Payload, coefficients=None):
+    def __init__(self, robot: SerialRobot, tau_max: np.ndarray, payload: float | Payload, coefficients=None):
         super().__init__()
         self.robot = robot
         self.tau_max = np.asarray(tau_max, float)
@@ -102,7 +107,7 @@ def _kinematic_constraints(v: tuple, a: tuple) -> tuple:
                 np.column_stack([-a_max, a_max]), discretization_scheme=constraint.DiscretizationType.Interpolation))
 
 
-def grid_for(path, n_min: int = 100) -> np.ndarray:
+def grid_for(path: GeometricPath, n_min: int = 100) -> np.ndarray:
     """Grid points on [0, L]: ``n_min`` uniform intervals, merged with the knots of a spline path.
 
     A spline path's knots are its IK samples, dense where the Cartesian curve turns (blends,
@@ -118,7 +123,8 @@ def grid_for(path, n_min: int = 100) -> np.ndarray:
     return grid
 
 
-def parameterize(path, limits: Limits, robot=None, payload: float | Payload = 0.0, gridpoints=None, segment: int = 1,
+def parameterize(path: GeometricPath, limits: Limits, robot: SerialRobot | None = None,
+                 payload: float | Payload = 0.0, gridpoints=None, segment: int = 1,
                  margin: float = MARGIN, coefficients=None, polygon: int | None = None) -> tuple[PPoly, dict]:
     """Time-optimal s(t) along ``path`` at rest at both ends.
 
@@ -173,7 +179,8 @@ def s_of_t_const_accel(s: np.ndarray, sd: np.ndarray) -> PPoly:
     return PPoly(c, t)
 
 
-def solve_segment(path, limits: Limits, robot, payload: float | Payload, grid: np.ndarray, segment: int,
+def solve_segment(path: GeometricPath, limits: Limits, robot: SerialRobot, payload: float | Payload, grid: np.ndarray,
+                  segment: int,
                   rounds: int = 4, polygon: int | None = None) -> tuple[PathSegment, dict]:
     """``parameterize`` with a margin that grows until a self-check between grid points sees no overshoot.
 
