@@ -24,6 +24,7 @@ from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.ppoly import PPoly
 from planner.robot.chain import Payload
+from planner.timing import toppra_reach as reach
 from planner.timing.base import PlanContext, Planner
 from planner.trajectory import PathSegment, Trajectory
 
@@ -171,17 +172,24 @@ def parameterize(path, limits: Limits, robot=None, payload: float | Payload = 0.
 
         cons.append(TaskSpaceConstraint(robot, limits.task, k, polygon or POLYGON))
     tpath = ToppraPath(path)
+    sd = reach.solve(*reach.stage_rows(cons, tpath, gridpoints), gridpoints)
+    if sd is None:  # outside the closed form's scope: toppra's own stage-wise solver
+        sd = _toppra_sd(cons, tpath, gridpoints, segment)
+    return s_of_t_const_accel(gridpoints, sd), {"grid": len(gridpoints), "sd": sd, "coefficients": coefficients}
+
+
+def _toppra_sd(cons: list, tpath: ToppraPath, gridpoints: np.ndarray, segment: int) -> np.ndarray:
+    """s_dot at the grid points by toppra's ``TOPPRA`` with its Seidel solver, rest to rest."""
     try:
         inst = algo.TOPPRA(cons, tpath, gridpoints=gridpoints, solver_wrapper="seidel")
-        sdd, sd, _, K = inst.compute_parameterization(0.0, 0.0, return_data=True)
+        _, sd, _, _ = inst.compute_parameterization(0.0, 0.0, return_data=True)
     except Exception as e:  # toppra raises bare exceptions on numerical trouble
         raise SolverError(f"segment {segment}: toppra failed: {e}") from e
     code = inst.problem_data.return_code
     if sd is None or code != algo.ParameterizationReturnCode.Ok or np.any(~np.isfinite(sd)):
         raise InfeasibleError(f"segment {segment}: toppra found no parameterisation ({code.name}): the path cannot be "
                               "followed within the limits")
-    sd = np.maximum(sd, 0.0)
-    return s_of_t_const_accel(gridpoints, sd), {"grid": len(gridpoints), "sd": sd, "coefficients": coefficients}
+    return np.maximum(sd, 0.0)
 
 
 def s_of_t_const_accel(s: np.ndarray, sd: np.ndarray) -> PPoly:
