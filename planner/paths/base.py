@@ -82,6 +82,8 @@ class SplinePath(GeometricPath):
 
     s_knots: np.ndarray
     q_knots: np.ndarray
+    exact: GeometricPath | None = field(default=None, repr=False, compare=False)
+    """The same path with exact derivatives (:mod:`planner.paths.exact`), where the builder made one."""
     _spline: PPoly = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -100,9 +102,10 @@ class SplinePath(GeometricPath):
         return self._spline(s, order)
 
     def __getstate__(self):
-        return {"s_knots": self.s_knots, "q_knots": self.q_knots}
+        return {"s_knots": self.s_knots, "q_knots": self.q_knots, "exact": self.exact}
 
     def __setstate__(self, state):
         object.__setattr__(self, "s_knots", state["s_knots"])
         object.__setattr__(self, "q_knots", state["q_knots"])
+        object.__setattr__(self, "exact", state.get("exact"))
         self.__post_init__()

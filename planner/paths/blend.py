@@ -80,6 +80,27 @@ class G2Blend:
         start = self.corner - self.d1 * ell * self.scale
         return start + self.scale * (x[:, None] * self.d1 + y[:, None] * self.normal)
 
+    def derivatives(self, u: np.ndarray) -> np.ndarray:
+        """p, dp/du, d2p/du2, d3p/du3 at arc lengths ``u`` in [m], the heading in closed form. Shape (4, N, 3)."""
+        w = np.clip(np.asarray(u, float) / self.scale, 0.0, 1.0)
+        h, k, dk = _heading(w, 1.5 * self.turn)
+        c, s = np.cos(h)[:, None], np.sin(h)[:, None]
+        t, n = c * self.d1 + s * self.normal, -s * self.d1 + c * self.normal
+        k, dk = k[:, None] / self.scale, dk[:, None] / self.scale**2
+        return np.stack([self.point(u), t, k * n, dk * n - k**2 * t])
+
+
+def _heading(w: np.ndarray, km: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Heading, curvature and its derivative of the unit blend at fractions ``w`` of its length.
+
+    The curvature km min(3w, 1, 3(1 - w)) integrated in closed form (what :func:`_unit_blend` sums).
+    """
+    a, b = w < 1 / 3, w > 2 / 3
+    h = np.where(a, 1.5 * w**2, np.where(b, 0.5 + 3 * (w - 2 / 3) - 1.5 * (w**2 - 4 / 9), 1 / 6 + (w - 1 / 3)))
+    k = np.where(a, 3 * w, np.where(b, 3 * (1 - w), 1.0))
+    dk = np.where(a, 3.0, np.where(b, -3.0, 0.0))
+    return km * h, km * k, km * dk
+
 
 def blend_polyline(points: np.ndarray, tolerance: float) -> tuple[Curve, list[float]]:
     """Lines and G2 blends through ``points`` with every interior corner rounded.

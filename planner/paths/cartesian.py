@@ -17,6 +17,7 @@ import numpy as np
 from planner import deadline
 from planner.errors import PathError, PlannerError, UnreachableError
 from planner.paths.base import SplinePath
+from planner.paths.exact import exact_path
 
 _SINGULAR = 1e-3  # smallest singular value of the task Jacobian treated as singular [m/rad]
 
@@ -37,6 +38,15 @@ class Line3:
         L = self.length
         d = (self.p1 - self.p0) / L if L > 0 else np.zeros(3)
         return self.p0 + np.asarray(u)[:, None] * d
+
+    def derivatives(self, u: np.ndarray) -> np.ndarray:
+        """p, dp/du, d2p/du2, d3p/du3 at arc lengths ``u`` in [m]. Shape (4, N, 3)."""
+        u = np.asarray(u, float)
+        L = self.length
+        d = (self.p1 - self.p0) / L if L > 0 else np.zeros(3)
+        out = np.zeros((4, len(u), 3))
+        out[0], out[1] = self.point(u), d
+        return out
 
 
 @dataclass(frozen=True)
@@ -63,6 +73,14 @@ class Arc3:
         th = self.theta0 + np.sign(self.sweep) * np.asarray(u) / self.radius
         return self.center + self.radius * (np.cos(th)[:, None] * self.e1 + np.sin(th)[:, None] * self.e2)
 
+    def derivatives(self, u: np.ndarray) -> np.ndarray:
+        """p, dp/du, d2p/du2, d3p/du3 at arc lengths ``u`` in [m]. Shape (4, N, 3)."""
+        sg, r = np.sign(self.sweep), self.radius
+        th = self.theta0 + sg * np.asarray(u, float) / r
+        c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+        radial, tangent = c * self.e1 + s * self.e2, -s * self.e1 + c * self.e2
+        return np.stack([self.center + r * radial, sg * tangent, -radial / r, -sg * tangent / r**2])
+
 
 @dataclass(frozen=True)
 class Curve:
@@ -73,6 +91,24 @@ class Curve:
     @property
     def length(self) -> float:
         return float(sum(p.length for p in self.primitives))
+
+    def derivatives(self, s: np.ndarray) -> np.ndarray | None:
+        """The point and its first three derivatives in arc length at ``s`` in [m]. Shape (4, N, 3).
+
+        None if a primitive has no derivatives.
+        """
+        prims = [p for p in self.primitives if p.length > 0]
+        if not prims or not all(hasattr(p, "derivatives") for p in prims):
+            return None
+        s = np.asarray(s, float)
+        lengths = np.array([p.length for p in prims])
+        ends = np.cumsum(lengths)
+        k = np.minimum(np.searchsorted(ends, s, side="right"), len(prims) - 1)
+        out = np.empty((4, len(s), 3))
+        for j in np.unique(k):
+            rows = k == j
+            out[:, rows] = prims[j].derivatives(np.clip(s[rows] - (ends[j] - lengths[j]), 0.0, lengths[j]))
+        return out
 
     def sample(self, ds: float) -> tuple[np.ndarray, np.ndarray]:
         """Points (N, 3) in [m] and their arc lengths s (N,), every primitive's ends included."""
@@ -126,9 +162,10 @@ def joint_path(robot, curve: Curve, pitch0: float | None, pitch1: float | None, 
     else:
         Q = _analytic_path(robot, pts, s, pitch0, pitch1, q_start, segment, ds, roll)
     if len(s) < 2:
-        s = np.array([0.0, 1e-9])
-        Q = np.vstack([Q, Q])
-    return SplinePath(s, Q)
+        return SplinePath(np.array([0.0, 1e-9]), np.vstack([Q, Q]))
+    spline = SplinePath(s, Q)
+    pitches = (None, None) if tool is not None else (pitch0, pitch1)
+    return SplinePath(s, Q, exact_path(robot, curve, spline, *pitches, roll=roll, tool=tool))
 
 
 def _numeric_path(robot, curve: Curve, pts, s, q_start, segment: int, tool, q_rest) -> np.ndarray:
