@@ -70,6 +70,11 @@ class G2Blend:
         """Dense sampling: the curvature peaks along the blend's middle third."""
         return 90
 
+    @property
+    def kinks(self) -> tuple[float, float]:
+        """Arc lengths from the blend's start in [m] where its curvature has a kink (ramp meets arc)."""
+        return (self.scale / 3, 2 * self.scale / 3)
+
     def point(self, u: np.ndarray) -> np.ndarray:
         """Points at arc lengths ``u`` in [m] from the blend's start. Shape (N, 3)."""
         P, ell, _ = self._unit

@@ -110,6 +110,16 @@ class Curve:
             out[:, rows] = prims[j].derivatives(np.clip(s[rows] - (ends[j] - lengths[j]), 0.0, lengths[j]))
         return out
 
+    def kinks(self) -> np.ndarray:
+        """Arc lengths in [m] where the curvature has a kink: primitive ends and their own kinks."""
+        out, s0 = [], 0.0
+        for p in self.primitives:
+            if p.length <= 0:
+                continue
+            out += [s0] + [s0 + k for k in getattr(p, "kinks", ())]
+            s0 += p.length
+        return np.array(out + [s0])
+
     def sample(self, ds: float) -> tuple[np.ndarray, np.ndarray]:
         """Points (N, 3) in [m] and their arc lengths s (N,), every primitive's ends included."""
         pts: list[np.ndarray] = []
@@ -165,7 +175,8 @@ def joint_path(robot, curve: Curve, pitch0: float | None, pitch1: float | None, 
         return SplinePath(np.array([0.0, 1e-9]), np.vstack([Q, Q]))
     spline = SplinePath(s, Q)
     pitches = (None, None) if tool is not None else (pitch0, pitch1)
-    return SplinePath(s, Q, exact_path(robot, curve, spline, *pitches, roll=roll, tool=tool))
+    exact = exact_path(robot, curve, spline, *pitches, roll=roll, tool=tool)
+    return SplinePath(s, Q, None if exact is None else exact.hermite())
 
 
 def _numeric_path(robot, curve: Curve, pts, s, q_start, segment: int, tool, q_rest) -> np.ndarray:

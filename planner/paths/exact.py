@@ -21,6 +21,7 @@ import casadi as ca
 import numpy as np
 
 from planner.paths.base import GeometricPath, SplinePath
+from planner.ppoly import PPoly
 
 _MIN_SIGMA = 1e-3    # smallest singular value of K accepted along the path
 _RESIDUAL = 1e-9     # task residual accepted after the Newton step ([m] / [rad])
@@ -107,6 +108,14 @@ class ExactPath(GeometricPath):
     def q_knots(self) -> np.ndarray:
         return self.spline.q_knots
 
+    def hermite(self) -> HermitePath:
+        """This path as a :class:`HermitePath` on the IK samples and the curve's kinks."""
+        s = np.union1d(self.spline.s_knots, self.targets.curve.kinks())
+        s = s[(s >= 0) & (s <= self.length)]
+        s = s[np.concatenate([[True], np.diff(s) > 1e-9 * max(self.length, 1.0)])]
+        q, dq, ddq = self.all_orders(s, 2)[:3]
+        return HermitePath(self.spline.s_knots, self.spline.q_knots, quintic_hermite(s, q, dq, ddq), s)
+
     def _square(self, F: np.ndarray, K: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Task rows (N, m) and Jacobians (N, m * n column-major) as (N, n) and (N, n, n), redundancy rows added."""
         n = self.dof
@@ -163,6 +172,50 @@ class ExactPath(GeometricPath):
         for k, v in state.items():
             object.__setattr__(self, k, v)
         object.__setattr__(self, "_last", [None, None])
+
+
+def quintic_hermite(s: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> PPoly:
+    """The C2 piecewise quintic through q, q', q'' at the knots ``s`` (N,); each array (N, n)."""
+    h = np.diff(s)[:, None]
+    c0, c1, c2 = q[:-1], dq[:-1], ddq[:-1] / 2
+    d0 = q[1:] - (c0 + c1 * h + c2 * h**2)
+    d1 = dq[1:] - (c1 + 2 * c2 * h)
+    d2 = ddq[1:] - 2 * c2
+    c3 = (20 * d0 - 8 * d1 * h + d2 * h**2) / (2 * h**3)
+    c4 = (-30 * d0 + 14 * d1 * h - 2 * d2 * h**2) / (2 * h**4)
+    c5 = (12 * d0 - 6 * d1 * h + d2 * h**2) / (2 * h**5)
+    return PPoly(np.stack([c5, c4, c3, c2, c1, c0]), s)
+
+
+@dataclass(frozen=True, eq=False)
+class HermitePath(GeometricPath):
+    """The exact path through its IK samples: a C2 quintic through the exact q, q', q'' at every sample
+    and curvature kink (:meth:`ExactPath.hermite`). As cheap to evaluate as the spline; off the exact
+    path by O(h^6) in q between knots.
+
+    Attributes:
+        s_knots: The IK samples' positions in [m] (toppra's README form interpolates them).
+        q_knots: The IK samples in [rad]. Shape (N, n).
+        poly: The quintic.
+    """
+
+    s_knots: np.ndarray
+    q_knots: np.ndarray
+    poly: PPoly
+    grid_knots: np.ndarray
+    """The quintic's breakpoints: the samples and the kinks, where a timing grid wants points."""
+
+    @property
+    def length(self) -> float:
+        return float(self.s_knots[-1])
+
+    @property
+    def dof(self) -> int:
+        return self.q_knots.shape[1]
+
+    def eval(self, s, order: int = 0) -> np.ndarray:
+        s = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
+        return self.poly(s, order)
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,7 @@ with deferred("matplotlib", "matplotlib.pyplot", "scipy.interpolate"):  # toppra
 
 toppra.setup_logging("CRITICAL")
 
+EXACT = True  # follow a Cartesian segment's exact-derivative path where its builder made one
 MARGIN = 1e-4  # relative margin on every limit, absorbing what the grid does not see
 
 
@@ -110,11 +111,12 @@ def grid_for(path, n_min: int = 100) -> np.ndarray:
     """Grid points on [0, L]: ``n_min`` uniform intervals, merged with the knots of a spline path.
 
     A spline path's knots are its IK samples, dense where the Cartesian curve turns (blends,
-    arcs), so the grid resolves tight corners that a uniform grid would step over.
+    arcs), so the grid resolves tight corners that a uniform grid would step over. An exact path's
+    (:class:`~planner.paths.exact.HermitePath`) ``grid_knots`` add the curvature kinks.
     """
     L = path.length
     grid = np.linspace(0.0, L, n_min + 1)
-    knots = getattr(path, "s_knots", None)
+    knots = getattr(path, "grid_knots", getattr(path, "s_knots", None))
     if knots is not None:
         grid = np.union1d(grid, knots)
         grid = grid[np.concatenate([[True], np.diff(grid) > 1e-9 * max(L, 1.0)])]
@@ -203,34 +205,44 @@ def s_of_t_const_accel(s: np.ndarray, sd: np.ndarray) -> PPoly:
 
 
 def solve_segment(path, limits: Limits, robot, payload: float | Payload, grid: np.ndarray, segment: int,
-                  rounds: int = 4, polygon: int | None = None) -> tuple[PathSegment, dict]:
-    """``parameterize`` with a margin that grows until a self-check between grid points sees no overshoot.
+                  rounds: int = 4, polygon: int | None = None, refinements: int = 3) -> tuple[PathSegment, dict]:
+    """``parameterize`` until a self-check between grid points sees no overshoot.
 
-    Between grid points the constraints are not imposed; on tight curves the limits can be
-    exceeded by ~1e-4 there. Each round widens the margin by the overshoot seen.
+    Between grid points the constraints are not imposed; on tight curves the limits can be exceeded
+    there. The grid is refined first: up to ``refinements`` times, every interval whose interior
+    overshoots is split in four (adaptive where the curvature or the active limit changes); then up
+    to ``rounds`` times the margin on every limit widens by the overshoot seen.
     """
     if limits.task is not None:
         from planner.timing.task_space import static_tilt_check
 
         static_tilt_check(robot, path, limits.task, segment)
-    margin, coefficients = MARGIN, None
-    for _ in range(rounds):
+    margin, coefficients, refined = MARGIN, None, 0
+    for _ in range(rounds + refinements):
         s_t, ex = parameterize(path, limits, robot, payload, grid, segment, margin, coefficients, polygon)
         coefficients = ex.pop("coefficients")
         seg = PathSegment(path, s_t)
-        worst = _worst_ratio(path, grid, ex.pop("sd"), limits, robot, payload)
+        ratio = interval_ratios(path, grid, ex.pop("sd"), limits, robot, payload)
+        worst = float(np.max(ratio))
         if worst <= 1.0:
             break
+        if refined < refinements:
+            bad = np.flatnonzero(ratio > 1.0)
+            h = np.diff(grid)[bad]
+            grid = np.union1d(grid, (grid[bad, None] + h[:, None] * np.array([0.25, 0.5, 0.75])).ravel())
+            coefficients, refined = None, refined + 1
+            continue
         margin += (worst - 1.0) * 1.5 + MARGIN
     ex["margin"] = margin
+    ex["refinements"] = refined
     return seg, ex
 
 
-def _worst_ratio(path, grid: np.ndarray, sd: np.ndarray, limits: Limits, robot, payload: float | Payload,
-                 per_interval: int = 3) -> float:
-    """Peak limit ratio at ``per_interval`` interior points of every grid interval (evenly spaced).
+def interval_ratios(path, grid: np.ndarray, sd: np.ndarray, limits: Limits, robot, payload: float | Payload,
+                    per_interval: int = 3) -> np.ndarray:
+    """Peak limit ratio of every grid interval at ``per_interval`` interior points (evenly spaced). Shape (N,).
 
-    The grid points themselves need no check: toppra's Interpolation constraints hold there for the
+    The grid points themselves need no check: the Interpolation constraints hold there for the
     accelerations of both neighbouring intervals.
 
     With constant s_ddot = u_i on interval i, s_dot^2 is linear in s there: x(s) = x_i + 2 u_i (s - s_i),
@@ -243,20 +255,22 @@ def _worst_ratio(path, grid: np.ndarray, sd: np.ndarray, limits: Limits, robot, 
     s = (grid[:-1, None] + ds[:, None] * frac).ravel()
     xs = np.maximum((x[:-1, None] + 2 * (u * ds)[:, None] * frac).ravel(), 0.0)
     us = np.repeat(u, per_interval)
-    dq, ddq = path.eval(s, 1), path.eval(s, 2)
+    q, dq, ddq = (path.eval(s, k) for k in range(3))
     qd = dq * np.sqrt(xs)[:, None]
     qdd = ddq * xs[:, None] + dq * us[:, None]
-    q = path.eval(s, 0)
-    worst = max(float(np.max(np.abs(qd) / limits.v_max)), float(np.max(np.abs(qdd) / limits.a_max)))
+    worst = np.maximum(np.max(np.abs(qd) / limits.v_max, axis=1), np.max(np.abs(qdd) / limits.a_max, axis=1))
     if limits.tau_max is not None:
-        worst = max(worst, float(np.max(np.abs(robot.inverse_dynamics(q, qd, qdd, payload)) / limits.tau_max)))
+        tau = robot.inverse_dynamics(q, qd, qdd, payload)
+        worst = np.maximum(worst, np.max(np.abs(tau) / limits.tau_max, axis=1))
     if limits.task is not None:  # the exact norms and angle, not the polyhedra
         from planner.timing import task_space as ts
 
         coef = ts.tool_coefficients(robot, q, qd, qdd, limits.task.container_axis)
         r = ts.ratios(limits.task, coef.p_s, coef.p_ss, coef.c, np.asarray(robot.gravity, float))
-        worst = max(worst, ts.worst_ratio(r))
-    return worst
+        for key in ("tool_speed", "tool_acc", "tilt"):
+            if r[key] is not None:
+                worst = np.maximum(worst, r[key])
+    return worst.reshape(-1, per_interval).max(axis=1)
 
 
 class Toppra(Planner):
@@ -276,7 +290,8 @@ class Toppra(Planner):
             if path.length <= 1e-12:
                 continue
             deadline.check()
-            path = getattr(path, "exact", None) or path
+            if opts.get("exact", EXACT):
+                path = getattr(path, "exact", None) or path
             n = 100 if _is_line(path) else n_grid
             seg, ex = solve_segment(path, ctx.limits, ctx.robot, ctx.payload, grid_for(path, n), i + 1,
                                     polygon=opts.get("polygon"))
