@@ -79,9 +79,16 @@ class G2Blend:
         """Points at arc lengths ``u`` in [m] from the blend's start. Shape (N, 3)."""
         P, ell, _ = self._unit
         w = np.clip(np.asarray(u, float) / self.scale, 0.0, 1.0)
-        grid = np.linspace(0.0, 1.0, _N)
-        x = np.interp(w, grid, P[:, 0])
-        y = np.interp(w, grid, P[:, 1])
+        # the table point below w, then the rest of the way by 3-point Gauss-Legendre on the closed-form
+        # heading: smooth in w (linear interpolation of the table would kink at every table point)
+        k = np.minimum((w * (_N - 1)).astype(int), _N - 2)
+        w0 = k / (_N - 1)
+        dw = w - w0
+        x, y = P[k, 0].copy(), P[k, 1].copy()
+        for node, weight in ((-np.sqrt(0.6), 5 / 18), (0.0, 8 / 18), (np.sqrt(0.6), 5 / 18)):
+            h = _heading(w0 + dw * (1 + node) / 2, 1.5 * self.turn)[0]
+            x += weight * dw * np.cos(h)
+            y += weight * dw * np.sin(h)
         start = self.corner - self.d1 * ell * self.scale
         return start + self.scale * (x[:, None] * self.d1 + y[:, None] * self.normal)
 
