@@ -210,7 +210,8 @@ def solve_segment(path, limits: Limits, robot, payload: float | Payload, grid: n
 
     Between grid points the constraints are not imposed; on tight curves the limits can be exceeded
     there. The grid is refined first: up to ``refinements`` times, every interval whose interior
-    overshoots is split in four (adaptive where the curvature or the active limit changes); then up
+    overshoots is split in four, and its neighbours too (adaptive where the curvature or the active
+    limit changes); then up
     to ``rounds`` times the margin on every limit widens by the overshoot seen.
     """
     if limits.task is not None:
@@ -227,7 +228,7 @@ def solve_segment(path, limits: Limits, robot, payload: float | Payload, grid: n
         if worst <= 1.0:
             break
         if refined < refinements:
-            bad = np.flatnonzero(ratio > 1.0)
+            bad = np.flatnonzero(np.convolve(ratio > 1.0, np.ones(3), "same") > 0)  # and their neighbours
             h = np.diff(grid)[bad]
             grid = np.union1d(grid, (grid[bad, None] + h[:, None] * np.array([0.25, 0.5, 0.75])).ravel())
             coefficients, refined = None, refined + 1
