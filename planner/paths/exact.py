@@ -16,12 +16,16 @@ per robot and task, evaluated on whole grids.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, cast
 
 import casadi as ca
 import numpy as np
 
 from planner.paths.base import GeometricPath, SplinePath
 from planner.ppoly import PPoly
+
+if TYPE_CHECKING:  # cartesian imports this module
+    from planner.paths.cartesian import Curve
 
 _MIN_SIGMA = 1e-3    # smallest singular value of K accepted along the path
 _RESIDUAL = 1e-9     # task residual accepted after the Newton step ([m] / [rad])
@@ -64,9 +68,9 @@ class _Batched:
             ins = [np.zeros((size, self.fn.size1_in(i) * self.fn.size2_in(i))) for i in range(self.fn.n_in())]
             outs = [np.zeros((size, self.fn.size1_out(i) * self.fn.size2_out(i))) for i in range(self.fn.n_out())]
             for i, a in enumerate(ins):
-                buf.set_arg(i, memoryview(a))
+                buf.set_arg(i, memoryview(a), a.nbytes)  # type: ignore[arg-type]  # numpy arrays are buffers
             for i, o in enumerate(outs):
-                buf.set_res(i, memoryview(o))
+                buf.set_res(i, memoryview(o), o.nbytes)  # type: ignore[arg-type]
             self._maps[size] = (buf, run, ins, outs)
         _, run, ins, outs = self._maps[size]
         for a, x in zip(ins, args):
@@ -88,7 +92,7 @@ class ExactPath(GeometricPath):
 
     spline: SplinePath
     funs: tuple
-    targets: object
+    targets: _Targets
     Z: np.ndarray | None = None
     _last: list = field(default_factory=lambda: [None, None], repr=False, compare=False)
 
@@ -138,7 +142,8 @@ class ExactPath(GeometricPath):
         fk, r2, r3 = self.funs
         Y = self.targets(s)
         g = self.spline.eval(s)
-        F, K = self._square(*fk(g), g)
+        F, K = fk(g)
+        F, K = self._square(F, K, g)
         Ki = np.linalg.inv(K)  # K at the spline point: K(q) - K(g) = O(|q - g|), about 1e-10 at most
 
         def solve(b: np.ndarray) -> np.ndarray:
@@ -223,7 +228,7 @@ class _Targets:
     """y(s) and its derivatives: the curve's points mapped by ``P`` (position rows), linear ``extra`` rows
     (value and slope per unit s), and ``Z^T g(s)`` of the spline ``g`` (redundancy rows)."""
 
-    curve: object
+    curve: Curve
     P: np.ndarray
     extra0: np.ndarray
     extra1: np.ndarray
@@ -231,14 +236,14 @@ class _Targets:
     Z: np.ndarray | None = None
 
     def __call__(self, s: np.ndarray) -> np.ndarray:
-        D = self.curve.derivatives(s)  # (4, N, 3)
+        D = cast(np.ndarray, self.curve.derivatives(s))  # (4, N, 3): exact_path made sure the curve has them
         parts = [D @ self.P.T]
         if len(self.extra0):
             E = np.zeros((4, len(s), len(self.extra0)))
             E[0] = self.extra0 + s[:, None] * self.extra1
             E[1] = self.extra1
             parts.append(E)
-        if self.Z is not None:
+        if self.Z is not None and self.spline is not None:
             G = np.stack([self.spline.eval(s, k) for k in range(4)])
             parts.append(G @ self.Z)
         return np.concatenate(parts, axis=2)

@@ -291,7 +291,7 @@ class Toppra(Planner):
             if path.length <= 1e-12:
                 continue
             deadline.check()
-            if opts.get("exact", EXACT):
+            if EXACT:
                 path = getattr(path, "exact", None) or path
             n = 100 if _is_line(path) else n_grid
             seg, ex = solve_segment(path, ctx.limits, ctx.robot, ctx.payload, grid_for(path, n), i + 1,
