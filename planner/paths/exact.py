@@ -68,9 +68,9 @@ class _Batched:
             ins = [np.zeros((size, self.fn.size1_in(i) * self.fn.size2_in(i))) for i in range(self.fn.n_in())]
             outs = [np.zeros((size, self.fn.size1_out(i) * self.fn.size2_out(i))) for i in range(self.fn.n_out())]
             for i, a in enumerate(ins):
-                buf.set_arg(i, memoryview(a), a.nbytes)  # type: ignore[arg-type]  # numpy arrays are buffers
+                buf.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]  # the size is read off the view
             for i, o in enumerate(outs):
-                buf.set_res(i, memoryview(o), o.nbytes)  # type: ignore[arg-type]
+                buf.set_res(i, memoryview(o))  # type: ignore[call-arg, arg-type]
             self._maps[size] = (buf, run, ins, outs)
         _, run, ins, outs = self._maps[size]
         for a, x in zip(ins, args):
