@@ -297,7 +297,8 @@ def exact_path(robot, curve, spline: SplinePath, pitch0: float | None = None, pi
         than joints, a task Jacobian near singular on the path, or samples that Newton does not bring
         to the task within 1e-9.
     """
-    if curve.derivatives(np.zeros(1)) is None:
+    derivatives = getattr(curve, "derivatives", None)  # a Curve; other curves (Bug2 online's) have none
+    if derivatives is None or derivatives(np.zeros(1)) is None:
         return None
     n, L = robot.n_joints, spline.length
     s_k = spline.s_knots
