@@ -198,6 +198,7 @@ def solve_segment(path, limits: Limits, robot, payload: float | Payload, grid: n
         static_tilt_check(robot, path, limits.task, segment)
     margin, coefficients, refined = MARGIN, None, 0
     for _ in range(rounds + refinements):
+        deadline.check()
         s_t, ex = parameterize(path, limits, robot, payload, grid, segment, margin, coefficients, polygon)
         coefficients = ex.pop("coefficients")
         seg = PathSegment(path, s_t)
