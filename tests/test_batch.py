@@ -190,6 +190,7 @@ def test_timeout_inside_a_back_end_is_not_swallowed(tmp_path, write_problem, mon
         time.sleep(5.0)
         raise AssertionError("the timeout did not strike")
 
+    monkeypatch.setattr(toppra_mod.reach, "solve", lambda *args: None)  # toppra's own solver, the fallback
     monkeypatch.setattr(toppra_mod.algo, "TOPPRA", slow_toppra)
     path = write_problem(tmp_path / "in", "p")
     path.write_text(path.read_text().replace("[cubic, toppra]", "[toppra]"))
