@@ -256,7 +256,7 @@ def test_nan_entries_are_skipped(tmp_path, drawn):
 
 def test_coincident_paths_share_one_line():
     """Two samplings of one geometry merge into one labelled line; a path 5 cm off stays separate."""
-    from planner.plot.trajectory import _merge_coincident
+    from planner.plot.tool_path import _merge_coincident
 
     s1, s2 = np.linspace(0.0, 1.0, 300), np.linspace(0.0, 1.0, 777) ** 2  # same curve, other timing
     curve = lambda s: np.column_stack([s, np.sin(3 * s), 0.2 * s])  # noqa: E731

@@ -8,7 +8,11 @@ from pathlib import Path
 import numpy as np
 
 from planner.limits import TaskLimits
-from planner.plot.trajectory import _envelope, _new_figure, _save, planner_colour
+from planner.plot.envelope import axes_columns, envelope
+from planner.plot.style import DPI, new_figure, planner_colour, save
+
+FIGSIZE = (10.0, 7.5)  # [in]
+COLUMNS = axes_columns(FIGSIZE[0], 0.0, 1.0, DPI)  # the whole width: finer than the axes (tight_layout), never coarser
 
 
 def plot_task_space(curves: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]],
@@ -24,7 +28,7 @@ def plot_task_space(curves: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarra
     Returns:
         The written path.
     """
-    fig = _new_figure((10, 7.5))
+    fig = new_figure(FIGSIZE)
     axes = fig.subplots(3, 1, sharex=True)
     tilt = None if limits.liquid_tilt is None else float(np.degrees(limits.liquid_tilt))
     panels = ((r"tool speed $|v|$ [m/s]", limits.tool_speed), (r"tool acceleration $|a|$ [m/s$^2$]",
@@ -36,7 +40,8 @@ def plot_task_space(curves: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarra
         for name, data in curves.items():
             t = np.asarray(data[0], float)
             t_end = max(t_end, float(t[-1]) if len(t) else 0.0)
-            ax.plot(*_envelope(t, np.asarray(data[k + 1], float)), color=planner_colour(name), lw=1.2, label=name)
+            ax.plot(*envelope(t, np.asarray(data[k + 1], float), COLUMNS), color=planner_colour(name), lw=1.2,
+                    label=name)
         if lim is not None:
             ax.axhline(lim, color="0.3", ls="--", lw=0.9, label="limit")
         ax.set_ylim(bottom=0.0)
@@ -46,7 +51,7 @@ def plot_task_space(curves: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarra
         axes[-1].set_xlim(0.0, t_end)
     if title:
         fig.suptitle(title)
-    return _save(fig, path)
+    return save(fig, path)
 
 
 __all__ = ["plot_task_space"]

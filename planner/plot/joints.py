@@ -1,0 +1,136 @@
+"""The joint-trajectory figure: q, q_dot, q_ddot, q_dddot and tau against time, with the limits.
+
+What it shows is worked out by :func:`~planner.plot.joint_panels.joint_panels` (numpy only); this
+module draws it. One figure per joint count is built once per process and reused: each drawing
+removes the previous trajectory's artists and keeps the axes, their labels, grid, ticks and
+legend, and the text layouts matplotlib caches for them (a fresh five-panel figure costs about
+twice a redraw).
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.ticker import AutoLocator
+from matplotlib.transforms import Bbox
+
+from planner.limits import Limits
+from planner.plot import DPI
+from planner.plot.joint_panels import FIGSIZE, LABELS, LIMIT_GREY, MARGINS, JointPanels, joint_colours, joint_panels
+from planner.plot.png import save_png
+from planner.plot.style import new_figure
+
+YLABEL_X = -0.065  # [axes fraction] left of the widest tick labels ("−1000")
+_NOTE = dict(fontsize=8, color="0.25", bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.7", alpha=0.9))
+
+
+def plot_joints(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, qddd: np.ndarray,
+                tau: np.ndarray | None, limits: Limits, path: Path | str, title: str = "") -> Path:
+    """Write the joint trajectories and their limits to a PNG: five stacked panels sharing t.
+
+    Position limits are drawn only where they keep the axis within 1.5x the data range. The jerk
+    axis is clipped to a robust range (3 j_max, or the 99.5th percentile without a jerk limit,
+    where acceleration jumps give spikes) and marked "clipped" when the data exceed it; jumps of
+    the acceleration that the jerk samples do not show (piecewise-constant acceleration) are
+    marked with triangles on the jerk panel's top edge. Long curves are drawn as their envelope
+    per pixel column (:func:`~planner.plot.envelope.envelope`): the same picture.
+
+    Args:
+        t: Sample times in [s]. Shape (N,).
+        q: Joint positions in [rad]. Shape (N, n).
+        qd: Joint velocities in [rad/s]. Shape (N, n).
+        qdd: Joint accelerations in [rad/s^2]. Shape (N, n).
+        qddd: Joint jerks in [rad/s^3]. Shape (N, n).
+        tau: Joint torques in [N m]. Shape (N, n); None leaves the panel empty.
+        limits: The limits the trajectory was planned for.
+        path: Output file (``.png``).
+        title: Figure title.
+
+    Returns:
+        The written path.
+    """
+    return draw_joints(joint_panels(t, q, qd, qdd, qddd, tau, limits), path, title)
+
+
+def draw_joints(panels: JointPanels, path: Path | str, title: str = "") -> Path:
+    """Write the figure of :func:`~planner.plot.joint_panels.joint_panels`' result to a PNG.
+
+    Args:
+        panels: What the five panels show.
+        path: Output file (``.png``).
+        title: Figure title.
+
+    Returns:
+        The written path.
+    """
+    fig = _figure(panels.n_joints)
+    axes = fig.axes
+    colours = joint_colours(panels.n_joints)
+    for ax, panel in zip(axes, panels.panels):
+        _clear(ax)
+        if panel.curves is None:
+            ax.text(0.5, 0.5, "not computed", transform=ax.transAxes, ha="center", va="center", color="0.4")
+            ax.set_yticks([])
+            continue
+        for j, (x, y) in enumerate(panel.curves):
+            ax.plot(x, y, color=colours[j], lw=1.2, label=f"q{j + 1}")
+        for line in panel.limits:  # axhline would autoscale the axes once per line
+            ax.add_line(Line2D([0, 1], [line.y, line.y], transform=ax.get_yaxis_transform(which="grid"),
+                               color=line.colour, ls="--", lw=0.9, alpha=line.alpha))
+        if panel.ylim is not None:
+            ax.set_ylim(*panel.ylim)
+        if panel.note:
+            ax.text(0.995, 0.95, panel.note, ha="right", va="top", transform=ax.transAxes, **_NOTE)
+        _marks(ax, panel.marks, colours)
+    if panels.t_span is not None:
+        axes[-1].set_xlim(*panels.t_span)
+    fig.suptitle(title)
+    return save_png(fig, path, DPI)
+
+
+@functools.lru_cache(maxsize=4)
+def _figure(n: int) -> Figure:
+    """The five-panel figure for ``n`` joints: axes, labels, grid and legend, without data."""
+    fig = new_figure(FIGSIZE)
+    axes = fig.subplots(5, 1, sharex=True)
+    for ax, label in zip(axes, LABELS):
+        ax.set_ylabel(label)
+        ax.yaxis.set_label_coords(YLABEL_X, 0.5)  # fixed: placing it by the tick labels' widths costs a layout
+        ax.grid(True, lw=0.4, alpha=0.5)
+    colours = joint_colours(n)
+    handles = [Line2D([], [], color=c, lw=1.5) for c in colours]
+    handles.append(Line2D([], [], color=LIMIT_GREY, ls="--", lw=0.9))
+    axes[0].legend(handles, [f"q{j + 1}" for j in range(n)] + ["limit"], loc="upper left",
+                   bbox_to_anchor=(1.01, 1.0), fontsize=9, frameon=False)
+    axes[-1].set_xlabel("t [s]")
+    fig.subplots_adjust(**MARGINS)
+    return fig
+
+
+def _clear(ax) -> None:
+    """Remove the previous drawing's data from ``ax`` and give it a fresh axes' limits and ticks."""
+    for artist in [*ax.lines, *ax.texts, *ax.collections, *ax.patches]:
+        artist.remove()
+    ax.dataLim = Bbox.null()
+    ax.ignore_existing_data_limits = True
+    ax.set_autoscale_on(True)
+    ax.yaxis.set_major_locator(AutoLocator())
+
+
+def _marks(ax, marks: list[np.ndarray], colours: list[str]) -> None:
+    """Triangles on the top edge at each joint's acceleration jumps, and their note."""
+    if not any(len(m) for m in marks):
+        return
+    edge = ax.get_xaxis_transform()
+    for m, c in zip(marks, colours):
+        if len(m):  # an empty unclipped line still claims a bounding box at the origin
+            ax.plot(m, np.full(len(m), 0.97), "v", color=c, ms=4, transform=edge, clip_on=False)
+    ax.text(0.005, 0.05, "▼ acceleration jump (jerk unbounded)", ha="left", va="bottom", transform=ax.transAxes,
+            **_NOTE)
+
+
+__all__ = ["draw_joints", "plot_joints"]
