@@ -7,6 +7,7 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
@@ -133,7 +134,7 @@ def plot_overview(table: Sequence[Mapping], path: Path | str) -> Path:
     ax.set_ylim(0, top * 1.12)
     ax.set_ylabel("speed-up over the baseline [×]")
     ax.grid(True, axis="y", lw=0.4, alpha=0.5)
-    handles = [Patch(color=planner_colour(p)) for p in planners]
+    handles: list[Artist] = [Patch(color=planner_colour(p)) for p in planners]
     handles += [Patch(fc="white", ec="0.3", hatch="///"), Line2D([], [], color="0.3", ls="--")]
     ax.legend(handles, planners + ["infeasible", "baseline (×1)"], fontsize=8, loc="upper left",
               bbox_to_anchor=(1.01, 1.0), frameon=False)

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -25,7 +26,8 @@ from planner.plot.png import save_png
 from planner.plot.style import new_figure
 
 YLABEL_X = -0.065  # [axes fraction] left of the widest tick labels ("−1000")
-_NOTE = dict(fontsize=8, color="0.25", bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.7", alpha=0.9))
+_NOTE: dict[str, Any] = dict(fontsize=8, color="0.25",
+                             bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.7", alpha=0.9))
 
 
 def plot_joints(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, qddd: np.ndarray,

@@ -39,7 +39,7 @@ def save_png(fig: Figure, path: Path | str, dpi: float | None = None) -> Path:
     buf = io.BytesIO()
     fig.savefig(buf, format="raw", dpi=dpi)
     width, height = (int(v) for v in fig.get_size_inches() * dpi)  # Agg's canvas size at this dpi
-    rgb = Image.frombuffer("RGBA", (width, height), buf.getbuffer(), "raw", "RGBA", 0, 1).convert("RGB")
+    rgb = Image.frombuffer("RGBA", (width, height), buf.getvalue(), "raw", "RGBA", 0, 1).convert("RGB")
     quantised = rgb.quantize(COLOURS, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
     palette = np.asarray(quantised.getpalette(), np.uint8).reshape(-1, 3)
     nearest = int(np.argmin(np.abs(palette.astype(int) - 255).max(axis=1)))

@@ -88,7 +88,7 @@ def plot_tool_path(paths: Mapping[str, np.ndarray], path: Path | str, waypoints:
     side.grid(True, lw=0.4, alpha=0.5)
     side.set_xlabel(f"{_AXES[i]} [m]")
     side.set_ylabel(f"{_AXES[k]} [m]")
-    side.set_title({(0, 1): "top view (x-y)", (1, 2): "side view (y-z)", (0, 2): "side view (x-z)"}[view])
+    side.set_title({(0, 1): "top view (x-y)", (1, 2): "side view (y-z)", (0, 2): "side view (x-z)"}[(i, k)])
     if title:
         fig.suptitle(title)
     if labels:
