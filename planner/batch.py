@@ -19,10 +19,15 @@ from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExe
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
+from planner.batch_figures import ProblemFigures, draw_figure
 from planner.deadline import Timeout, deadline
 from planner.errors import PlannerError, ProblemFileError
 from planner.problem import load_problem, problem_paths
+
+if TYPE_CHECKING:
+    from planner.plot.jobs import FigureJob
 
 SCHEDULER_TIMEOUT = 10  # [s] to connect to a dask scheduler
 
@@ -48,10 +53,12 @@ class BatchResult:
 
 
 def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: float | None = None,
-               plots: bool = True, compress: bool = False) -> dict:
+               plots: bool = True, compress: bool = False, defer_figures: bool = False) -> dict:
     """Load, solve and (if ``out``) write one problem file; runs inside a worker.
 
-    ``compress`` writes the trajectories as ``<planner>.csv.gz``.
+    ``compress`` writes the trajectories as ``<planner>.csv.gz``. ``defer_figures`` leaves the
+    figures undrawn and the staging folder in place: they come back as ``figures``, ``stage`` and
+    ``folder`` for the batch to draw on its workers and then rename (:mod:`planner.batch_figures`).
 
     Returns:
         ``{"name", "rows", "met", "why", "status"}`` — plain data, cheap to send back.
@@ -66,6 +73,8 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
     stage = None if out is None else stage_folder(Path(out), problem.name)
     use_alarm = timeout and threading.current_thread() is threading.main_thread() and hasattr(signal, "SIGALRM")
     alarm = {"armed": True, "fired": False}
+    figures: list | None = [] if defer_figures and plots else None
+    deferred = False  # the staging folder handed over with its figures
     if use_alarm:
         def _raise(signum, frame):
             if alarm["armed"]:
@@ -85,8 +94,10 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
             rows = rows_for(result, problem.expected)
             if out is not None and not alarm["fired"]:  # a timed-out problem must not look complete to --resume
                 write_problem_outputs(problem, result, rows, Path(out), plots=plots, planners=planners,
-                                      compress=compress, folder=stage)
-                commit_folder(stage, Path(out) / problem.name)
+                                      compress=compress, folder=stage, figures=figures)
+                deferred = bool(figures)  # then renamed by the batch once its figures are drawn
+                if not deferred:
+                    commit_folder(stage, Path(out) / problem.name)
     except BaseException as e:
         alarm["armed"] = False
         alarm["fired"] |= isinstance(e, Timeout)
@@ -97,17 +108,21 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
         if use_alarm:
             signal.setitimer(signal.ITIMER_REAL, 0)
             signal.signal(signal.SIGALRM, old)
-        if stage is not None and stage.exists():  # not committed: timed out or failed
+        deferred = deferred and not alarm["fired"]
+        if stage is not None and stage.exists() and not deferred:  # not committed: timed out or failed
             shutil.rmtree(stage, ignore_errors=True)
     if alarm["fired"]:
         return _failure_row(problem.name, "timeout", f"timed out after {timeout:g} s", problem)
     met, why = result.met_expected(problem.expected)
-    return {"name": problem.name, "rows": rows, "met": met, "why": why, "status": result.status,
-            "expected": problem.expected.status}
+    outcome = {"name": problem.name, "rows": rows, "met": met, "why": why, "status": result.status,
+               "expected": problem.expected.status}
+    if deferred:
+        outcome.update(figures=figures, stage=str(stage), folder=str(Path(str(out)) / problem.name))
+    return outcome
 
 
-def _failure_row(name: str, status: str, message: str, problem=None) -> dict:
-    exp = problem.expected.status if problem is not None and problem.expected is not None else ""
+def _failure_row(name: str, status: str, message: str, problem=None, expected: str = "") -> dict:
+    exp = problem.expected.status if problem is not None and problem.expected is not None else expected
     row = {"problem": name, "planner": "", "status": status, "feasible": False, "expected": exp,
            "met_expected": False, "message": message}
     return {"name": name, "rows": [row], "met": False, "why": message, "status": status, "expected": exp}
@@ -272,45 +287,88 @@ def _run_on(executor: Executor, todo: list[str], args: tuple, batch: BatchResult
 
 def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: BatchResult, progress, workers: int,
                  rebuild: bool) -> None:
+    """Solve ``todo`` on ``pool[0]``, each problem's figures as tasks of their own (:mod:`planner.batch_figures`).
+
+    On our own pool (``rebuild``) at most ``workers + 1`` problems are queued at a time, so that the
+    figures of a solved problem are drawn before the next problems start and its folder appears.
+    """
     def fresh() -> Executor:
         pool[0].shutdown(wait=False, cancel_futures=True)
         pool[0] = _pool(workers)
         return pool[0]
 
     executor = pool[0]
-    pending: dict[Future, str] = {executor.submit(_guarded, f, *args): f for f in todo}
-    retried: set[str] = set()
-    while pending:
-        done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+    solve_args = (*args, True)  # defer_figures
+    queue, limit = list(todo), workers + 1 if rebuild else len(todo)
+    pending: dict[Future, str | tuple[ProblemFigures, FigureJob]] = {}
+    retried: set = set()
+
+    def submit(task) -> None:
+        if isinstance(task, str):
+            pending[executor.submit(_guarded, task, *solve_args)] = task
+        else:
+            pending[executor.submit(draw_figure, task[1])] = task
+
+    def done(task, value) -> None:  # a problem solved (its figures submitted) or a figure drawn
+        if isinstance(task, str):
+            waiting, jobs = ProblemFigures.take(task, value)
+            if waiting is None:
+                _finish(batch, task, value, progress)
+            for job in jobs:
+                submit((waiting, job))
+            return
+        waiting = task[0]
+        if waiting.drawn(value):
+            failure = waiting.complete()
+            _finish(batch, waiting.path, waiting.outcome if failure is None else
+                    _failure_row(waiting.outcome["name"], "error", failure, expected=waiting.outcome["expected"]),
+                    progress)
+
+    def lost(task, message: str) -> None:
+        if isinstance(task, str):
+            _finish(batch, task, _failure_row(Path(task).stem, "error", message), progress)
+        else:
+            done(task, f"figure {task[1].path.name}: {message}")
+
+    while queue or pending:
+        while queue and sum(isinstance(t, str) for t in pending.values()) < limit:
+            submit(queue.pop(0))
+        finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
         broken = []
-        for fut in done:
-            f = pending.pop(fut)
+        for fut in finished:
+            task = pending.pop(fut)
             try:
-                _finish(batch, f, fut.result(), progress)
+                value = fut.result()
             except BrokenProcessPool:
-                broken.append(f)
+                broken.append(task)
+                continue
             except Exception as e:  # the executor itself failed on this task (e.g. a dask worker died)
-                _finish(batch, f, _failure_row(Path(f).stem, "error", f"worker failed: {type(e).__name__}: {e}"),
-                        progress)
+                lost(task, f"worker failed: {type(e).__name__}: {e}")
+                continue
+            done(task, value)
         if broken and not rebuild:  # not our pool: what it lost is reported, never dropped
-            for f in broken:
-                _finish(batch, f, _failure_row(Path(f).stem, "error", "a worker process died"), progress)
+            for task in broken:
+                lost(task, "a worker process died")
         if broken and rebuild:
             # Every task still in the broken pool is lost with it: collect them, rebuild, resubmit once.
             for fut in list(pending):
                 broken.append(pending.pop(fut))
             executor = fresh()
-            # Lost a second time: run each alone, so that only a problem that kills a worker by
+            key = lambda t: t if isinstance(t, str) else (t[0].path, str(t[1].path))  # noqa: E731
+            # A problem lost a second time runs alone, so that only a problem that kills a worker by
             # itself is blamed, not the ones that happened to be in flight beside it.
-            for f in [f for f in broken if f in retried]:
+            for task in [t for t in broken if key(t) in retried]:
+                if not isinstance(task, str):
+                    lost(task, "the worker process died (twice)")
+                    continue
                 try:
-                    _finish(batch, f, executor.submit(_guarded, f, *args).result(), progress)
+                    done(task, executor.submit(_guarded, task, *solve_args).result())
                 except BrokenProcessPool:
-                    _finish(batch, f, _failure_row(Path(f).stem, "error", "the worker process died (twice)"), progress)
+                    lost(task, "the worker process died (twice)")
                     executor = fresh()
-            for f in [f for f in broken if f not in retried]:
-                retried.add(f)
-                pending[executor.submit(_guarded, f, *args)] = f
+            for task in [t for t in broken if key(t) not in retried]:
+                retried.add(key(task))
+                submit(task)
 
 
 def _finish(batch: BatchResult, path: str, outcome: dict, progress) -> None:

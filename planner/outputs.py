@@ -201,13 +201,15 @@ def _jsonable(x):
 
 def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plots: bool = True,
                           planners: list[str] | None = None, compress: bool = False,
-                          folder: Path | None = None) -> Path:
+                          folder: Path | None = None, figures: list | None = None) -> Path:
     """Write everything for one solved problem; returns its folder.
 
     ``planners`` is the planner list the run was asked for (None: the problem's own), recorded so
     that ``--resume`` re-solves a problem asked for with other planners. ``compress`` writes the
     trajectories as ``<planner>.csv.gz`` (the other form of the same planner is removed). ``folder``
-    (default ``out_dir/<name>``) is where the files go: the batch passes a staging folder.
+    (default ``out_dir/<name>``) is where the files go: the batch passes a staging folder. ``figures``,
+    when given, receives the figures as :class:`~planner.plot.jobs.FigureJob` instead of their being
+    drawn here: the batch draws them on its workers before it renames the folder into place.
     """
     d = Path(out_dir) / problem.name if folder is None else Path(folder)
     d.mkdir(parents=True, exist_ok=True)
@@ -225,7 +227,7 @@ def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plot
 
         limits = limits_for(problem, robot)
         payload = robot.payload if problem.payload is None else problem.payload
-        samples = {}  # planner -> (t, q, qd, qdd, qddd, tau) at 1 ms, for its CSV and its figure
+        samples = {}  # planner -> (t, q, qd, qdd, qddd, tau) at 1 ms, for its CSV and its figures
         for name, o in result.outcomes.items():
             if o.trajectory is not None:
                 deadline.check()
@@ -240,7 +242,15 @@ def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plot
         if keys:
             atomic_write(d / "key_configurations.csv", key_configurations_csv(keys, robot))
         if plots:
-            _plots(problem, result, rows, robot, limits, samples, d)
+            from planner.plot.jobs import problem_figures
+
+            jobs = problem_figures(problem, result, rows, robot, limits, samples, d)
+            if figures is not None:  # drawn by the caller (the batch, on its workers)
+                figures.extend(jobs)
+            else:
+                for job in jobs:
+                    deadline.check()
+                    job.draw()
     data = {
         "problem": problem.name, "source": display_path(problem.source),
         "source_hash": file_hash(problem.source) if problem.source else None,
@@ -255,37 +265,3 @@ def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plot
     }
     atomic_write(d / RESULT_FILE, json.dumps(data, indent=2) + "\n")
     return d
-
-
-def _plots(problem, result, rows, robot, limits, samples: dict, d: Path) -> None:
-    from planner.plot.trajectory import plot_comparison, plot_joints, plot_tool_path
-
-    paths = {}
-    for name, (t, q, qd, qdd, qddd, tau) in samples.items():
-        o = result.outcomes[name]
-        deadline.check()
-        verdict = "feasible" if o.feasible else "NOT feasible"
-        plot_joints(t, q, qd, qdd, qddd, tau, limits, d / f"{name}.png",
-                    title=f"{problem.name} — {name} ({o.trajectory.duration:.3f} s, {verdict})")
-        paths[name] = robot.tool_positions(q[::10])
-    m = result.motion
-    obstacles = tuple(m.obstacles) if m is not None else ()
-    plot_tool_path(paths, d / "tool_path.png", waypoints=None if m is None else m.cart_waypoints,
-                   obstacles=obstacles, reference=None if m is None else m.reference, title=problem.name)
-    plot_comparison(rows, d / "comparison.png", title=problem.name)
-    if limits.task is not None:
-        _plot_task_space(problem, robot, limits, samples, d)
-
-
-def _plot_task_space(problem, robot, limits, samples: dict, d: Path) -> None:
-    """``task_space.png``: tool speed, acceleration and tilt of every planner's samples, with the limits."""
-    from planner.plot.task_space import plot_task_space
-    from planner.verify_task import tool_motion
-
-    curves = {}
-    for name, (t, q, qd, qdd, *_) in samples.items():
-        v, a, c = tool_motion(robot, q, qd, qdd, limits.task.container_axis)
-        e = a - np.asarray(robot.gravity, float)
-        tilt = np.degrees(np.arctan2(np.linalg.norm(np.cross(e, c), axis=1), np.einsum("ij,ij->i", e, c)))
-        curves[name] = (t, np.linalg.norm(v, axis=1), np.linalg.norm(a, axis=1), tilt)
-    plot_task_space(curves, limits.task, d / "task_space.png", title=f"{problem.name}: task space")

@@ -1,0 +1,63 @@
+"""A problem's figures as tasks on the batch's executor, beside the other problems.
+
+A worker that solved a problem writes its CSVs and ``result.json`` into the problem's staging
+folder and hands back its figures as :class:`~planner.plot.jobs.FigureJob` (small: the curves are
+already thinned). The batch submits each figure as its own task, so that one problem's figures
+are drawn by every worker at once, and renames the staging folder into place once the last is
+drawn: a problem folder is still complete or absent, never half-drawn.
+"""
+
+from __future__ import annotations
+
+import shutil
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from planner.outputs import commit_folder
+
+
+def draw_figure(job) -> str | None:
+    """Draw one figure (in a worker); None, or what went wrong, as text (never raises)."""
+    try:
+        job.draw()
+    except Exception as e:  # a figure's bug fails its problem's folder, not the batch
+        return f"figure {Path(job.path).name}: {type(e).__name__}: {e}"
+    return None
+
+
+@dataclass
+class ProblemFigures:
+    """One problem waiting for its figures: the outcome to report, its staging and final folders."""
+
+    path: str                 # the problem file
+    outcome: dict             # what solve_file returned, reported once the figures are drawn
+    stage: Path
+    folder: Path
+    left: int                 # figures not drawn yet
+    errors: list[str] = field(default_factory=list)
+
+    @classmethod
+    def take(cls, path: str, outcome: dict) -> tuple[ProblemFigures | None, list]:
+        """Split an outcome into its waiting problem and figure jobs (None and []: nothing to wait for)."""
+        jobs = outcome.pop("figures", None)
+        if not jobs:
+            return None, []
+        return cls(path, outcome, Path(outcome.pop("stage")), Path(outcome.pop("folder")), len(jobs)), jobs
+
+    def drawn(self, error: str | None) -> bool:
+        """Count one figure as done (``error``: it failed); True once all are."""
+        self.left -= 1
+        if error:
+            self.errors.append(error)
+        return self.left == 0
+
+    def complete(self) -> str | None:
+        """Rename the staging folder into place, or remove it after a failed figure; the failure or None."""
+        if self.errors:
+            shutil.rmtree(self.stage, ignore_errors=True)
+            return "; ".join(self.errors)
+        commit_folder(self.stage, self.folder)
+        return None
+
+
+__all__ = ["ProblemFigures", "draw_figure"]

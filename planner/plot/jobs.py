@@ -1,0 +1,101 @@
+"""A solved problem's figures as jobs: worked out where the samples are, drawn anywhere.
+
+:func:`problem_figures` reduces the 1 kHz samples to what each figure shows (the joint panels'
+envelopes, the tool paths at 10 ms) while they are at hand; each :class:`FigureJob` then pickles in
+a few hundred kB and draws its one PNG in whichever process runs :meth:`FigureJob.draw`: the batch
+spreads a problem's figures over its worker pool. This module imports matplotlib only to draw.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from planner.plot.joint_panels import joint_panels
+
+TOOL_PATH_STRIDE = 10  # the tool path figure's samples: every 10th 1 ms sample
+
+
+@dataclass(frozen=True)
+class FigureJob:
+    """One figure to draw: its kind (``joints``, ``tool_path``, ``comparison``, ``task_space``),
+    output file and the drawing function's other arguments."""
+
+    kind: str
+    path: Path
+    args: tuple = ()
+    kwargs: dict[str, Any] = field(default_factory=dict)
+
+    def draw(self) -> Path:
+        """Draw and write the PNG; returns its path."""
+        if self.kind == "joints":
+            from planner.plot.joints import draw_joints
+
+            return draw_joints(*self.args, self.path, **self.kwargs)
+        if self.kind == "tool_path":
+            from planner.plot.tool_path import plot_tool_path
+
+            return plot_tool_path(*self.args, self.path, **self.kwargs)
+        if self.kind == "comparison":
+            from planner.plot.comparison import plot_comparison
+
+            return plot_comparison(*self.args, self.path, **self.kwargs)
+        if self.kind == "task_space":
+            from planner.plot.task_space import plot_task_space
+
+            return plot_task_space(*self.args, self.path, **self.kwargs)
+        raise ValueError(f"unknown figure kind {self.kind!r}; known: joints, tool_path, comparison, task_space")
+
+
+def problem_figures(problem, result, rows: list[dict], robot, limits, samples: dict, d: Path) -> list[FigureJob]:
+    """The figures of one solved problem, to be written into folder ``d``.
+
+    ``<planner>.png`` per sampled planner, ``tool_path.png``, ``comparison.png`` and, with task-space
+    limits, ``task_space.png``.
+
+    Args:
+        problem: The problem.
+        result: Its solve result (outcomes per planner, the motion).
+        rows: Its summary rows.
+        robot: The robot model (tool positions, task-space motion).
+        limits: The limits it was planned for.
+        samples: Per planner, ``(t, q, qd, qdd, qddd, tau)`` at 1 ms: shapes (N,) and (N, n).
+        d: The output folder.
+    """
+    d = Path(d)
+    jobs, paths = [], {}
+    for name, (t, q, qd, qdd, qddd, tau) in samples.items():
+        o = result.outcomes[name]
+        verdict = "feasible" if o.feasible else "NOT feasible"
+        title = f"{problem.name} — {name} ({o.trajectory.duration:.3f} s, {verdict})"
+        jobs.append(FigureJob("joints", d / f"{name}.png", (joint_panels(t, q, qd, qdd, qddd, tau, limits),),
+                              {"title": title}))
+        paths[name] = robot.tool_positions(q[::TOOL_PATH_STRIDE])
+    m = result.motion
+    jobs.append(FigureJob("tool_path", d / "tool_path.png", (paths,), {
+        "waypoints": None if m is None else m.cart_waypoints, "obstacles": tuple(m.obstacles) if m is not None else (),
+        "reference": None if m is None else m.reference, "title": problem.name}))
+    jobs.append(FigureJob("comparison", d / "comparison.png", (rows,), {"title": problem.name}))
+    if limits.task is not None:
+        jobs.append(FigureJob("task_space", d / "task_space.png", (_task_curves(robot, limits, samples), limits.task),
+                              {"title": f"{problem.name}: task space"}))
+    return jobs
+
+
+def _task_curves(robot, limits, samples: dict) -> dict:
+    """Per planner (t [s], tool speed [m/s], tool acceleration [m/s^2], liquid tilt [deg])."""
+    from planner.verify_task import tool_motion
+
+    curves = {}
+    for name, (t, q, qd, qdd, *_) in samples.items():
+        v, a, c = tool_motion(robot, q, qd, qdd, limits.task.container_axis)
+        e = a - np.asarray(robot.gravity, float)
+        tilt = np.degrees(np.arctan2(np.linalg.norm(np.cross(e, c), axis=1), np.einsum("ij,ij->i", e, c)))
+        curves[name] = (t, np.linalg.norm(v, axis=1), np.linalg.norm(a, axis=1), tilt)
+    return curves
+
+
+__all__ = ["FigureJob", "problem_figures"]

@@ -1,0 +1,75 @@
+"""A problem's figures drawn as tasks of the batch's process pool: the same files, pixel for pixel,
+as drawn in-process (the figures each worker reuses keep nothing of the previous drawing); a figure
+that fails makes its problem an error row and leaves no folder, while the others complete."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+from PIL import Image
+
+from planner import batch as batch_mod
+from planner.batch import run_batch
+from planner.batch_figures import draw_figure
+
+UNREACHABLE = """\
+name: far
+robot: lynxmotion
+task:
+  kind: free
+  waypoints:
+    - [0.0, 0.5, 0.5]
+    - [0.0, 2.0, 0.5]
+planners: [cubic, toppra]
+expected: {status: unreachable}
+"""
+
+
+def _draw_failing_comparison(job):
+    """draw_figure, except that problem b's comparison figure is of an unknown kind (its drawing raises)."""
+    if job.kind == "comparison" and Path(job.path).parent.name.startswith(".b."):
+        job = dataclasses.replace(job, kind="no such kind")
+    return draw_figure(job)
+
+
+def _files(folder: Path) -> dict[str, list[str]]:
+    return {d.name: sorted(f.name for f in d.iterdir()) for d in sorted(folder.iterdir()) if d.is_dir()}
+
+
+def test_pool_figures_equal_the_in_process_ones(tmp_path, write_problem):
+    """Three problems with figures and one unreachable (no trajectory, no figure) on 2 workers and in-process:
+    the same folders and files, every PNG pixel-identical, no staging folder left."""
+    src = tmp_path / "in"
+    for name, q1 in (("a", 0.5), ("b", -0.4), ("c", 1.2)):
+        write_problem(src, name, q1_end=q1)
+    write_problem(src, "far", text=UNREACHABLE)
+    ref = run_batch([src], tmp_path / "o0", workers=0)
+    pool = run_batch([src], tmp_path / "o2", workers=2)
+    assert ref.exit_code == pool.exit_code == 0 and pool.met == ref.met
+    files = _files(tmp_path / "o0")
+    assert _files(tmp_path / "o2") == files and "toppra.png" in files["a"]
+    assert files["far"] == ["problem.json", "result.json"]  # no trajectory, no figure: committed by its worker
+    for name, names in files.items():
+        for f in names:
+            if f.endswith(".png"):
+                a = np.asarray(Image.open(tmp_path / "o0" / name / f).convert("RGB"))
+                b = np.asarray(Image.open(tmp_path / "o2" / name / f).convert("RGB"))
+                assert a.shape == b.shape and np.array_equal(a, b), f"{name}/{f}"
+
+
+def test_a_failing_figure_fails_its_problem(tmp_path, write_problem, monkeypatch):
+    """Problem b's comparison figure raises on a worker: b is an error row naming the figure, its folder
+    absent and its staging folder removed; a and c complete with every figure."""
+    src = tmp_path / "in"
+    for name, q1 in (("a", 0.5), ("b", -0.4), ("c", 1.2)):
+        write_problem(src, name, q1_end=q1)
+    monkeypatch.setattr(batch_mod, "draw_figure", _draw_failing_comparison)
+    out = tmp_path / "out"
+    b = run_batch([src], out, workers=2)
+    (row,) = [r for r in b.rows if r["problem"] == "b"]
+    assert row["status"] == "error" and row["message"].startswith("figure comparison.png: ValueError: unknown")
+    assert row["expected"] == "feasible" and b.met == {"a": True, "b": False, "c": True} and b.exit_code == 1
+    assert sorted(p.name for p in out.iterdir() if p.is_dir()) == ["a", "c"]
+    assert {"toppra.png", "tool_path.png", "comparison.png", "result.json"} <= set(_files(out)["c"])
