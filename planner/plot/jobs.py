@@ -8,6 +8,7 @@ spreads a problem's figures over its worker pool. This module imports matplotlib
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -31,23 +32,28 @@ class FigureJob:
 
     def draw(self) -> Path:
         """Draw and write the PNG; returns its path."""
-        if self.kind == "joints":
-            from planner.plot.joints import draw_joints
+        return _drawer(self.kind)(*self.args, self.path, **self.kwargs)
 
-            return draw_joints(*self.args, self.path, **self.kwargs)
-        if self.kind == "tool_path":
-            from planner.plot.tool_path import plot_tool_path
 
-            return plot_tool_path(*self.args, self.path, **self.kwargs)
-        if self.kind == "comparison":
-            from planner.plot.comparison import plot_comparison
+def _drawer(kind: str) -> Callable[..., Path]:
+    """The function that draws figures of ``kind`` (imported when first needed: matplotlib)."""
+    if kind == "joints":
+        from planner.plot.joints import draw_joints
 
-            return plot_comparison(*self.args, self.path, **self.kwargs)
-        if self.kind == "task_space":
-            from planner.plot.task_space import plot_task_space
+        return draw_joints
+    if kind == "tool_path":
+        from planner.plot.tool_path import plot_tool_path
 
-            return plot_task_space(*self.args, self.path, **self.kwargs)
-        raise ValueError(f"unknown figure kind {self.kind!r}; known: joints, tool_path, comparison, task_space")
+        return plot_tool_path
+    if kind == "comparison":
+        from planner.plot.comparison import plot_comparison
+
+        return plot_comparison
+    if kind == "task_space":
+        from planner.plot.task_space import plot_task_space
+
+        return plot_task_space
+    raise ValueError(f"unknown figure kind {kind!r}; known: joints, tool_path, comparison, task_space")
 
 
 def problem_figures(problem, result, rows: list[dict], robot, limits, samples: dict, d: Path) -> list[FigureJob]:
