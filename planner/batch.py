@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from planner.batch_figures import ProblemFigures, draw_figure
+from planner.batch_figures import ProblemFigures, draw_figure, warm_up
 from planner.deadline import Timeout, deadline
 from planner.errors import PlannerError, ProblemFileError
 from planner.problem import load_problem, problem_paths
@@ -330,6 +330,10 @@ def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: Batc
         else:
             done(task, f"figure {task[1].path.name}: {message}")
 
+    out, plots = args[0], args[3]
+    if rebuild and out is not None and plots:  # workers no problem will occupy get ready to draw
+        for _ in range(workers - len(queue)):
+            executor.submit(warm_up)
     while queue or pending:
         while queue and sum(isinstance(t, str) for t in pending.values()) < limit:
             submit(queue.pop(0))

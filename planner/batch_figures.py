@@ -25,6 +25,15 @@ def draw_figure(job) -> str | None:
     return None
 
 
+def warm_up() -> None:
+    """Import the drawing modules and draw a joint figure once (in a worker with nothing else to do)."""
+    import planner.plot.comparison  # noqa: F401
+    import planner.plot.tool_path  # noqa: F401
+    from planner.plot.joints import warm_up as joints
+
+    joints()
+
+
 @dataclass
 class ProblemFigures:
     """One problem waiting for its figures: the outcome to report, its staging and final folders."""
@@ -60,4 +69,4 @@ class ProblemFigures:
         return None
 
 
-__all__ = ["ProblemFigures", "draw_figure"]
+__all__ = ["ProblemFigures", "draw_figure", "warm_up"]

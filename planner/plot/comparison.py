@@ -13,6 +13,9 @@ from matplotlib.patches import Patch
 
 from planner.plot.style import BASELINE_GREY, finite, new_figure, planner_colour, save
 
+# [in] the comparison figure's margins as tight_layout sets them; "left" before the widest planner name
+COMPARISON_EDGES = {"left": 0.247, "right": 0.15, "bottom": 0.581, "top": 0.361}
+
 
 def _speedup_text(x: float) -> str:
     """A speed-up for a label: one decimal, two significant digits below 0.1 (0.03, not 0.0)."""
@@ -86,7 +89,17 @@ def plot_comparison(rows: Sequence[Mapping], path: Path | str, title: str = "") 
     labels = ["baseline", "infeasible", "baseline duration" if base_s is None else f"baseline {base_s:.3g} s"]
     ax.legend(handles, labels, loc="lower right", fontsize=8)
     ax.set_title(title or "duration per planner")
-    return save(fig, path)
+    return save(fig, path, margins=_comparison_margins(fig, ax))
+
+
+def _comparison_margins(fig, ax) -> dict:
+    """What ``tight_layout`` gives the comparison figure, without its extra draw: fixed edges in
+    [in] but on the left, where the planner names need their width."""
+    width, height = fig.get_size_inches()
+    renderer = fig.canvas.get_renderer()
+    names = max((t.get_window_extent(renderer).width for t in ax.get_yticklabels()), default=0.0) / fig.dpi
+    return {"left": (COMPARISON_EDGES["left"] + names) / width, "right": 1 - COMPARISON_EDGES["right"] / width,
+            "bottom": COMPARISON_EDGES["bottom"] / height, "top": 1 - COMPARISON_EDGES["top"] / height}
 
 
 def plot_overview(table: Sequence[Mapping], path: Path | str) -> Path:

@@ -113,6 +113,12 @@ def _figure(n: int) -> Figure:
     return fig
 
 
+def warm_up(n_joints: int = 5) -> None:
+    """Build and draw the empty figure for ``n_joints`` once: what a process's first joint figure
+    costs beyond the others (fonts, text layouts, ticks), paid ahead by an idle worker."""
+    _figure(n_joints).canvas.draw()
+
+
 def _clear(ax) -> None:
     """Remove the previous drawing's data from ``ax`` and give it a fresh axes' limits and ticks."""
     for artist in [*ax.lines, *ax.texts, *ax.collections, *ax.patches]:
@@ -135,4 +141,4 @@ def _marks(ax, marks: list[np.ndarray], colours: list[str]) -> None:
             **_NOTE)
 
 
-__all__ = ["draw_joints", "plot_joints"]
+__all__ = ["draw_joints", "plot_joints", "warm_up"]

@@ -10,11 +10,13 @@ from pathlib import Path
 import numpy as np
 from matplotlib.patches import Circle, Patch
 from matplotlib.ticker import MaxNLocator
-from scipy.spatial import cKDTree
 
 from planner.plot.style import new_figure, planner_colour, save
 
 _AXES = "xyz"
+# What tight_layout(rect=(0, 0.06, 1, 1)) gives for every path shape (the 3-D view fills its box), fixed:
+# it costs a second draw.
+MARGINS = {"left": 0.012, "right": 0.988, "bottom": 0.154, "top": 0.891, "wspace": 0.16}
 
 
 def plot_tool_path(paths: Mapping[str, np.ndarray], path: Path | str, waypoints: np.ndarray | None = None,
@@ -93,13 +95,15 @@ def plot_tool_path(paths: Mapping[str, np.ndarray], path: Path | str, waypoints:
         fig.suptitle(title)
     if labels:
         fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 8), fontsize=9, frameon=False)
-    return save(fig, path, rect=(0, 0.06, 1, 1))
+    return save(fig, path, margins=MARGINS)
 
 
 def _merge_coincident(paths: Mapping[str, np.ndarray], tol: float) -> list[tuple[str, str, np.ndarray]]:
     """One line per distinct geometry: paths within ``tol`` [m] of each other both ways (the
     joint-space baselines share one; planners following the reference share another) become one
     line labelled with every name, in the first one's colour."""
+    from scipy.spatial import cKDTree  # heavy: loaded by the first tool-path figure only
+
     groups: list[tuple[list[str], np.ndarray, np.ndarray, cKDTree]] = []
     for name, p in paths.items():
         p = np.asarray(p, float)
