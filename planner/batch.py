@@ -18,16 +18,12 @@ from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExe
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
 
-from planner.batch_figures import ProblemFigures, draw_figure, warm_up
+from planner.batch_figures import ProblemFigures, draw_figure, task_key, warm_idle
 from planner.deadline import Timeout, deadline
 from planner.errors import PlannerError, ProblemFileError
 from planner.problem import load_problem, problem_paths
 from planner.status import Status, failure
-
-if TYPE_CHECKING:
-    from planner.plot.jobs import FigureJob
 
 SCHEDULER_TIMEOUT = 10  # [s] to connect to a dask scheduler
 
@@ -56,9 +52,8 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
                plots: bool = True, compress: bool = False, defer_figures: bool = False) -> dict:
     """Load, solve and (if ``out``) write one problem file; runs inside a worker.
 
-    ``compress`` writes the trajectories as ``<planner>.csv.gz``. ``defer_figures`` leaves the
-    figures undrawn and the staging folder in place: they come back as ``figures``, ``stage`` and
-    ``folder`` for the batch to draw on its workers and then rename (:mod:`planner.batch_figures`).
+    ``compress`` writes the trajectories as ``<planner>.csv.gz``. ``defer_figures`` returns the figures
+    undrawn, with the staging folder, as ``figures``, ``stage``, ``folder`` (:mod:`planner.batch_figures`).
 
     Returns:
         ``{"name", "rows", "met", "why", "status"}`` — plain data, cheap to send back.
@@ -116,11 +111,9 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
     if alarm["fired"]:
         return _failure_row(problem.name, Status.TIMEOUT, f"timed out after {timeout:g} s", problem)
     met, why = result.met_expected(problem.expected)
-    outcome = {"name": problem.name, "rows": rows, "met": met, "why": why, "status": result.status,
-               "expected": problem.expected.status}
-    if deferred:
-        outcome.update(figures=figures, stage=str(stage), folder=str(Path(str(out)) / problem.name))
-    return outcome
+    handed = {"figures": figures, "stage": str(stage), "folder": str(Path(str(out)) / problem.name)} if deferred else {}
+    return {"name": problem.name, "rows": rows, "met": met, "why": why, "status": result.status,
+            "expected": problem.expected.status, **handed}
 
 
 def _failure_row(name: str, status: Status, message: str, problem=None, expected: str = "") -> dict:
@@ -283,11 +276,8 @@ def _run_on(executor: Executor, todo: list[str], args: tuple, batch: BatchResult
 
 def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: BatchResult, progress, workers: int,
                  rebuild: bool) -> None:
-    """Solve ``todo`` on ``pool[0]``, each problem's figures as tasks of their own (:mod:`planner.batch_figures`).
-
-    On our own pool (``rebuild``) at most ``workers + 1`` problems are queued at a time, so that the
-    figures of a solved problem are drawn before the next problems start and its folder appears.
-    """
+    """Solve ``todo`` on ``pool[0]``, each problem's figures as tasks of their own (:mod:`planner.batch_figures`);
+    on our own pool at most ``workers + 1`` problems queue, so that solved problems' figures go first."""
     def fresh() -> Executor:
         pool[0].shutdown(wait=False, cancel_futures=True)
         pool[0] = _pool(workers)
@@ -296,40 +286,31 @@ def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: Batc
     executor = pool[0]
     solve_args = (*args, True)  # defer_figures
     queue, limit = list(todo), workers + 1 if rebuild else len(todo)
-    pending: dict[Future, str | tuple[ProblemFigures, FigureJob]] = {}
+    pending: dict[Future, str | tuple[ProblemFigures, object]] = {}  # a problem file, or (its figures, a FigureJob)
     retried: set = set()
 
     def submit(task) -> None:
-        if isinstance(task, str):
-            pending[executor.submit(_guarded, task, *solve_args)] = task
-        else:
-            pending[executor.submit(draw_figure, task[1])] = task
+        pending[executor.submit(_guarded, task, *solve_args) if isinstance(task, str)
+                else executor.submit(draw_figure, task[1])] = task
 
-    def done(task, value) -> None:  # a problem solved (its figures submitted) or a figure drawn
+    def done(task, value) -> None:  # a problem solved (its figures submitted), or a figure drawn (None or why not)
         if isinstance(task, str):
             waiting, jobs = ProblemFigures.take(task, value)
-            if waiting is None:
-                _finish(batch, task, value, progress)
             for job in jobs:
                 submit((waiting, job))
-            return
-        waiting = task[0]
-        if waiting.drawn(value):
-            failure = waiting.complete()
-            _finish(batch, waiting.path, waiting.outcome if failure is None else
-                    _failure_row(waiting.outcome["name"], Status.ERROR, failure, expected=waiting.outcome["expected"]),
-                    progress)
+            if waiting is None:
+                _finish(batch, task, value, progress)
+        elif task[0].drawn(value):
+            _finish(batch, task[0].path, task[0].complete(
+                lambda name, why, exp: _failure_row(name, Status.ERROR, why, expected=exp)), progress)
 
-    def lost(task, message: str) -> None:
-        if isinstance(task, str):
-            _finish(batch, task, _failure_row(Path(task).stem, Status.ERROR, message), progress)
-        else:
-            done(task, f"figure {task[1].path.name}: {message}")
+    def lost(task, message: str) -> None:  # a task the executor lost: its problem fails
+        if not isinstance(task, str):
+            return done(task, f"figure {task[1].path.name}: {message}")
+        _finish(batch, task, _failure_row(Path(task).stem, Status.ERROR, message), progress)
 
-    out, plots = args[0], args[3]
-    if rebuild and out is not None and plots:  # workers no problem will occupy get ready to draw
-        for _ in range(workers - len(queue)):
-            executor.submit(warm_up)
+    if rebuild and args[0] is not None and args[3]:  # out and plots
+        warm_idle(executor, workers - len(queue))
     while queue or pending:
         while queue and sum(isinstance(t, str) for t in pending.values()) < limit:
             submit(queue.pop(0))
@@ -354,11 +335,10 @@ def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: Batc
             for fut in list(pending):
                 broken.append(pending.pop(fut))
             executor = fresh()
-            key = lambda t: t if isinstance(t, str) else (t[0].path, str(t[1].path))  # noqa: E731
             # A problem lost a second time runs alone, so that only a problem that kills a worker by
             # itself is blamed, not the ones that happened to be in flight beside it.
-            for task in [t for t in broken if key(t) in retried]:
-                if not isinstance(task, str):
+            for task in [t for t in broken if task_key(t) in retried]:
+                if not isinstance(task, str):  # a figure lost twice is not drawn a third time
                     lost(task, "the worker process died (twice)")
                     continue
                 try:
@@ -366,8 +346,8 @@ def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: Batc
                 except BrokenProcessPool:
                     lost(task, "the worker process died (twice)")
                     executor = fresh()
-            for task in [t for t in broken if key(t) not in retried]:
-                retried.add(key(task))
+            for task in [t for t in broken if task_key(t) not in retried]:
+                retried.add(task_key(task))
                 submit(task)
 
 

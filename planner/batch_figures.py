@@ -10,6 +10,7 @@ drawn: a problem folder is still complete or absent, never half-drawn.
 from __future__ import annotations
 
 import shutil
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -60,13 +61,25 @@ class ProblemFigures:
             self.errors.append(error)
         return self.left == 0
 
-    def complete(self) -> str | None:
-        """Rename the staging folder into place, or remove it after a failed figure; the failure or None."""
+    def complete(self, failure_row: Callable[[str, str, str], dict]) -> dict:
+        """Rename the staging folder into place and return the outcome; after a failed figure, remove
+        it and return ``failure_row(name, message, expected)``."""
         if self.errors:
             shutil.rmtree(self.stage, ignore_errors=True)
-            return "; ".join(self.errors)
+            return failure_row(self.outcome["name"], "; ".join(self.errors), self.outcome.get("expected", ""))
         commit_folder(self.stage, self.folder)
-        return None
+        return self.outcome
 
 
-__all__ = ["ProblemFigures", "draw_figure", "warm_up"]
+def task_key(task) -> str | tuple[str, str]:
+    """A batch task's identity across a pool rebuild: its problem file, or (problem file, figure file)."""
+    return task if isinstance(task, str) else (task[0].path, str(task[1].path))
+
+
+def warm_idle(executor, idle: int) -> None:
+    """Have ``idle`` workers that no problem will occupy get ready to draw (:func:`warm_up`)."""
+    for _ in range(idle):
+        executor.submit(warm_up)
+
+
+__all__ = ["ProblemFigures", "draw_figure", "task_key", "warm_idle", "warm_up"]
