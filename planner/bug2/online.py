@@ -53,7 +53,7 @@ from planner.paths.base import SplinePath
 from planner.paths.cartesian import Curve, joint_path
 from planner.paths.motion import Motion
 from planner.timing.online import OnlineController, hermite_ppoly
-from planner.timing.ruckig_motion import UNLIMITED_JERK, path_bounds
+from planner.timing.ruckig_motion import UNLIMITED_JERK, bounds_table, path_bounds
 
 RHO_MAX = 0.05     # [m] largest fillet radius
 RHO_MIN = 2e-3     # [m] smallest fillet radius tried
@@ -108,8 +108,9 @@ def line_bounds(path, limits: Limits, stop_within: float) -> tuple[float, float,
     stop in time.
     """
     best = None
+    bounds = bounds_table(path, limits)
     for beta in np.geomspace(1.0, 1e-3, 61):
-        b = path_bounds(path, limits, float(beta))
+        b = bounds(float(beta))
         if min(b) <= 0 or not np.all(np.isfinite(b)):
             continue
         if stop_distance(*b) <= stop_within:

@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from planner.robot.chain import Chain, Payload, chain_from_dh, transform, xyz_rpy
+from planner.robot.grid import GridMemo, call_dense
 from planner.robot.ik_api import ArmIK
 from planner.robot.newton_euler import N_PAYLOAD as N_PAYLOAD  # re-exported: its home was here
 from planner.robot.newton_euler import clean_small, dynamics_functions
@@ -247,7 +248,7 @@ class SerialRobot(ArmIK):
         size = -(-N // BUCKET) * BUCKET
         f = self._mapped(fun, size)
         padded = [np.concatenate([c, np.repeat(c[:, -1:], size - N, axis=1)], axis=1) for c in columns]
-        return np.asarray(f(*padded))[:, :N]
+        return call_dense(f, padded)[:, :N]
 
     # ------------------------------------------------------------------ numeric API
     def _joints(self, q) -> np.ndarray:
@@ -301,7 +302,11 @@ class SerialRobot(ArmIK):
         q = self._joints(q)
         if q.ndim == 1:
             return np.asarray(fun(q, np.asarray(qd, float), np.asarray(qdd, float), pl)).ravel()
-        return self.call_mapped(fun, q.T, np.asarray(qd, float).T, np.asarray(qdd, float).T, _columns(pl, len(q))).T
+        qd, qdd = np.asarray(qd, float), np.asarray(qdd, float)
+        # The verifier and the trajectory CSV ask for the torques of the same samples: computed once.
+        memo = self.__dict__.setdefault("_id_memo", GridMemo())
+        return memo.get((fun.name(), pl, q, qd, qdd),
+                        lambda: self.call_mapped(fun, q.T, qd.T, qdd.T, _columns(pl, len(q))).T)
 
     def gravity_torque(self, q: ArrayLike, payload: float | Payload | None = None) -> np.ndarray:
         """Static torques holding q against gravity in [N m]. q: (n,) or (N, n)."""

@@ -18,7 +18,7 @@ from planner.bug2.online import OnlineBug2, cruise_speed, stop_distance
 from planner.errors import InfeasibleError
 from planner.timing.base import PlanContext, Planner
 from planner.timing.online import DT, hermite_ppoly
-from planner.timing.ruckig_ import Ruckig
+from planner.timing.ruckig_ import planned
 from planner.trajectory import JointPolySegment, Trajectory
 
 
@@ -78,7 +78,7 @@ def _torque_ratio(ctx: PlanContext, q, qd, qdd) -> float:
 
 def _offline_duration(ctx: PlanContext) -> float | None:
     """The offline ``ruckig`` plan's duration in [s] (it rests at every corner), None where it fails."""
-    res = Ruckig().plan(ctx)
+    res = planned(ctx)  # the ruckig planner's own result when it ran on this context
     return None if res.trajectory is None else float(res.trajectory.duration)
 
 
