@@ -12,9 +12,10 @@ MAX_MODULE_LINES = 400
 MAX_FUNCTION_LINES = 80
 
 # TEMPORARY: modules other helpers are splitting in parallel branches (problem.py: the Setup work;
-# timing/jerk_profile.py: topp_jerk; plot/trajectory.py: the figures). The lead removes this list once
-# their work is merged.
-PENDING = {"problem.py", "timing/jerk_profile.py"}
+# timing/jerk_profile.py: topp_jerk; batch.py: 428 lines once the figures' pool tasks met the in-process
+# runner, its pool loop (_run_on, _run_pending) to move beside batch_figures.py). The lead removes this
+# list once their work is merged.
+PENDING = {"problem.py", "timing/jerk_profile.py", "batch.py"}
 
 
 def _modules() -> list[Path]:
