@@ -19,6 +19,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from planner.batch_figures import ProblemFigures, draw_figure, task_key, warm_idle
 from planner.deadline import Timeout, deadline
 from planner.errors import PlannerError, ProblemFileError
 from planner.problem import load_problem, problem_paths
@@ -48,10 +49,11 @@ class BatchResult:
 
 
 def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: float | None = None,
-               plots: bool = True, compress: bool = False) -> dict:
+               plots: bool = True, compress: bool = False, defer_figures: bool = False) -> dict:
     """Load, solve and (if ``out``) write one problem file; runs inside a worker.
 
-    ``compress`` writes the trajectories as ``<planner>.csv.gz``.
+    ``compress`` writes the trajectories as ``<planner>.csv.gz``. ``defer_figures`` returns the figures
+    undrawn, with the staging folder, as ``figures``, ``stage``, ``folder`` (:mod:`planner.batch_figures`).
 
     Returns:
         ``{"name", "rows", "met", "why", "status"}`` — plain data, cheap to send back.
@@ -68,6 +70,8 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
     alarm_s = timeout if timeout and main else None  # [s] the alarm, or None (no limit, or not the main thread)
     use_alarm = alarm_s is not None
     alarm = {"armed": True, "fired": False}
+    figures: list | None = [] if defer_figures and plots else None
+    deferred = False  # the staging folder handed over with its figures
     if alarm_s is not None:
         def _raise(signum, frame):
             if alarm["armed"]:
@@ -87,8 +91,10 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
             rows = rows_for(result, problem.expected)
             if out is not None and stage is not None and not alarm["fired"]:  # timed out: not complete to --resume
                 write_problem_outputs(problem, result, rows, Path(out), plots=plots, planners=planners,
-                                      compress=compress, folder=stage)
-                commit_folder(stage, Path(out) / problem.name)
+                                      compress=compress, folder=stage, figures=figures)
+                deferred = bool(figures)  # then renamed by the batch once its figures are drawn
+                if not deferred:
+                    commit_folder(stage, Path(out) / problem.name)
     except BaseException as e:
         alarm["armed"] = False
         alarm["fired"] |= isinstance(e, Timeout)
@@ -99,17 +105,19 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
         if use_alarm:
             signal.setitimer(signal.ITIMER_REAL, 0)
             signal.signal(signal.SIGALRM, old)
-        if stage is not None and stage.exists():  # not committed: timed out or failed
+        deferred = deferred and not alarm["fired"]
+        if stage is not None and stage.exists() and not deferred:  # not committed: timed out or failed
             shutil.rmtree(stage, ignore_errors=True)
     if alarm["fired"]:
         return _failure_row(problem.name, Status.TIMEOUT, f"timed out after {timeout:g} s", problem)
     met, why = result.met_expected(problem.expected)
+    handed = {"figures": figures, "stage": str(stage), "folder": str(Path(str(out)) / problem.name)} if deferred else {}
     return {"name": problem.name, "rows": rows, "met": met, "why": why, "status": result.status,
-            "expected": problem.expected.status}
+            "expected": problem.expected.status, **handed}
 
 
-def _failure_row(name: str, status: Status, message: str, problem=None) -> dict:
-    exp = problem.expected.status if problem is not None and problem.expected is not None else ""
+def _failure_row(name: str, status: Status, message: str, problem=None, expected: str = "") -> dict:
+    exp = problem.expected.status if problem is not None and problem.expected is not None else expected
     row = {"problem": name, "planner": "", "status": status, "feasible": False, "expected": exp,
            "met_expected": False, "message": message}
     return {"name": name, "rows": [row], "met": False, "why": message, "status": status, "expected": exp}
@@ -297,46 +305,79 @@ def _run_on(executor: Executor, todo: list[str], args: tuple, batch: BatchResult
 
 def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: BatchResult, progress, workers: int,
                  rebuild: bool) -> None:
+    """Solve ``todo`` on ``pool[0]``, each problem's figures as tasks of their own (:mod:`planner.batch_figures`);
+    on our own pool at most ``workers + 1`` problems queue, so that solved problems' figures go first."""
     def fresh() -> Executor:
         pool[0].shutdown(wait=False, cancel_futures=True)
         pool[0] = _pool(workers)
         return pool[0]
 
     executor = pool[0]
-    pending: dict[Future, str] = {executor.submit(_guarded, f, *args): f for f in todo}
-    retried: set[str] = set()
-    while pending:
-        done, _ = wait(list(pending), return_when=FIRST_COMPLETED)
+    solve_args = (*args, True)  # defer_figures
+    queue, limit = list(todo), workers + 1 if rebuild else len(todo)
+    pending: dict[Future, str | tuple[ProblemFigures, object]] = {}  # a problem file, or (its figures, a FigureJob)
+    retried: set = set()
+
+    def submit(task) -> None:
+        pending[executor.submit(_guarded, task, *solve_args) if isinstance(task, str)
+                else executor.submit(draw_figure, task[1])] = task
+
+    def done(task, value) -> None:  # a problem solved (its figures submitted), or a figure drawn (None or why not)
+        if isinstance(task, str):
+            waiting, jobs = ProblemFigures.take(task, value)
+            for job in jobs:
+                submit((waiting, job))
+            if waiting is None:
+                _finish(batch, task, value, progress)
+        elif task[0].drawn(value):
+            _finish(batch, task[0].path, task[0].complete(
+                lambda name, why, exp: _failure_row(name, Status.ERROR, why, expected=exp)), progress)
+
+    def lost(task, message: str) -> None:  # a task the executor lost: its problem fails
+        if not isinstance(task, str):
+            return done(task, f"figure {task[1].path.name}: {message}")
+        _finish(batch, task, _failure_row(Path(task).stem, Status.ERROR, message), progress)
+
+    if rebuild and args[0] is not None and args[3]:  # out and plots
+        warm_idle(executor, workers - len(queue))
+    while queue or pending:
+        while queue and sum(isinstance(t, str) for t in pending.values()) < limit:
+            submit(queue.pop(0))
+        finished, _ = wait(list(pending), return_when=FIRST_COMPLETED)
         broken = []
-        for fut in done:
-            f = pending.pop(fut)
+        for fut in finished:
+            task = pending.pop(fut)
             try:
-                _finish(batch, f, fut.result(), progress)
+                value = fut.result()
             except BrokenProcessPool:
-                broken.append(f)
+                broken.append(task)
+                continue
             except Exception as e:  # the executor itself failed on this task (e.g. a dask worker died)
-                _finish(batch, f, _failure_row(Path(f).stem, Status.ERROR, f"worker failed: {type(e).__name__}: {e}"),
-                        progress)
+                lost(task, f"worker failed: {type(e).__name__}: {e}")
+                continue
+            done(task, value)
         if broken and not rebuild:  # not our pool: what it lost is reported, never dropped
-            for f in broken:
-                _finish(batch, f, _failure_row(Path(f).stem, Status.ERROR, "a worker process died"), progress)
+            for task in broken:
+                lost(task, "a worker process died")
         if broken and rebuild:
             # Every task still in the broken pool is lost with it: collect them, rebuild, resubmit once.
             for fut in list(pending):
                 broken.append(pending.pop(fut))
             executor = fresh()
-            # Lost a second time: run each alone, so that only a problem that kills a worker by
+            # A problem lost a second time runs alone, so that only a problem that kills a worker by
             # itself is blamed, not the ones that happened to be in flight beside it.
-            for f in [f for f in broken if f in retried]:
+            for task in [t for t in broken if task_key(t) in retried]:
+                if not isinstance(task, str):  # a figure lost twice is not drawn a third time
+                    lost(task, "the worker process died (twice)")
+                    continue
                 try:
-                    _finish(batch, f, executor.submit(_guarded, f, *args).result(), progress)
+                    done(task, executor.submit(_guarded, task, *solve_args).result())
                 except BrokenProcessPool:
-                    _finish(batch, f, _failure_row(Path(f).stem, Status.ERROR, "the worker process died (twice)"),
-                            progress)
+                    lost(task, "the worker process died (twice)")
                     executor = fresh()
-            for f in [f for f in broken if f not in retried]:
-                retried.add(f)
-                pending[executor.submit(_guarded, f, *args)] = f
+            for task in [t for t in broken if task_key(t) not in retried]:
+                retried.add(task_key(task))
+                submit(task)
 
 
 def _finish(batch: BatchResult, path: str, outcome: dict, progress) -> None:
