@@ -13,7 +13,7 @@ from planner.limits import Limits
 from planner.paths.motion import free_motion, ik_waypoints, line_motion
 from planner.problem import limits_for
 from planner.solve import build_motion
-from planner.timing import PlanContext, Status, get_planner, jerk_profile, jerk_time
+from planner.timing import PlanContext, Status, get_planner, jerk_scp, jerk_time
 from planner.trajectory import PathSegment
 from planner.verify import verify
 
@@ -127,7 +127,7 @@ def test_fallback_to_ruckig_when_the_qps_fail(arm, motions, monkeypatch):
     def broken(*args, **kwargs):
         raise SolverError("QP back-end down (test)")
 
-    monkeypatch.setattr(jerk_profile, "solve_qp", broken)
+    monkeypatch.setattr(jerk_scp, "solve_qp", broken)
     motion, lim = motions["m_line"]
     one = type(motion)(motion.segments[:1], motion.joint_waypoints[:2], motion.cart_waypoints[:2],
                        motion.waypoint_tol[:2], None, (0, 1))

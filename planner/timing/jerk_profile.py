@@ -13,10 +13,10 @@ convex right-hand side: its tangent at the current profile is below it everywher
 an inner approximation and its solution is feasible for the true discretised constraints
 (Debrouwere §IV-B). The objective is the travel time T = sum 2 h / (sqrt(x_i) + sqrt(x_{i+1})),
 convex in x, taken to second order, with a proximal term and a trust region x in
-[x_k / rho, rho x_k]; a backtracking line search keeps every iterate feasible and T decreasing.
-The QPs go to PIQP (interior point, shipped with CasADi), or to OSQP through qpsolvers (about
-ten times slower here: ADMM needs thousands of iterations on these nearly degenerate
-vertex-like optima); OSQP also stands in when PIQP fails.
+[x_k / rho, rho x_k]; a backtracking line search keeps every iterate feasible and T decreasing
+(:mod:`planner.timing.jerk_scp`). The QPs go to PIQP (interior point), or to OSQP through
+qpsolvers (about ten times slower here: ADMM needs thousands of iterations on these nearly
+degenerate vertex-like optima); OSQP also stands in when PIQP fails.
 
 A quadratic x(s) cannot leave rest in finite time (x ~ s^2 gives s ~ e^t), so the two end
 intervals are jerk phases s = J t^3 / 6 from and to rest: y_1 = 4 x_1 / (3 h_0), and x_1 is bounded
@@ -27,52 +27,16 @@ joint line the grid holds the time-optimal phase exactly.
 
 from __future__ import annotations
 
-from typing import cast
+from typing import Any, cast
 
 import numpy as np
-import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
-from planner import deadline
 from planner.errors import SolverError
 from planner.limits import Limits
 from planner.robot.chain import Payload
-from planner.timing.qp import solve_qp
 from planner.timing.toppra_ import torque_coefficients
 
 MARGIN = 5e-4        # relative margin on every limit inside the QPs
-N_GRID = 100         # uniform grid intervals per segment (denser spline knots are added)
-MAX_ITER = 40
-REL_TOL = 2e-4       # stop when an iteration improves the duration by less than this share
-REFINE_RATIO = 1.1   # a second pass splits intervals across which s_dot changes by more than 10%
-START_RATIO = 10.0   # trust region of the first QP: x within [x0 / 10, 10 x0] of the guess
-
-
-def jerk_grid(path, limits: Limits, n: int = N_GRID) -> np.ndarray:
-    """Grid on [0, L]: the two end intervals as long as the 1-DoF jerk phases from and to rest at
-    the local path-parameter limits (J = min j / |q'| for t = min(A / J, sqrt(V / J))), ``n`` uniform
-    intervals between them, and a spline path's knots where they are denser than usual (blends,
-    where the path's third derivative is large and changes fast)."""
-    L = path.length
-    j_max = cast(np.ndarray, limits.j_max)  # set: topp_jerk plans only with a jerk limit
-
-    def phase(s0: float) -> float:
-        d1 = np.abs(path.eval(np.array([s0]), 1)[0])
-        act = d1 > 1e-9
-        V, A, J = (float(np.min(lim[act] / d1[act])) for lim in (limits.v_max, limits.a_max, j_max))
-        t = min(A / J, np.sqrt(V / J))
-        return float(np.clip(J * t**3 / 6, 1e-6 * L, L / 8))
-
-    h0, h1 = phase(0.0), phase(L)
-    g = np.linspace(h0, L - h1, n + 1)
-    knots = getattr(path, "s_knots", None)
-    if knots is not None and len(knots) > 2:
-        k = np.asarray(knots, float)
-        gap = np.minimum(np.diff(k, prepend=-np.inf), np.diff(k, append=np.inf))
-        dense = k[(gap < 0.5 * min(L / n, float(np.median(np.diff(k))))) & (k > h0) & (k < L - h1)]
-        g = np.union1d(g, dense)
-    g = g[np.concatenate([[True], np.diff(g) > 1e-9 * L])]
-    return np.concatenate([[0.0], g, [L]])
 
 
 class _Rows:
@@ -88,8 +52,19 @@ class _Rows:
     def __matmul__(self, v: np.ndarray) -> np.ndarray:
         return np.einsum("rk,rk->r", self.vals, v[self.cols])
 
-    def matrix(self, nv: int) -> sp.csr_matrix:
-        """The rows as a sparse (rows, nv) matrix, explicit zeros kept (one pattern per profile)."""
+    def take(self, keep: np.ndarray) -> _Rows:
+        """The rows where ``keep`` (a mask or indices)."""
+        return _Rows(self.cols[keep], self.vals[keep], self.lo[keep], self.up[keep])
+
+    def slack(self, v: np.ndarray) -> np.ndarray:
+        """Distance of each row to its nearer bound at v (negative: violated)."""
+        r = self @ v
+        return np.minimum(self.up - r, r - self.lo)
+
+    def matrix(self, nv: int) -> Any:
+        """The rows as a scipy sparse CSR (rows, nv) matrix, explicit zeros kept."""
+        import scipy.sparse as sp
+
         n = len(self.lo)
         return sp.csr_matrix((self.vals.ravel(), self.cols.ravel(), np.arange(0, 4 * n + 1, 4)), shape=(n, nv))
 
@@ -104,8 +79,8 @@ class JerkProfile:
 
     def __init__(self, path, limits: Limits, robot, payload: float | Payload, s: np.ndarray, margin: float,
                  qp_solver: str = "piqp"):
-        self.qp_solver, self._conic = qp_solver, None
-        self._lu: spla.SuperLU | None = None
+        self.qp_solver = qp_solver
+        self._lu: Any = None  # scipy's sparse LU of the equalities' normal matrix, for ``project``
         self.s, self.h = s, np.diff(s)
         N = self.N = len(s) - 1
         if N < 4:
@@ -268,6 +243,8 @@ class JerkProfile:
         """The nearest profile satisfying the equalities exactly (QP solutions hold them to ~1e-9)."""
         A = self.eq.matrix(self.nv)
         if self._lu is None:
+            import scipy.sparse.linalg as spla
+
             self._lu = spla.splu((A @ A.T).tocsc())
         return v - A.T @ self._lu.solve(A @ v)
 
@@ -280,177 +257,3 @@ class JerkProfile:
         bnd = max(v[1] / self.ub[1], v[N - 1] / self.ub[N - 1])
         neg = -min(0.0, float(v[: N + 1].min())) / max(1e-300, float(v[: N + 1].max()))
         return float(max(lin, jer, bnd, 1.0 + neg))
-
-
-def _solve_qp(prof: JerkProfile, v_lin: np.ndarray, v_k: np.ndarray, floor: float, mu: float, rho: float,
-              beta: float = 1.0) -> np.ndarray:
-    """One convex subproblem about v_k, the jerk bound linearised about v_lin.
-
-    Variables are scaled by the current profile (x ~ X, x' ~ max(|x'_k|, X / distance to the
-    nearer end)) and rows by their largest coefficient. Objective: the second-order model of
-    T / T_k, its curvature weighted by beta <= 1, plus (mu / N) |x / X - x_k / X|^2, which keeps
-    the QP strongly convex; x stays within [x_k / rho, rho x_k] at the interior grid points.
-    Every matrix keeps one sparsity pattern per profile, so the PIQP solver object is built once.
-    """
-    N, nv = prof.N, prof.nv
-    x_k = v_k[: N + 1]
-    g, hd, ho = prof.time_model(x_k, floor)
-    X = np.maximum(x_k, max(floor, 1e-6 * x_k.max()))
-    dist = np.maximum(np.minimum(prof.s, prof.s[-1] - prof.s), np.concatenate([prof.h[:1], prof.h]))
-    dv = np.concatenate([X, np.maximum(np.abs(v_k[N + 1:]), X / dist)])
-    T_k = prof.duration(np.maximum(x_k, floor))
-    diag = np.concatenate([beta * X**2 * hd / T_k + mu / N, np.full(N + 1, 1e-6 / N)])
-    off = beta * X[:-1] * X[1:] * ho / T_k
-    i = np.arange(N)
-    P = sp.csc_matrix((np.concatenate([diag, off, off]),
-                       (np.concatenate([np.arange(nv), i, i + 1]), np.concatenate([np.arange(nv), i + 1, i]))),
-                      shape=(nv, nv))
-    vs = v_k / dv
-    q = np.concatenate([g * X / T_k, np.zeros(N + 1)]) - P @ vs
-    rows = _Rows.stack([prof.lin, prof.jerk_rows(np.maximum(prof.jerk_x(v_lin), floor)), prof.eq])
-    vals = rows.vals * dv[rows.cols]
-    rn = np.abs(vals).max(axis=1)
-    rows = _Rows(rows.cols, vals / rn[:, None], rows.lo / rn, rows.up / rn)
-    lb, ub = prof.lb / dv, prof.ub / dv
-    if np.isfinite(rho):
-        inner = np.arange(1, N)
-        lb[inner] = np.minimum(1.0 / rho, ub[inner])
-        ub[inner] = np.minimum(ub[inner], rho)
-    try:
-        return solve_qp(prof.qp_solver, P, q, rows.matrix(nv), rows.lo, rows.up, lb, ub, vs, prof) * dv
-    except SolverError as e:
-        if prof.qp_solver == "osqp" or "INFEASIBLE" in str(e).upper():  # OSQP would not do better
-            raise
-        # OSQP stands in for a numerical failure
-        return solve_qp("osqp", P, q, rows.matrix(nv), rows.lo, rows.up, lb, ub, vs, prof) * dv
-
-
-def _restore(prof: JerkProfile, v: np.ndarray, tol: float) -> np.ndarray:
-    """Scale a profile down (x by lam, y by lam) until the discretised problem holds to ``tol``."""
-    if prof.worst(v) <= tol:
-        return v
-    lo, hi = 0.0, 1.0
-    for _ in range(40):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if prof.worst(v * mid) <= tol else (lo, mid)
-    if lo == 0.0:
-        raise SolverError("topp_jerk: no feasible scaling of the QP solution")
-    return v * lo
-
-
-def start_profile(prof: JerkProfile, path, limits: Limits, x_toppra: np.ndarray) -> np.ndarray:
-    """A guess: TOPPRA's profile and the jerk bound at constant speed (|q'''| s_dot^3 <= j), each
-    point's s_dot then capped by what pure path jerk J = min j / |q'| allows from every other:
-    s_dot(s) <= s_dot(s_k) + (J / 2) (6 |s - s_k| / J)^(2/3) (from s = v t + J t^3 / 6 after a speed
-    minimum). The rest ends give the jerk phases; slow corners their jerk-limited approaches."""
-    s = prof.s
-    d1, d3 = np.abs(path.eval(s, 1)), np.abs(path.eval(s, 3))
-    with np.errstate(divide="ignore"):
-        J = float(np.min(np.where(d1.max(0) > 1e-9, limits.j_max / d1.max(0), np.inf)))
-        x_j = np.min(np.where(d3 > 1e-9, (limits.j_max / d3) ** (2 / 3), np.inf), axis=1)
-    g = np.sqrt(np.maximum(np.minimum(x_toppra, x_j), 0.0))
-    g[0] = g[-1] = 0.0
-    reach = J / 2 * (6 * np.abs(s[:, None] - s[None, :]) / J) ** (2 / 3)
-    return np.min(g[None, :] + reach, axis=1) ** 2
-
-
-def optimize_profile(prof: JerkProfile, x0: np.ndarray | None = None, v0: np.ndarray | None = None,
-                     max_iter: int = MAX_ITER, rel_tol: float = REL_TOL):
-    """SCP from the start profile ``x0`` (x' by differences) or ``v0`` (x and x'). Returns v and detail.
-
-    Each QP keeps x within [x_k / rho, rho x_k] (a trust region in ratio: the quadratic model of
-    1 / sqrt(x) holds only near x_k, and x -> 0 at one point would cost a time the model does not
-    see); rho grows after full steps and shrinks after backtracking. Far below the optimum the
-    Newton step on T ~ x^(-1/2) grows x by at most 5/3: after full steps that still gain 2%, the
-    model's curvature is weighted down (beta) so that the trust region sets the step.
-    """
-    N = prof.N
-    if v0 is None:
-        if x0 is None:
-            raise ValueError("optimize_profile: give x0 or v0")
-        xs = np.maximum(x0, 0.0)
-        xs[0] = xs[-1] = 0.0
-        y0 = np.gradient(xs, prof.s)
-        y0[0] = y0[-1] = 0.0
-        v0 = np.concatenate([xs, y0])
-    v_k = v0
-    floor = max(1e-14, 1e-9 * float(v0[: N + 1].max()))
-    tol = 1.0 + MARGIN / 2
-    solves = 0
-    for rho in (START_RATIO, np.inf):  # the guess may be far above the jerk-feasible profile somewhere
-        solves += 1
-        try:
-            v = _restore(prof, prof.project(_solve_qp(prof, v_k, v_k, floor, 0.1, rho)), tol)
-            break
-        except SolverError:
-            if rho == np.inf:
-                raise
-    history, mu, rho, beta = [prof.duration(v[: N + 1])], 0.1, 4.0, 1.0
-    it = 1
-    for it in range(2, max_iter + 1):  # noqa: B007 - the count is returned
-        deadline.check()
-        cand = prof.project(_solve_qp(prof, v, v, floor, mu, rho, beta))
-        solves += 1
-        d = cand - v
-        T0, accepted = history[-1], None
-        for alpha in (1.0, 0.5, 0.25):
-            trial = v + alpha * d
-            if prof.worst(trial) <= tol:
-                T = prof.duration(trial[: N + 1])
-                if T < T0:
-                    accepted = (trial, T, alpha)
-                    break
-        if accepted is None:
-            rho, beta = 1.0 + (rho - 1.0) / 4, 1.0
-            if rho < 1.01:
-                break
-            continue
-        v, T, alpha = accepted
-        history.append(T)
-        if alpha == 1.0:
-            rho = min(16.0, 1.0 + (rho - 1.0) * 2)
-            beta = max(1 / 64, beta / 4) if T0 - T > 0.02 * T else beta
-        else:
-            rho, beta = 1.0 + (rho - 1.0) / 2, min(1.0, beta * 4)
-        if T0 - T < rel_tol * T:
-            break
-    return v, {"iterations": it, "qp_solves": solves, "history": history}
-
-
-def refine_grid(prof: JerkProfile, v: np.ndarray, ratio: float = REFINE_RATIO) -> np.ndarray:
-    """The grid with every inner interval across which s_dot changes by more than ``ratio`` split
-    into pieces that change it by about ``ratio`` each."""
-    N, s, h, x = prof.N, prof.s, prof.h, np.maximum(v[: prof.N + 1], 1e-300)
-    r = np.abs(np.log(x[1:] / x[:-1])) / 2
-    parts = np.ones(N, int)
-    parts[1:-1] = np.clip(np.ceil(r[1:-1] / np.log(ratio)), 1, 16).astype(int)
-    f = np.concatenate([np.arange(k) / k for k in parts])
-    i = np.repeat(np.arange(N), parts)
-    return np.append(s[i] + f * h[i], s[-1])
-
-
-def repair_grid(prof: JerkProfile, path, bad_s: np.ndarray) -> np.ndarray:
-    """The grid with the inner intervals holding (or next to) a path position ``bad_s`` where the
-    dense check found a limit exceeded split at the spline knots inside them, else halved."""
-    N, s = prof.N, prof.s
-    i = np.unique(np.clip(np.searchsorted(s, bad_s, side="right") - 1, 1, N - 2))
-    i = np.unique(np.clip(np.concatenate([i - 1, i, i + 1]), 1, N - 2))
-    knots = np.asarray(getattr(path, "s_knots", []), float)
-    k = np.searchsorted(s, knots, side="right") - 1
-    new = [knots[np.isin(k, i) & (knots - s[np.clip(k, 0, N)] > 1e-9 * s[-1])]]
-    bare = np.setdiff1d(i, k[np.isin(k, i)])
-    new.append((s[bare] + s[bare + 1]) / 2)
-    return np.union1d(s, np.concatenate(new))
-
-
-def restrict(prof: JerkProfile, v: np.ndarray, s_new: np.ndarray) -> np.ndarray:
-    """The profile on a finer grid ``s_new`` (holding every old point): the same quadratics, so the
-    equalities still hold."""
-    N, s, h = prof.N, prof.s, prof.h
-    x, y = np.maximum(v[: N + 1], 0.0), v[N + 1:]
-    i = np.clip(np.searchsorted(s, s_new, side="right") - 1, 0, N - 1)
-    sig = s_new - s[i]
-    z = np.diff(y) / h
-    x_new, y_new = x[i] + y[i] * sig + 0.5 * z[i] * sig**2, y[i] + z[i] * sig
-    x_new[-1] = y_new[-1] = 0.0
-    return np.concatenate([x_new, y_new])

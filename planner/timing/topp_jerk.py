@@ -5,7 +5,8 @@ al., "Time-Optimal Path Following for Robots With Convex-Concave Constraints Usi
 Convex Programming", IEEE T-RO 29(6), 2013, §III-IV, started below TOPPRA's profile (Pham & Pham,
 T-RO 2018).
 
-The discretised problem and its iteration are in :mod:`planner.timing.jerk_profile`, the
+The discretised problem is in :mod:`planner.timing.jerk_profile`, its grids in
+:mod:`planner.timing.jerk_grid`, its iteration in :mod:`planner.timing.jerk_scp`, the
 piecewise-quintic s(t) rebuilt from the profile in :mod:`planner.timing.jerk_time`; this module
 runs them on each segment, checks the result densely and registers the planner.
 
@@ -35,18 +36,9 @@ from planner.paths.base import JointLine
 from planner.ppoly import PPoly
 from planner.robot.chain import Payload
 from planner.timing.base import PlanContext, Planner
-from planner.timing.jerk_profile import (
-    MARGIN,
-    N_GRID,
-    REFINE_RATIO,
-    JerkProfile,
-    jerk_grid,
-    optimize_profile,
-    refine_grid,
-    repair_grid,
-    restrict,
-    start_profile,
-)
+from planner.timing.jerk_grid import N_GRID, REFINE_RATIO, jerk_grid, refine_grid, repair_grid, restrict
+from planner.timing.jerk_profile import MARGIN, JerkProfile
+from planner.timing.jerk_scp import optimize_profile, start_profile
 from planner.timing.jerk_time import s_of_t_quintic, time_scaled
 from planner.timing.task_space import static_tilt_check
 from planner.timing.toppra_ import parameterize, static_torque_check, task_limit_names
