@@ -124,9 +124,7 @@ def _solve_qp(prof: JerkProfile, v_lin: np.ndarray, v_k: np.ndarray, floor: floa
     the QP strongly convex; x stays within [x_k / rho, rho x_k] at the interior grid points.
     The rows start from those within ``slack`` (scaled) of a bound at v_k (see the module).
     """
-    import scipy.sparse as sp
-
-    N, nv = prof.N, prof.nv
+    N = prof.N
     x_k = v_k[: N + 1]
     g, hd, ho = prof.time_model(x_k, floor)
     X = np.maximum(x_k, max(floor, 1e-6 * x_k.max()))
@@ -134,43 +132,64 @@ def _solve_qp(prof: JerkProfile, v_lin: np.ndarray, v_k: np.ndarray, floor: floa
     dv = np.concatenate([X, np.maximum(np.abs(v_k[N + 1:]), X / dist)])
     T_k = prof.duration(np.maximum(x_k, floor))
     diag = np.concatenate([beta * X**2 * hd / T_k + mu / N, np.full(N + 1, 1e-6 / N)])
-    off = np.concatenate([beta * X[:-1] * X[1:] * ho / T_k, np.zeros(N + 1)])  # (x_i, x_i+1) only
-    P = sp.diags([off, diag, off], [-1, 0, 1], shape=(nv, nv), format="csc")
+    off = beta * X[:-1] * X[1:] * ho / T_k  # (x_i, x_i+1); the y block is diagonal
     vs = v_k / dv
-    q = np.concatenate([g * X / T_k, np.zeros(N + 1)]) - P @ vs
-    rows = _Rows.stack([prof.lin, prof.jerk_rows(np.maximum(prof.jerk_x(v_lin), floor)), prof.eq])
-    vals = rows.vals * dv[rows.cols]
-    rn = np.abs(vals).max(axis=1)
-    rows = _Rows(rows.cols, vals / rn[:, None], rows.lo / rn, rows.up / rn)
+    Pv = diag * vs
+    Pv[:N] += off * vs[1 : N + 1]
+    Pv[1 : N + 1] += off * vs[:N]
+    q = np.concatenate([g * X / T_k, np.zeros(N + 1)]) - Pv
+    rows = _Rows.stack([prof.lin, prof.jerk_rows(np.maximum(prof.jerk_x(v_lin), floor))])
+    rows, eq = (_scaled(r, dv) for r in (rows, prof.eq))
     lb, ub = prof.lb / dv, prof.ub / dv
     if np.isfinite(rho):
         inner = np.arange(1, N)
         lb[inner] = np.minimum(1.0 / rho, ub[inner])
         ub[inner] = np.minimum(ub[inner], rho)
+    qp = (_upper_band(diag, off), q, eq.matrix(prof.nv).tocsc(), eq.lo)
     try:
-        return _working_set(prof.qp_solver, P, q, rows, lb, ub, vs, slack) * dv
+        return _working_set(prof.qp_solver, qp, rows, lb, ub, vs, slack) * dv
     except SolverError as e:
         if prof.qp_solver == "osqp" or "INFEASIBLE" in str(e).upper():  # OSQP would not do better
             raise
         # OSQP stands in for a numerical failure
-        return solve_qp("osqp", P, q, rows.matrix(nv), rows.lo, rows.up, lb, ub, vs) * dv
+        return solve_qp("osqp", *qp, rows.matrix(prof.nv).tocsc(), rows.lo, rows.up, lb, ub, vs) * dv
 
 
-def _working_set(solver: str, P, q: np.ndarray, rows: _Rows, lb: np.ndarray, ub: np.ndarray, v: np.ndarray,
+def _scaled(rows: _Rows, dv: np.ndarray) -> _Rows:
+    """The rows in the variables v / dv, each divided by its largest coefficient."""
+    vals = rows.vals * dv[rows.cols]
+    rn = np.abs(vals).max(axis=1)
+    return _Rows(rows.cols, vals / rn[:, None], rows.lo / rn, rows.up / rn)
+
+
+def _upper_band(diag: np.ndarray, off: np.ndarray):
+    """The upper triangle of the symmetric matrix with ``diag`` and, from (0, 1) on, ``off`` beside it, in
+    scipy's CSC form. Shapes (n,), (m,) with m < n."""
+    import scipy.sparse as sp
+
+    n, m = len(diag), len(off)
+    per = np.ones(n, int)
+    per[1 : m + 1] = 2
+    rows = np.concatenate([[0], np.column_stack([np.arange(m), np.arange(1, m + 1)]).ravel(), np.arange(m + 1, n)])
+    vals = np.concatenate([[diag[0]], np.column_stack([off, diag[1 : m + 1]]).ravel(), diag[m + 1:]])
+    return sp.csc_matrix((vals, rows, np.concatenate([[0], np.cumsum(per)])), shape=(n, n))
+
+
+def _working_set(solver: str, qp: tuple, rows: _Rows, lb: np.ndarray, ub: np.ndarray, v: np.ndarray,
                  slack: float) -> np.ndarray:
-    """The QP's solution over every row, solved on the rows within ``slack`` of a bound at v; while a row
-    left out is violated, the rows a solution comes within ``NEAR_SLACK`` of join. The full QP after
-    ``WORKING_ROUNDS``."""
+    """The QP's solution over every inequality row, solved on the rows within ``slack`` of a bound at v;
+    while a row left out is violated, the rows a solution comes within ``NEAR_SLACK`` of join. The full
+    QP after ``WORKING_ROUNDS``. ``qp``: the upper triangle of P, q, the equality rows and values."""
     nv = len(v)
-    live = (rows.lo == rows.up) | (rows.slack(v) < slack)
+    live = rows.slack(v) < slack
     for _ in range(WORKING_ROUNDS):
         part = rows.take(live)
-        x = solve_qp(solver, P, q, part.matrix(nv), part.lo, part.up, lb, ub, v)
+        x = solve_qp(solver, *qp, part.matrix(nv).tocsc(), part.lo, part.up, lb, ub, v)
         gap = rows.slack(x)
         if not np.any(~live & (gap < -VIOLATED)):
             return x
         live |= gap < NEAR_SLACK
-    return solve_qp(solver, P, q, rows.matrix(nv), rows.lo, rows.up, lb, ub, v)
+    return solve_qp(solver, *qp, rows.matrix(nv).tocsc(), rows.lo, rows.up, lb, ub, v)
 
 
 def _restore(prof: JerkProfile, v: np.ndarray, tol: float) -> np.ndarray:

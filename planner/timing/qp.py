@@ -19,31 +19,28 @@ from planner.errors import SolverError
 SOLVERS = ("piqp", "osqp")
 
 
-def solve_qp(solver: str, P: Any, q: np.ndarray, A: Any, lo: np.ndarray, up: np.ndarray, lb: np.ndarray,
-             ub: np.ndarray, x0: np.ndarray) -> np.ndarray:
-    """min 1/2 v'Pv + q'v s.t. lo <= A v <= up, lb <= v <= ub (rows with lo == up are equalities).
+def solve_qp(solver: str, P: Any, q: np.ndarray, A: Any, b: np.ndarray, G: Any, h_lo: np.ndarray,
+             h_up: np.ndarray, lb: np.ndarray, ub: np.ndarray, x0: np.ndarray) -> np.ndarray:
+    """min 1/2 v'Pv + q'v s.t. A v = b, h_lo <= G v <= h_up, lb <= v <= ub (PIQP's own form).
 
     Args:
         solver: "piqp" (interior point) or "osqp" (ADMM, through qpsolvers).
-        P: Symmetric cost matrix, scipy sparse. Shape (n, n).
+        P: The upper triangle of the symmetric cost matrix, scipy sparse CSC. Shape (n, n).
         q: Linear cost. Shape (n,).
-        A: Constraint rows, scipy sparse. Shape (m, n).
-        lo, up: Row bounds (+-inf where absent). Shape (m,).
+        A, b: Equality rows (scipy sparse CSC) and their values. Shapes (me, n), (me,).
+        G, h_lo, h_up: Inequality rows (scipy sparse CSC) and their bounds (+-inf where absent).
+            Shapes (mi, n), (mi,), (mi,).
         lb, ub: Variable bounds (+-inf where absent). Shape (n,).
         x0: Initial guess (OSQP only; an interior-point method starts its own way). Shape (n,).
 
     Raises:
         SolverError: the back end failed, or the name is not one of ``SOLVERS``.
     """
-    import scipy.sparse as sp
-
-    if solver not in SOLVERS:
-        raise SolverError(f"QP solver '{solver}' does not exist. Available: {', '.join(SOLVERS)}")
-    A = sp.csr_matrix(A)
-    eq = lo == up
     if solver == "piqp":
-        return _piqp(sp.triu(P, format="csc"), q, A[eq].tocsc(), lo[eq], A[~eq].tocsc(), lo[~eq], up[~eq], lb, ub)
-    return _osqp(sp, sp.csc_matrix(P), q, A, eq, lo, up, lb, ub, x0)
+        return _piqp(P, q, A, b, G, h_lo, h_up, lb, ub)
+    if solver == "osqp":
+        return _osqp(P, q, A, b, G, h_lo, h_up, lb, ub, x0)
+    raise SolverError(f"QP solver '{solver}' does not exist. Available: {', '.join(SOLVERS)}")
 
 
 def _piqp(P, q, Ae, be, G, hl, hu, lb, ub) -> np.ndarray:
@@ -63,12 +60,15 @@ def _piqp(P, q, Ae, be, G, hl, hu, lb, ub) -> np.ndarray:
     return x
 
 
-def _osqp(sp, P, q, A, eq, lo, up, lb, ub, x0) -> np.ndarray:
+def _osqp(P, q, A, b, G, h_lo, h_up, lb, ub, x0) -> np.ndarray:
     import qpsolvers  # OSQP through qpsolvers loads jinja2 and every solver adapter: only when asked for
+    import scipy.sparse as sp
 
-    has_up, has_lo = ~eq & np.isfinite(up), ~eq & np.isfinite(lo)
-    G = sp.vstack([A[has_up], -A[has_lo]]).tocsc()
-    problem = qpsolvers.Problem(P, q, G, np.concatenate([up[has_up], -lo[has_lo]]), A[eq].tocsc(), lo[eq], lb, ub)
+    P = (P + P.T - sp.diags(P.diagonal())).tocsc()
+    G = sp.csr_matrix(G)
+    has_up, has_lo = np.isfinite(h_up), np.isfinite(h_lo)
+    Gi = sp.vstack([G[has_up], -G[has_lo]]).tocsc()
+    problem = qpsolvers.Problem(P, q, Gi, np.concatenate([h_up[has_up], -h_lo[has_lo]]), A, b, lb, ub)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")

@@ -143,7 +143,8 @@ def solve_segment(path, limits: Limits, robot, payload: float | Payload, segment
 
     Returns:
         The segment and detail: iterations, qp_solves, grid, history (model duration per
-        iteration in [s]), toppra_s, slowed (time scaling of the dense check), ms.
+        iteration in [s]), toppra_s, slowed (time scaling of the dense check), ratios (the dense
+        check's before that scaling, unless task limits made it check again), ms.
 
     Raises:
         InfeasibleError: gravity alone exceeds a torque bound, or TOPPRA finds no start profile.
@@ -188,6 +189,9 @@ def solve_segment(path, limits: Limits, robot, payload: float | Payload, segment
             break
         slowed *= k * (1 + 1e-5)
         seg = PathSegment(path, time_scaled(s_of_t_quintic(prof, v), slowed))
+        if limits.task is None:  # v / k, a / k^2, j / k^3, tau - g / k^2 at the same samples: exact
+            k = 1.0
+            break
         ratios = check_ratios(seg, limits, robot, payload)
         k = slow_down_factor(ratios)
     if k > 1.0 + CHECK_TOL:
