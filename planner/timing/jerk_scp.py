@@ -17,6 +17,8 @@ from their bounds, and the interior-point cost grows with the rows.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from planner import deadline
@@ -175,8 +177,8 @@ def _upper_band(diag: np.ndarray, off: np.ndarray):
     return sp.csc_matrix((vals, rows, np.concatenate([[0], np.cumsum(per)])), shape=(n, n))
 
 
-def _working_set(solver: str, qp: tuple, rows: _Rows, lb: np.ndarray, ub: np.ndarray, v: np.ndarray,
-                 slack: float) -> np.ndarray:
+def _working_set(solver: str, qp: tuple[Any, np.ndarray, Any, np.ndarray], rows: _Rows, lb: np.ndarray,
+                 ub: np.ndarray, v: np.ndarray, slack: float) -> np.ndarray:
     """The QP's solution over every inequality row, solved on the rows within ``slack`` of a bound at v;
     while a row left out is violated, the rows a solution comes within ``NEAR_SLACK`` of join. The full
     QP after ``WORKING_ROUNDS``. ``qp``: the upper triangle of P, q, the equality rows and values."""
