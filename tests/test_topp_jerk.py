@@ -186,3 +186,69 @@ def test_s_of_t_is_a_quintic_path_segment(results):
     for seg in results["m_line"]["topp_jerk"].trajectory.segments:
         assert isinstance(seg, PathSegment) and seg.s_of_t.c.shape[0] == 6
         assert seg.s_of_t(seg.duration) == pytest.approx(seg.path.length, abs=1e-9)
+
+
+def _rest_to_rest(d, v, a, j):
+    """Minimum time of a 1-DoF rest-to-rest move of length d under |v|, |a|, |j| bounds, in closed form."""
+    if v * j >= a * a:  # the acceleration bound can be reached before the velocity bound
+        if d >= v * (v / a + a / j):
+            return d / v + v / a + a / j  # cruise at v
+        tj = a / j
+        if d >= 2 * a * tj * tj:  # a reached, v not: d = a (ta^2 + 3 tj ta + 2 tj^2)
+            ta = (-3 * tj + np.sqrt(tj * tj + 4 * d / a)) / 2
+            return 4 * tj + 2 * ta
+    else:  # v is reached by jerk alone
+        tj = np.sqrt(v / j)
+        if d >= 2 * v * tj:
+            return d / v + 2 * tj
+    return 4 * np.cbrt(d / (2 * j))  # jerk phases only
+
+
+@pytest.mark.parametrize("d", [0.02, 0.3, 1.0])
+def test_scp_rest_to_rest_against_closed_form(arm, d):
+    """The SCP on a 1-joint move (2 rad/s, 7 rad/s^2, 50 rad/s^3) of 0.02 rad (jerk phases only), 0.3 rad
+    (acceleration reached, velocity not) and 1 rad (cruise) is within 0.3% above the closed-form minimum time,
+    and the verifier at 1 kHz passes it."""
+    motion = free_motion(arm, np.array([[0, 0, 0, 0, 0], [d, 0, 0, 0, 0]]))
+    lim = Limits.from_robot(arm)
+    res = _plan(arm, motion, lim, "topp_jerk", exact_joint_lines=False)
+    assert res.extras["method"] == ["scp"]
+    exact = _rest_to_rest(d, 2.0, 7.0, 50.0)
+    assert exact * (1 - 1e-9) <= res.trajectory.duration <= exact * 1.003
+    assert verify(res.trajectory, arm, lim, PAYLOAD, motion, judge_jerk=True, dt=1e-3).feasible
+
+
+def test_closed_form_reference_is_right():
+    """The closed form itself: 1 rad at (2, 7, 50) is v/a + a/j + d/v; a pure jerk move of d takes 4 (d / 2j)^(1/3)
+    and reaches no bound; the middle case is continuous with both neighbours."""
+    assert _rest_to_rest(1.0, 2, 7, 50) == pytest.approx(2 / 7 + 7 / 50 + 1 / 2)
+    assert _rest_to_rest(0.02, 2, 7, 50) == pytest.approx(4 * (0.02 / 100) ** (1 / 3))
+    tj = 7 / 50
+    for edge in (2 * 7 * tj * tj, 2 * (2 / 7 + tj)):  # where a is first reached, where v is first reached
+        assert _rest_to_rest(edge * (1 - 1e-9), 2, 7, 50) == pytest.approx(_rest_to_rest(edge * (1 + 1e-9), 2, 7, 50))
+
+
+def test_working_set_gives_the_full_qps_solution():
+    """A QP with 600 random 4-column rows, solved on a working set grown from the rows near the start, has the
+    solution OSQP finds with every row (to its 1e-5 tolerance), and violates no row."""
+    from planner.timing.jerk_profile import _Rows
+    from planner.timing.qp import solve_qp
+
+    rng = np.random.default_rng(11)
+    n, m = 24, 600
+    cols = np.sort(np.array([rng.choice(n, 4, replace=False) for _ in range(m)]), axis=1)
+    rows = _Rows(cols, rng.normal(size=(m, 4)), -rng.uniform(0.1, 1.0, m), rng.uniform(0.1, 1.0, m))
+    diag, off = rng.uniform(0.5, 1.0, n), rng.uniform(-0.2, 0.2, n - 1)
+    q = rng.normal(size=n) * 5  # the unconstrained optimum lies far outside: many rows bind
+    P = jerk_scp._upper_band(diag, off)
+    assert np.allclose(P.toarray(), np.triu(np.diag(diag) + np.diag(off, 1) + np.diag(off, -1)))
+    none = np.zeros((0, n))
+    import scipy.sparse as sp
+
+    qp = (P, q, sp.csc_matrix(none), np.zeros(0))
+    lb, ub = np.full(n, -np.inf), np.full(n, np.inf)
+    x = jerk_scp._working_set("piqp", qp, rows, lb, ub, np.zeros(n), 0.05)
+    ref = solve_qp("osqp", *qp, rows.matrix(n).tocsc(), rows.lo, rows.up, lb, ub, np.zeros(n))
+    assert np.min(rows.slack(x)) > -1e-7
+    assert np.sum(rows.slack(ref) < 1e-4) > 5  # the test binds rows
+    assert np.allclose(x, ref, atol=1e-3 * np.abs(ref).max())

@@ -20,7 +20,8 @@ REFINE_RATIO = 1.1   # a second pass splits intervals across which s_dot changes
 
 def jerk_grid(path, limits: Limits, n: int = N_GRID) -> np.ndarray:
     """Grid on [0, L]: the two end intervals as long as the 1-DoF jerk phases from and to rest at
-    the local path-parameter limits (J = min j / |q'| for t = min(A / J, sqrt(V / J))), ``n`` uniform
+    the local path-parameter limits (J = min j / |q'| for t = min(A / J, sqrt(V / J), (L / 2J)^(1/3)), the
+    last for a move too short to reach A or V), ``n`` uniform
     intervals between them, and a spline path's knots where they are denser than usual (blends,
     where the path's third derivative is large and changes fast)."""
     L = path.length
@@ -30,7 +31,7 @@ def jerk_grid(path, limits: Limits, n: int = N_GRID) -> np.ndarray:
         d1 = np.abs(path.eval(np.array([s0]), 1)[0])
         act = d1 > 1e-9
         V, A, J = (float(np.min(lim[act] / d1[act])) for lim in (limits.v_max, limits.a_max, j_max))
-        t = min(A / J, np.sqrt(V / J))
+        t = min(A / J, np.sqrt(V / J), np.cbrt(L / (2 * J)))
         return float(np.clip(J * t**3 / 6, 1e-6 * L, L / 8))
 
     h0, h1 = phase(0.0), phase(L)
