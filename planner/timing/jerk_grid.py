@@ -53,8 +53,8 @@ def refine_grid(prof: JerkProfile, v: np.ndarray, ratio: float = REFINE_RATIO) -
     r = np.abs(np.log(x[1:] / x[:-1])) / 2
     parts = np.ones(N, int)
     parts[1:-1] = np.clip(np.ceil(r[1:-1] / np.log(ratio)), 1, 16).astype(int)
-    f = np.concatenate([np.arange(k) / k for k in parts])
     i = np.repeat(np.arange(N), parts)
+    f = (np.arange(len(i)) - np.repeat(np.cumsum(parts) - parts, parts)) / parts[i]
     return np.append(s[i] + f * h[i], s[-1])
 
 

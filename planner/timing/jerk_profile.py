@@ -241,12 +241,14 @@ class JerkProfile:
 
     def project(self, v: np.ndarray) -> np.ndarray:
         """The nearest profile satisfying the equalities exactly (QP solutions hold them to ~1e-9)."""
-        A = self.eq.matrix(self.nv)
-        if self._lu is None:
+        eq = self.eq
+        if self._lu is None:  # A A' is tridiagonal (neighbouring intervals share two unknowns): factored once
             import scipy.sparse.linalg as spla
 
+            A = eq.matrix(self.nv)
             self._lu = spla.splu((A @ A.T).tocsc())
-        return v - A.T @ self._lu.solve(A @ v)
+        w = self._lu.solve(eq @ v)
+        return v - np.bincount(eq.cols.ravel(), (eq.vals * w[:, None]).ravel(), self.nv)
 
     def worst(self, v: np.ndarray) -> float:
         """Largest constraint ratio of the discretised (not linearised) problem; <= 1 is feasible."""
