@@ -22,18 +22,8 @@ def test_import_planner_loads_no_heavy_module():
 @pytest.mark.parametrize("code", ["import planner.solve", "from planner.timing import PLANNERS",
                                   "import planner.cli; import planner.batch; import planner.outputs"])
 def test_solve_path_loads_no_plotting_or_cluster(code):
-    """The modules a solve runs through load neither matplotlib, dask, pinocchio, scipy.interpolate nor
-    scipy.sparse (about a second; topp_jerk's QPs and toppra's ECOS wrapper import it on first use)."""
-    assert _loaded(code, HEAVY + ("scipy.interpolate", "scipy.sparse")) == []
-
-
-def test_toppra_ecos_wrapper_reaches_scipy_sparse():
-    """The stand-in toppra's ECOS wrapper imported for scipy.sparse resolves to the real module later."""
-    code = ("import planner.timing.toppra_\n"
-            "import toppra.solverwrapper.ecos_solverwrapper as e\n"
-            "import scipy.sparse\n"
-            "assert e.scipy.sparse.csc_matrix is scipy.sparse.csc_matrix")
-    assert _loaded(code, ("scipy.sparse",)) == ["scipy.sparse"]
+    """The modules a solve runs through load neither matplotlib, dask, pinocchio nor scipy.interpolate."""
+    assert _loaded(code, HEAVY + ("scipy.interpolate",)) == []
 
 
 def test_toppra_debug_names_resolve_after_import():

@@ -3,8 +3,8 @@
 PIQP (Schwan et al., "PIQP: A Proximal Interior-Point Quadratic Programming Solver", CDC 2023)
 through its own Python module, with the KKT system condensed onto the variables (the rows outnumber
 the variables ten to one here); OSQP (Stellato et al., Math. Prog. Comp. 2020) through qpsolvers.
-One adapter, as qpsolvers keeps one per solver. ``scipy.sparse`` is imported on first use: it costs
-about a second of start-up.
+One adapter, as qpsolvers keeps one per solver. ``scipy.sparse`` (PIQP's matrix type) is imported on
+first use, here and in the other ``topp_jerk`` modules.
 """
 
 from __future__ import annotations

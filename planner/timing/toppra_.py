@@ -27,7 +27,7 @@ from planner.robot.chain import Payload
 from planner.timing.base import PlanContext, Planner
 from planner.trajectory import PathSegment, Trajectory
 
-with deferred("matplotlib", "matplotlib.pyplot", "scipy.interpolate", "scipy.sparse"):  # toppra: plots, splines, ECOS
+with deferred("matplotlib", "matplotlib.pyplot", "scipy.interpolate"):  # toppra: its own plots, splines
     import toppra
     import toppra.algorithm as algo
     import toppra.constraint as constraint
