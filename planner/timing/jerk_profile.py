@@ -34,7 +34,7 @@ import numpy as np
 from planner.errors import SolverError
 from planner.limits import Limits
 from planner.robot.chain import Payload
-from planner.timing.toppra_ import torque_coefficients
+from planner.timing.path_torque import torque_coefficients
 
 MARGIN = 5e-4        # relative margin on every limit inside the QPs
 
