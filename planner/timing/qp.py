@@ -1,8 +1,9 @@
 """Quadratic-program back ends for the profile optimisation of ``topp_jerk``: PIQP and OSQP.
 
 PIQP (Schwan et al., "PIQP: A Proximal Interior-Point Quadratic Programming Solver", CDC 2023)
-through its own Python module, with the KKT system condensed onto the variables (the rows outnumber
-the variables ten to one here); OSQP (Stellato et al., Math. Prog. Comp. 2020) through qpsolvers.
+through CasADi's ``conic`` interface, which releases the GIL while it solves (PIQP's own Python
+module does not: in a dask worker's threads it stalls the other problems); OSQP (Stellato et al.,
+Math. Prog. Comp. 2020) through qpsolvers.
 One adapter, as qpsolvers keeps one per solver. ``scipy.sparse`` (PIQP's matrix type) is imported on
 first use, here and in the other ``topp_jerk`` modules.
 """
@@ -43,21 +44,30 @@ def solve_qp(solver: str, P: Any, q: np.ndarray, A: Any, b: np.ndarray, G: Any, 
     raise SolverError(f"QP solver '{solver}' does not exist. Available: {', '.join(SOLVERS)}")
 
 
-def _piqp(P, q, Ae, be, G, hl, hu, lb, ub) -> np.ndarray:
-    import piqp
+def _piqp(P, q, A, b, G, h_lo, h_up, lb, ub) -> np.ndarray:
+    import casadi as ca
+    import scipy.sparse as sp
 
-    S = piqp.SparseSolver()
-    S.settings.verbose = False
-    S.settings.kkt_solver = piqp.KKTSolver.sparse_ldlt_cond
+    H = _dm((P + P.T - sp.diags(P.diagonal())).tocsc())
+    M = _dm(sp.vstack([A, G], format="csc"))
     try:
-        S.setup(P, q, Ae, be, G, hl, hu, lb, ub)
-        status = S.solve()
-    except (RuntimeError, ValueError) as e:
+        S = ca.conic("topp_jerk_qp", "piqp", {"h": H.sparsity(), "a": M.sparsity()},
+                     {"error_on_fail": False, "verbose": False})
+        r = S(h=H, g=q, a=M, lba=np.concatenate([b, h_lo]), uba=np.concatenate([b, h_up]), lbx=lb, ubx=ub)
+    except RuntimeError as e:
         raise SolverError(f"QP solver PIQP failed: {e}") from e
-    x = np.array(S.result.x)
-    if status != piqp.PIQP_SOLVED or not np.all(np.isfinite(x)):
-        raise SolverError(f"QP solver PIQP returned {status.name}")
+    x = np.array(r["x"]).ravel()
+    if not S.stats().get("success", False) or not np.all(np.isfinite(x)):
+        raise SolverError(f"QP solver PIQP returned {S.stats().get('return_status')}")
     return x
+
+
+def _dm(M):
+    """A scipy CSC matrix as a CasADi DM with the same sparsity (explicit zeros kept)."""
+    import casadi as ca
+
+    M.sort_indices()
+    return ca.DM(ca.Sparsity(M.shape[0], M.shape[1], M.indptr.tolist(), M.indices.tolist()), M.data.tolist())
 
 
 def _osqp(P, q, A, b, G, h_lo, h_up, lb, ub, x0) -> np.ndarray:
