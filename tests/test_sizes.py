@@ -12,9 +12,9 @@ MAX_MODULE_LINES = 400
 MAX_FUNCTION_LINES = 80
 
 # TEMPORARY: modules other helpers are splitting in parallel branches (problem.py: the Setup work;
-# timing/jerk_profile.py: topp_jerk; plot/trajectory.py: the figures). The lead removes this list once
+# plot/trajectory.py: the figures). The lead removes this list once
 # their work is merged.
-PENDING = {"problem.py", "timing/jerk_profile.py", "plot/trajectory.py"}
+PENDING = {"problem.py", "plot/trajectory.py"}
 
 
 def _modules() -> list[Path]:
