@@ -5,7 +5,8 @@ al., "Time-Optimal Path Following for Robots With Convex-Concave Constraints Usi
 Convex Programming", IEEE T-RO 29(6), 2013, §III-IV, started below TOPPRA's profile (Pham & Pham,
 T-RO 2018).
 
-The discretised problem and its iteration are in :mod:`planner.timing.jerk_profile`, the
+The discretised problem is in :mod:`planner.timing.jerk_profile`, its grids in
+:mod:`planner.timing.jerk_grid`, its iteration in :mod:`planner.timing.jerk_scp`, the
 piecewise-quintic s(t) rebuilt from the profile in :mod:`planner.timing.jerk_time`; this module
 runs them on each segment, checks the result densely and registers the planner.
 
@@ -35,18 +36,9 @@ from planner.paths.base import JointLine
 from planner.ppoly import PPoly
 from planner.robot.chain import Payload
 from planner.timing.base import PlanContext, Planner
-from planner.timing.jerk_profile import (
-    MARGIN,
-    N_GRID,
-    REFINE_RATIO,
-    JerkProfile,
-    jerk_grid,
-    optimize_profile,
-    refine_grid,
-    repair_grid,
-    restrict,
-    start_profile,
-)
+from planner.timing.jerk_grid import N_GRID, REFINE_RATIO, jerk_grid, refine_grid, repair_grid, restrict
+from planner.timing.jerk_profile import MARGIN, JerkProfile
+from planner.timing.jerk_scp import optimize_profile, start_profile
 from planner.timing.jerk_time import s_of_t_quintic, time_scaled
 from planner.timing.path_torque import static_torque_check
 from planner.timing.task_space import static_tilt_check, task_limit_names
@@ -152,7 +144,8 @@ def solve_segment(path, limits: Limits, robot, payload: float | Payload, segment
 
     Returns:
         The segment and detail: iterations, qp_solves, grid, history (model duration per
-        iteration in [s]), toppra_s, slowed (time scaling of the dense check), ms.
+        iteration in [s]), toppra_s, slowed (time scaling of the dense check), ratios (the dense
+        check's before that scaling, unless task limits made it check again), ms.
 
     Raises:
         InfeasibleError: gravity alone exceeds a torque bound, or TOPPRA finds no start profile.
@@ -197,6 +190,9 @@ def solve_segment(path, limits: Limits, robot, payload: float | Payload, segment
             break
         slowed *= k * (1 + 1e-5)
         seg = PathSegment(path, time_scaled(s_of_t_quintic(prof, v), slowed))
+        if limits.task is None:  # v / k, a / k^2, j / k^3, tau - g / k^2 at the same samples: exact
+            k = 1.0
+            break
         ratios = check_ratios(seg, limits, robot, payload)
         k = slow_down_factor(ratios)
     if k > 1.0 + CHECK_TOL:
