@@ -164,13 +164,14 @@ def test_too_short_timeout_gives_a_timeout_row(folder, tmp_path, workers):
     In-process and on the local pool the alarm cuts it short; a dask worker runs tasks in threads,
     where the solver's loops check the deadline instead.
     """
-    # m_line_blend with a 100 000-interval toppra grid per segment: far longer than the 4 s timeout on any machine
-    slow = (PROBLEMS / "m_line_blend.yaml").read_text() + "options: {toppra: {grid: 100000}}\n"
+    # m_line_blend with a 200 000-interval toppra grid per segment: toppra alone takes over 30 s, far longer than
+    # the 8 s timeout; 8 s leaves a cold worker room to import and solve the cheap problems on a loaded machine
+    slow = (PROBLEMS / "m_line_blend.yaml").read_text() + "options: {toppra: {grid: 200000}}\n"
     (folder / "slow.yaml").write_text(slow)
     executor, close = make_executor(2, "local") if workers == "dask" else (None, lambda: None)
     try:
         b = run_batch([folder], tmp_path / "out", workers=2 if workers == "dask" else workers, plots=False,
-                      timeout=4.0, executor=executor)
+                      timeout=8.0, executor=executor)
     finally:
         close()
     # Cut short, not run to the end: a timeout row, one only, in place of the problem's planner rows.
@@ -178,7 +179,7 @@ def test_too_short_timeout_gives_a_timeout_row(folder, tmp_path, workers):
     assert st.pop("m_line_blend") == {"timeout"}
     assert st == {"a": {"feasible"}, "b": {"feasible"}, "c": {"feasible"}, "far": {"unreachable"}}
     (row,) = [r for r in b.rows if r["problem"] == "m_line_blend"]
-    assert row["message"] == "timed out after 4 s" and row["expected"] == "feasible"
+    assert row["message"] == "timed out after 8 s" and row["expected"] == "feasible"
     assert b.met["m_line_blend"] is False and b.exit_code == 1
     assert not (tmp_path / "out" / "m_line_blend" / "result.json").exists()  # so --resume retries it
 
