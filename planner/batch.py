@@ -8,24 +8,22 @@ reported as such).
 
 from __future__ import annotations
 
-import os
 import shutil
 import signal
 import threading
 import time
 from collections.abc import Callable, Iterable
-from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from planner.batch_figures import ProblemFigures, draw_figure, task_key, warm_idle
 from planner.deadline import Timeout, deadline
-from planner.errors import PlannerError, ProblemFileError
+from planner.errors import ProblemFileError
+from planner.executors import kill_pool, local_pool, make_executor
 from planner.problem import load_problem, problem_paths
 from planner.status import Status, failure
-
-SCHEDULER_TIMEOUT = 10  # [s] to connect to a dask scheduler
 
 
 @dataclass
@@ -121,60 +119,6 @@ def _failure_row(name: str, status: Status, message: str, problem=None, expected
     row = {"problem": name, "planner": "", "status": status, "feasible": False, "expected": exp,
            "met_expected": False, "message": message}
     return {"name": name, "rows": [row], "met": False, "why": message, "status": status, "expected": exp}
-
-
-def make_executor(workers: int, scheduler: str | None = None) -> tuple[Executor | None, Callable[[], None]]:
-    """The executor seam: None (in-process) for 0 workers, a process pool, or a dask cluster.
-
-    :func:`run_batch` asks for one only for more than one problem on more than one worker (or a scheduler).
-
-    ``scheduler`` is a dask scheduler address, or ``local`` for a LocalCluster with ``workers``
-    single-threaded worker processes. Returns the executor and a function that shuts it down.
-    """
-    if scheduler:
-        try:
-            from dask.distributed import Client, LocalCluster
-        except ImportError as e:
-            raise PlannerError("--scheduler needs dask: pip install 'planner[dask]'") from e
-        if scheduler == "local":
-            cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=True,
-                                   dashboard_address=":0")
-            client = Client(cluster)
-        else:
-            try:
-                cluster, client = None, Client(scheduler, timeout=SCHEDULER_TIMEOUT)
-            except (OSError, TimeoutError) as e:
-                raise PlannerError(f"cannot reach the dask scheduler at {scheduler} within {SCHEDULER_TIMEOUT} s: "
-                                   f"{e}") from None
-        executor = client.get_executor(pure=False)
-
-        def close():
-            client.close()
-            if cluster is not None:
-                cluster.close()
-
-        return executor, close
-    if workers <= 0:
-        return None, lambda: None
-    pool = _pool(workers)
-    return pool, lambda: pool.shutdown(wait=True, cancel_futures=True)
-
-
-def _pool(workers: int) -> ProcessPoolExecutor:
-    """A local pool whose workers leave Ctrl-C to the parent, which stops them (:func:`_kill_pool`)."""
-    return ProcessPoolExecutor(max_workers=max(1, workers), initializer=signal.signal,
-                               initargs=(signal.SIGINT, signal.SIG_IGN))
-
-
-def _kill_pool(pool: Executor) -> None:
-    """Stop a process pool's workers now (SIGTERM), not after their current problems."""
-    processes = list(getattr(pool, "_processes", None) or {})  # pid -> Process; private, hence the guard
-    for pid in processes:
-        try:
-            os.kill(pid, signal.SIGTERM)
-        except ProcessLookupError:
-            pass
-    pool.shutdown(wait=False, cancel_futures=True)
 
 
 def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", planners: list[str] | None = None,
@@ -297,7 +241,7 @@ def _run_on(executor: Executor, todo: list[str], args: tuple, batch: BatchResult
         _run_pending(pool, todo, args, batch, progress, workers, rebuild)
     except KeyboardInterrupt:
         if rebuild:
-            _kill_pool(pool[0])
+            kill_pool(pool[0])
         raise
     if rebuild:
         pool[0].shutdown(wait=True)
@@ -309,7 +253,7 @@ def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: Batc
     on our own pool at most ``workers + 1`` problems queue, so that solved problems' figures go first."""
     def fresh() -> Executor:
         pool[0].shutdown(wait=False, cancel_futures=True)
-        pool[0] = _pool(workers)
+        pool[0] = local_pool(workers)
         return pool[0]
 
     executor = pool[0]

@@ -27,7 +27,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     # The package root (exactly "planner") re-exports load_problem, load_robot, solve and verify.
     ("results", ("planner.solve", "planner.analysis", "planner.tasks_parallel", "planner.tasks_workspace",
                  "planner.outputs", "planner.report", "planner.plot", "planner.checks.command", "planner")),
-    ("batch", ("planner.batch", "planner.batch_figures")),
+    ("batch", ("planner.batch", "planner.batch_figures", "planner.executors")),
     ("bench", ("planner.bench",)),
     ("cli", ("planner.cli",)),
 ]

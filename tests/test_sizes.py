@@ -11,10 +11,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "planner"
 MAX_MODULE_LINES = 400
 MAX_FUNCTION_LINES = 80
 
-# TEMPORARY: modules other helpers are splitting in parallel branches (problem.py: the Setup work;
-# batch.py: 428 lines once the figures' pool tasks met the in-process runner; its pool loop
-# (_run_on, _run_pending) moves beside batch_figures.py). The lead removes this list once merged.
-PENDING = {"problem.py", "batch.py"}
+PENDING = {"problem.py"}  # TEMPORARY: the Setup work splits it; the lead empties this once it is merged
 
 
 def _modules() -> list[Path]:

@@ -10,6 +10,7 @@ twice a redraw).
 from __future__ import annotations
 
 import functools
+import os
 from pathlib import Path
 from typing import Any
 
@@ -111,6 +112,11 @@ def _figure(n: int) -> Figure:
     axes[-1].set_xlabel("t [s]")
     fig.subplots_adjust(**MARGINS)
     return fig
+
+
+# A forked worker draws on figures of its own: the parent's carry text layouts whose fonts matplotlib drops
+# in the child (its own _get_font cache is cleared at fork), and drawing them there fails ("invalid outline").
+os.register_at_fork(after_in_child=_figure.cache_clear)
 
 
 def warm_up(n_joints: int = 5) -> None:
