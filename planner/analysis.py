@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
+from planner.setup import payload_for
+
 # The seed's claimed torques (§6, final results), which docs/seed-errata.md shows are not reproducible.
 SEED_CLAIMED_TORQUE = (9.26, 40.28, 82.0)
 
@@ -38,7 +40,7 @@ def dynamics(problem, robot) -> tuple[str, str, dict]:
     t = problem.task
     vec = lambda v, d: np.broadcast_to(np.asarray(d if v is None else v, float), (n,)).copy()  # noqa: E731
     q, qd, qdd = vec(t.q, 0.0), vec(t.qd, 0.0), vec(t.qdd, 0.0)
-    payload = robot.payload if problem.payload is None else problem.payload
+    payload = payload_for(problem, robot)
     tau = robot.inverse_dynamics(q, qd, qdd, payload)
     static = robot.gravity_torque(q, payload)
     claimed = t.claimed_torque

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from planner import deadline
+from planner.setup import base_setup
 
 RESULT_FILE = "result.json"
 SAMPLE_DT = 1e-3  # [s] the trajectory CSVs' and figures' sampling step (the verifier's default rate)
@@ -212,19 +213,15 @@ def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plot
     d = Path(out_dir) / problem.name if folder is None else Path(folder)
     d.mkdir(parents=True, exist_ok=True)
     try:
-        resolved = problem.resolved()
+        resolved = problem.resolved(result.setup)
         if "robot_file" in resolved:
             resolved["robot_file"] = display_path(resolved["robot_file"])
     except Exception as e:  # a problem whose robot cannot load still gets its result written
         resolved = {"name": problem.name, "error": str(e)}
     atomic_write(d / "problem.json", json.dumps(_jsonable(resolved), indent=2) + "\n")
-    robot = None
     if result.outcomes:
-        robot = problem.robot_model()
-        from planner.problem import limits_for
-
-        limits = limits_for(problem, robot)
-        payload = robot.payload if problem.payload is None else problem.payload
+        setup = result.setup if result.setup is not None else base_setup(problem)  # a result made by hand
+        robot, limits, payload = setup.robot, setup.limits, setup.payload
         samples = {}  # planner -> (t, q, qd, qdd, qddd, tau) at 1 ms, for its CSV and its figure
         for name, o in result.outcomes.items():
             if o.trajectory is not None:

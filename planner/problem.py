@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import difflib
 import math
-from dataclasses import replace
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -18,6 +17,8 @@ from planner.errors import PlannerError, ProblemFileError, UnknownNameError
 from planner.robot.chain import Payload
 from planner.robot.interface import SerialArm
 from planner.robot.spec import PayloadSpec
+from planner.setup import base_setup, limits_for, task_limits_for
+from planner.tasks.base import Setup
 from planner.yamlio import load_yaml, validate
 
 
@@ -267,39 +268,21 @@ class Problem(_Frozen):
         rel = Path(self.source).parent if self.source else None
         return load_robot(self.robot, relative_to=rel)
 
-    def resolved(self) -> dict:
-        """The fully resolved problem: robot, limits as per-joint arrays, payload, waypoints, obstacles."""
-        robot = self.robot_model()
+    def resolved(self, setup: Setup | None = None) -> dict:
+        """The fully resolved problem: robot, limits as per-joint arrays, payload, waypoints, obstacles.
+
+        Args:
+            setup: This problem's :class:`~planner.tasks.base.Setup` if already built; default built here
+                (without the task's input).
+        """
+        setup = base_setup(self) if setup is None else setup
         out = self.model_dump(mode="json")
-        out["robot_file"] = getattr(robot, "source", "")
-        if isinstance(robot, SerialArm):
-            out["limits"] = limits_for(self, robot).to_dict()
-            payload = robot.payload if self.payload is None else self.payload
+        out["robot_file"] = getattr(setup.robot, "source", "")
+        if setup.limits is not None:
+            out["limits"] = setup.limits.to_dict()
+            payload = setup.payload
             out["payload"] = payload if isinstance(payload, (int, float)) else Payload.of(payload).to_dict()
         return out
-
-
-def limits_for(problem: Problem, robot):
-    """The problem's limits over the model's, per joint."""
-    from planner.limits import Limits
-
-    lim = problem.limits
-    limits = Limits.from_robot(robot, task_limits_for(problem), velocity=lim.velocity,
-                               acceleration=lim.acceleration, jerk=lim.jerk, torque=lim.torque)
-    if "torque" in lim.model_fields_set and lim.torque is None:  # `torque: null` switches the model's bound off
-        limits = replace(limits, tau_max=None)
-    return limits
-
-
-def task_limits_for(problem: Problem):
-    """The problem's tool speed, tool acceleration and liquid tilt limits, the container axis normalised."""
-    import numpy as np
-
-    from planner.limits import TaskLimits
-
-    lim = problem.limits
-    axis = np.array(problem.task.container_axis or [0.0, 0.0, 1.0], float)
-    return TaskLimits(lim.tool_speed, lim.tool_acceleration, lim.liquid_tilt, axis / np.linalg.norm(axis))
 
 
 def load_problem(path: str | Path) -> Problem:

@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field, replace
-
-import numpy as np
+from dataclasses import dataclass, field
 
 from planner import deadline
 from planner.errors import InfeasibleError, ObstacleError, PathError, UnreachableError, UnreachableGoalError
-from planner.problem import Problem, limits_for
-from planner.robot.serial import payload_of
-from planner.timing import PLANNERS, PlanContext, Status, get_planner
+from planner.paths.motion import Motion
+from planner.problem import Problem
+from planner.setup import base_setup, build_setup, with_input
+from planner.tasks.base import Setup
+from planner.timing import PLANNERS, Status, get_planner
 from planner.trajectory import Trajectory
 from planner.verify import Report, verify
 
@@ -54,6 +54,8 @@ class SolveResult:
         outcomes: Per planner, in the order run (baselines first).
         baseline_s: Duration of the 2 s-per-segment baselines in [s], or None.
         extras: Task detail: notes, key configurations, analysis tables.
+        setup: The problem worked out (robot, limits, payload, obstacles, motion); its input is None
+            when the task's geometry could not be built (the status says why).
     """
 
     problem: str
@@ -63,8 +65,13 @@ class SolveResult:
     outcomes: dict
     baseline_s: float | None = None
     extras: dict = field(default_factory=dict)
-    motion: object | None = None
     solve_ms: float = 0.0
+    setup: Setup | None = None
+
+    @property
+    def motion(self) -> Motion | None:
+        """The task's geometry (trajectory tasks whose geometry was built), else None."""
+        return None if self.setup is None else self.setup.motion
 
     def met_expected(self, expected) -> tuple[bool, str]:
         """Whether the result matches a problem's ``expected`` block, and why not."""
@@ -102,49 +109,8 @@ def default_planners(problem: Problem, robot) -> list[str]:
 
 
 def build_motion(problem: Problem, robot):
-    """The task's geometry (:class:`~planner.paths.motion.Motion`)."""
-    from planner.paths.motion import free_motion, ik_waypoints, line_motion
-
-    task = problem.task
-    if task.kind == "free" and not task.stop_at_waypoints:
-        raise PathError("free motion rests at every waypoint (joint-space corners are sharp); for a motion that "
-                        "does not stop, use kind: line with stop_at_waypoints: false and a blend_tolerance")
-    if task.kind == "free":
-        if task.joint_waypoints is not None:
-            return free_motion(robot, np.array(task.joint_waypoints, float))
-        P, tool, q_start = _cartesian_task(task, robot)
-        Q, _, notes = ik_waypoints(robot, P, task.tool_pitch, q_start=q_start, tool=tool)
-        motion = free_motion(robot, Q, P, tuple(notes))
-        if tool is not None:
-            motion = replace(motion, tool_rotation=tool.held_rotation, tool_axis=tool.axis)
-        return motion
-    if task.kind == "line":
-        P, tool, q_start = _cartesian_task(task, robot)
-        motion = line_motion(robot, P, task.tool_pitch, task.stop_at_waypoints, task.blend_tolerance, tool=tool,
-                             q_start=q_start)
-        if task.stop_at_waypoints and task.blend_tolerance is not None:
-            motion = replace(motion, notes=motion.notes + (
-                "blend_tolerance unused: stop_at_waypoints is true, so the arm rests at every waypoint",))
-        return motion
-    if task.kind == "bug2":
-        from planner.paths.bug2_motion import bug2_motion
-
-        circles = [(tuple(o.cylinder.center), o.cylinder.radius) for o in problem.obstacles]
-        P = np.array(task.waypoints, float)
-        return bug2_motion(robot, P[0], P[1], circles, clearance=task.clearance, turn=task.turn,
-                           pitch=task.tool_pitch, roll=task.tool_roll)
-    raise ValueError(task.kind)
-
-
-def _cartesian_task(task, robot):
-    """Waypoint positions (k, 3), the :class:`~planner.paths.tool.ToolTask` (None: the Lynxmotion's pitch)
-    and the start configuration (None: the IK's own choice) of a Cartesian task."""
-    from planner.paths.tool import tool_task_for
-
-    rows = np.array(task.waypoints, float)
-    q_start = None if task.start_configuration is None else np.array(task.start_configuration, float)
-    tool = tool_task_for(task, robot, rows, robot.home if q_start is None else q_start)
-    return rows[:, :3], tool, q_start
+    """The task's geometry (:class:`~planner.paths.motion.Motion`): the :class:`~planner.tasks.base.Setup`'s input."""
+    return build_setup(problem, robot).input
 
 
 def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
@@ -162,30 +128,32 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
     """
     t0 = time.perf_counter()
     kind = problem.task.kind
+    setup = base_setup(problem)
     try:
-        robot = problem.robot_model()
-        if kind not in TRAJECTORY_TASKS:
+        setup = with_input(setup)
+        if not setup.trajectory:
             from planner.analysis import run_analysis
 
-            status, message, extras = run_analysis(problem, robot, out_dir)
+            status, message, extras = run_analysis(problem, setup.robot, out_dir)
             return SolveResult(problem.name, kind, status, message, {}, extras=extras,
-                               solve_ms=(time.perf_counter() - t0) * 1e3)
-        motion = build_motion(problem, robot)
+                               solve_ms=(time.perf_counter() - t0) * 1e3, setup=setup)
     except (UnreachableError, UnreachableGoalError) as e:
-        return SolveResult(problem.name, kind, "unreachable", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3)
+        return SolveResult(problem.name, kind, "unreachable", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3,
+                           setup=setup)
     except ObstacleError as e:
-        return SolveResult(problem.name, kind, "invalid", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3)
+        return SolveResult(problem.name, kind, "invalid", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3,
+                           setup=setup)
     except (PathError, InfeasibleError) as e:
-        return SolveResult(problem.name, kind, "infeasible", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3)
+        return SolveResult(problem.name, kind, "infeasible", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3,
+                           setup=setup)
 
-    limits = limits_for(problem, robot)
-    payload = robot.payload if problem.payload is None else payload_of(problem.payload)
+    robot, motion = setup.robot, setup.motion
     names = planners or problem.planners or default_planners(problem, robot)
     options = problem.options.for_planners()
     options.setdefault("lspb", {}).setdefault("accel_factor", problem.baseline.accel_factor)
     if problem.task.sensing_range is not None:
         options.setdefault("ruckig_online", {})["sensing_range"] = problem.task.sensing_range
-    ctx = PlanContext(robot, motion, limits, payload, problem.baseline.segment_time, options)
+    ctx = setup.context(problem.baseline.segment_time, options)
     outcomes = {}
     for name in names:
         deadline.check()
@@ -198,7 +166,7 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
         report = None
         if res.trajectory is not None:
             deadline.check()
-            report = verify(res.trajectory, robot, limits, payload, motion, judge_jerk=res.claims_jerk,
+            report = verify(res.trajectory, robot, ctx.limits, ctx.payload, motion, judge_jerk=res.claims_jerk,
                             judge_path=res.follows_path, dt=dt)
         outcomes[name] = PlannerOutcome(name, res.status, res.message, res.trajectory, report, res.solve_ms,
                                         planner.baseline, res.extras)
@@ -214,8 +182,8 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
         shared = common_message([_why(o) for o in tried])
         message = f"every planner: {shared}" if shared else "; ".join(f"{o.planner}: {_why(o)}" for o in tried)
     extras = {"notes": list(motion.notes), "key_configurations": motion.key_configurations}
-    return SolveResult(problem.name, kind, status, message, outcomes, baseline_s, extras, motion,
-                       (time.perf_counter() - t0) * 1e3)
+    return SolveResult(problem.name, kind, status, message, outcomes, baseline_s, extras,
+                       (time.perf_counter() - t0) * 1e3, setup)
 
 
 def _why(o: PlannerOutcome) -> str:

@@ -21,7 +21,8 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("robot", ("planner.robot",)),
     ("paths", ("planner.paths",)),
     ("timing", ("planner.timing",)),
-    ("problem", ("planner.problem", "planner.precheck")),
+    ("tasks", ("planner.tasks",)),
+    ("problem", ("planner.problem", "planner.setup", "planner.precheck")),
     ("verify", ("planner.verify", "planner.verify_task", "planner.checks")),
     # The package root (exactly "planner") re-exports load_problem, load_robot, solve and verify.
     ("results", ("planner.solve", "planner.analysis", "planner.tasks_parallel", "planner.tasks_workspace",

@@ -57,16 +57,14 @@ class Case:
 
 def m_cases() -> list[Case]:
     """The M problems, loaded and built the way ``planner solve`` does."""
-    from planner.problem import limits_for, load_problem
-    from planner.solve import build_motion
+    from planner.problem import load_problem
+    from planner.setup import build_setup
 
     out = []
     for name in M_PROBLEMS:
         problem = load_problem(PROBLEMS_DIR / f"{name}.yaml")
-        robot = problem.robot_model()
-        payload = robot.payload if problem.payload is None else problem.payload
-        out.append(Case(name, "m", robot, build_motion(problem, robot), limits_for(problem, robot), payload,
-                        problem.baseline.segment_time))
+        s = build_setup(problem)
+        out.append(Case(name, "m", s.robot, s.motion, s.limits, s.payload, problem.baseline.segment_time))
     return out
 
 

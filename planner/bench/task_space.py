@@ -37,8 +37,7 @@ def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
     """The section's rows for every problem of ``PROBLEMS`` that exists in ``problems_dir``."""
     import planner
     from planner.bench.cases import PROBLEMS_DIR
-    from planner.problem import limits_for
-    from planner.solve import build_motion
+    from planner.setup import build_setup
     from planner.timing import PlanContext, get_planner
     from planner.timing.task_space import segment_time_scale
     from planner.verify import verify
@@ -50,10 +49,8 @@ def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
         if not f.exists():
             continue
         problem = planner.load_problem(f)
-        robot = problem.robot_model()
-        motion = build_motion(problem, robot)
-        lim = limits_for(problem, robot)
-        payload = robot.payload if problem.payload is None else problem.payload
+        setup = build_setup(problem)
+        robot, motion, lim, payload = setup.robot, setup.motion, setup.limits, setup.payload
         free_lim = dataclasses.replace(lim, task=None)
         for name in planners:
             p = get_planner(name)

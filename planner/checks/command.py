@@ -13,21 +13,18 @@ from pathlib import Path
 from planner.checks.csv_io import TrajectoryFileError, read_trajectory_csv
 from planner.errors import PlannerError
 
-TRAJECTORY_TASKS = ("free", "line", "bug2")
-
 
 def _setup(problem_path: Path):
-    """Robot, limits, payload and motion of a problem file (PlannerError if it has none)."""
-    from planner.problem import limits_for, load_problem
-    from planner.solve import build_motion
+    """The problem file and its :class:`~planner.tasks.base.Setup` (PlannerError if it has no trajectory)."""
+    from planner.problem import load_problem
+    from planner.setup import TRAJECTORY_TASKS, base_setup, with_input
 
     problem = load_problem(problem_path)
-    if problem.task.kind not in TRAJECTORY_TASKS:
+    setup = base_setup(problem)
+    if not setup.trajectory:
         raise PlannerError(f"{problem_path}: a {problem.task.kind} task has no trajectory to verify "
                            f"(trajectory tasks: {', '.join(TRAJECTORY_TASKS)})")
-    robot = problem.robot_model()
-    payload = robot.payload if problem.payload is None else problem.payload
-    return problem, robot, limits_for(problem, robot), payload, build_motion(problem, robot)
+    return problem, with_input(setup)
 
 
 def _ratio(name: str, value: float | None, judged: bool = True) -> str:
@@ -51,7 +48,8 @@ def run_verify(csv_path: str | Path, problem_path: str | Path, judge_jerk: bool 
             return 2
     try:
         traj = read_trajectory_csv(csv_path)
-        problem, robot, limits, payload, motion = _setup(problem_path)
+        problem, setup = _setup(problem_path)
+        robot, limits, payload, motion = setup.robot, setup.limits, setup.payload, setup.motion
         if traj.n_joints != robot.n_joints:
             raise TrajectoryFileError(csv_path, f"{traj.n_joints} joints, but {problem.robot} has {robot.n_joints}")
     except PlannerError as e:

@@ -1,0 +1,132 @@
+"""A problem worked out once (:class:`~planner.tasks.base.Setup`), and the one rule "the problem's
+value over the model's" for limits and payload.
+
+Every consumer (solve, outputs, plots, bench, ``planner verify``) reads the Setup instead of loading
+the robot and resolving limits again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from planner.errors import PathError
+from planner.limits import Limits, TaskLimits
+from planner.robot.chain import Payload
+from planner.robot.interface import SerialArm
+from planner.robot.serial import payload_of
+from planner.tasks.base import Pillar, Setup
+
+if TYPE_CHECKING:  # the problem layer: problem.py re-exports limits_for and task_limits_for from here
+    from planner.problem import Problem
+
+
+def task_limits_for(problem: Problem) -> TaskLimits:
+    """The problem's tool speed, tool acceleration and liquid tilt limits, the container axis normalised."""
+    lim = problem.limits
+    axis = np.array(getattr(problem.task, "container_axis", None) or [0.0, 0.0, 1.0], float)
+    return TaskLimits(lim.tool_speed, lim.tool_acceleration, lim.liquid_tilt, axis / np.linalg.norm(axis))
+
+
+def limits_for(problem: Problem, robot: Any) -> Limits:
+    """The problem's limits over the model's, per joint (``torque: null`` switches the model's bound off)."""
+    lim = problem.limits
+    limits = Limits.from_robot(robot, task_limits_for(problem), velocity=lim.velocity,
+                               acceleration=lim.acceleration, jerk=lim.jerk, torque=lim.torque)
+    if "torque" in lim.model_fields_set and lim.torque is None:
+        limits = replace(limits, tau_max=None)
+    return limits
+
+
+def payload_for(problem: Problem, robot: Any) -> float | Payload:
+    """The problem's payload over the model's: a mass in [kg] stays a float, a mapping becomes a Payload."""
+    return robot.payload if problem.payload is None else payload_of(problem.payload)
+
+
+def pillars_of(problem: Problem) -> tuple[Pillar, ...]:
+    """The problem's obstacles as ((x, y), r) in [m]."""
+    return tuple(((float(o.cylinder.center[0]), float(o.cylinder.center[1])), float(o.cylinder.radius))
+                 for o in problem.obstacles)
+
+
+def base_setup(problem: Problem, robot: Any = None) -> Setup:
+    """The Setup without the task's input: robot (loaded once), limits, payload, obstacles.
+
+    Args:
+        problem: A loaded problem.
+        robot: The problem's robot if already loaded; default loaded from the problem.
+    """
+    robot = problem.robot_model() if robot is None else robot
+    serial = isinstance(robot, SerialArm)
+    return Setup(robot, problem.task, limits_for(problem, robot) if serial else None,
+                 payload_for(problem, robot) if serial else None, pillars_of(problem),
+                 trajectory=problem.task.kind in TRAJECTORY_TASKS)
+
+
+def build_setup(problem: Problem, robot: Any = None) -> Setup:
+    """Work a problem out once: :func:`base_setup` plus the task's motion or analysis input.
+
+    Raises:
+        PlannerError: the task's geometry cannot be built (unreachable, infeasible, invalid); the
+            caller maps it to a status.
+    """
+    return with_input(base_setup(problem, robot))
+
+
+def with_input(setup: Setup) -> Setup:
+    """``setup`` with the task's motion or analysis input built (raises as :func:`build_setup`)."""
+    return replace(setup, input=_build_motion(setup) if setup.trajectory else None)
+
+
+TRAJECTORY_TASKS = ("free", "line", "bug2")
+
+
+def _build_motion(setup: Setup):
+    """The task's geometry (:class:`~planner.paths.motion.Motion`)."""
+    from planner.paths.motion import free_motion, ik_waypoints, line_motion
+
+    task, robot = setup.task, setup.robot
+    if task.kind == "free" and not task.stop_at_waypoints:
+        raise PathError("free motion rests at every waypoint (joint-space corners are sharp); for a motion that "
+                        "does not stop, use kind: line with stop_at_waypoints: false and a blend_tolerance")
+    if task.kind == "free":
+        if task.joint_waypoints is not None:
+            return free_motion(robot, np.array(task.joint_waypoints, float))
+        P, tool, q_start = _cartesian_task(task, robot)
+        Q, _, notes = ik_waypoints(robot, P, task.tool_pitch, q_start=q_start, tool=tool)
+        motion = free_motion(robot, Q, P, tuple(notes))
+        if tool is not None:
+            motion = replace(motion, tool_rotation=tool.held_rotation, tool_axis=tool.axis)
+        return motion
+    if task.kind == "line":
+        P, tool, q_start = _cartesian_task(task, robot)
+        motion = line_motion(robot, P, task.tool_pitch, task.stop_at_waypoints, task.blend_tolerance, tool=tool,
+                             q_start=q_start)
+        if task.stop_at_waypoints and task.blend_tolerance is not None:
+            motion = replace(motion, notes=motion.notes + (
+                "blend_tolerance unused: stop_at_waypoints is true, so the arm rests at every waypoint",))
+        return motion
+    if task.kind == "bug2":
+        from planner.paths.bug2_motion import bug2_motion
+
+        P = np.array(task.waypoints, float)
+        return bug2_motion(robot, P[0], P[1], list(setup.obstacles), clearance=task.clearance, turn=task.turn,
+                           pitch=task.tool_pitch, roll=task.tool_roll)
+    raise ValueError(task.kind)
+
+
+def _cartesian_task(task, robot):
+    """Waypoint positions (k, 3), the :class:`~planner.paths.tool.ToolTask` (None: the Lynxmotion's pitch)
+    and the start configuration (None: the IK's own choice) of a Cartesian task."""
+    from planner.paths.tool import tool_task_for
+
+    rows = np.array(task.waypoints, float)
+    q_start = None if task.start_configuration is None else np.array(task.start_configuration, float)
+    tool = tool_task_for(task, robot, rows, robot.home if q_start is None else q_start)
+    return rows[:, :3], tool, q_start
+
+
+__all__ = ["Setup", "build_setup", "base_setup", "with_input", "limits_for", "task_limits_for", "payload_for",
+           "pillars_of"]
