@@ -198,7 +198,7 @@ def _report(args) -> int:
 
 
 def _workspace(args) -> int:
-    from planner.tasks_workspace import run_workspace
+    from planner.tasks.workspace import run_workspace
 
     out = Path(args.out)
     summary = run_workspace(args.robot, args.seed_ranges, out, args.samples)

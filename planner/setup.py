@@ -12,11 +12,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from planner.errors import PathError
 from planner.limits import Limits, TaskLimits
 from planner.robot.chain import Payload
 from planner.robot.interface import SerialArm
 from planner.robot.serial import payload_of
+from planner.tasks import kind_of
 from planner.tasks.base import Pillar, Setup
 
 if TYPE_CHECKING:  # the problem layer: problem.py re-exports limits_for and task_limits_for from here
@@ -62,7 +62,7 @@ def base_setup(problem: Problem, robot: Any = None) -> Setup:
     serial = isinstance(robot, SerialArm)
     return Setup(robot, problem.task, limits_for(problem, robot) if serial else None,
                  payload_for(problem, robot) if serial else None, pillars_of(problem),
-                 trajectory=problem.task.kind in TRAJECTORY_TASKS)
+                 trajectory=kind_of(problem.task).trajectory)
 
 
 def build_setup(problem: Problem, robot: Any = None) -> Setup:
@@ -77,55 +77,7 @@ def build_setup(problem: Problem, robot: Any = None) -> Setup:
 
 def with_input(setup: Setup) -> Setup:
     """``setup`` with the task's motion or analysis input built (raises as :func:`build_setup`)."""
-    return replace(setup, input=_build_motion(setup) if setup.trajectory else None)
-
-
-TRAJECTORY_TASKS = ("free", "line", "bug2")
-
-
-def _build_motion(setup: Setup):
-    """The task's geometry (:class:`~planner.paths.motion.Motion`)."""
-    from planner.paths.motion import free_motion, ik_waypoints, line_motion
-
-    task, robot = setup.task, setup.robot
-    if task.kind == "free" and not task.stop_at_waypoints:
-        raise PathError("free motion rests at every waypoint (joint-space corners are sharp); for a motion that "
-                        "does not stop, use kind: line with stop_at_waypoints: false and a blend_tolerance")
-    if task.kind == "free":
-        if task.joint_waypoints is not None:
-            return free_motion(robot, np.array(task.joint_waypoints, float))
-        P, tool, q_start = _cartesian_task(task, robot)
-        Q, _, notes = ik_waypoints(robot, P, task.tool_pitch, q_start=q_start, tool=tool)
-        motion = free_motion(robot, Q, P, tuple(notes))
-        if tool is not None:
-            motion = replace(motion, tool_rotation=tool.held_rotation, tool_axis=tool.axis)
-        return motion
-    if task.kind == "line":
-        P, tool, q_start = _cartesian_task(task, robot)
-        motion = line_motion(robot, P, task.tool_pitch, task.stop_at_waypoints, task.blend_tolerance, tool=tool,
-                             q_start=q_start)
-        if task.stop_at_waypoints and task.blend_tolerance is not None:
-            motion = replace(motion, notes=motion.notes + (
-                "blend_tolerance unused: stop_at_waypoints is true, so the arm rests at every waypoint",))
-        return motion
-    if task.kind == "bug2":
-        from planner.paths.bug2_motion import bug2_motion
-
-        P = np.array(task.waypoints, float)
-        return bug2_motion(robot, P[0], P[1], list(setup.obstacles), clearance=task.clearance, turn=task.turn,
-                           pitch=task.tool_pitch, roll=task.tool_roll)
-    raise ValueError(task.kind)
-
-
-def _cartesian_task(task, robot):
-    """Waypoint positions (k, 3), the :class:`~planner.paths.tool.ToolTask` (None: the Lynxmotion's pitch)
-    and the start configuration (None: the IK's own choice) of a Cartesian task."""
-    from planner.paths.tool import tool_task_for
-
-    rows = np.array(task.waypoints, float)
-    q_start = None if task.start_configuration is None else np.array(task.start_configuration, float)
-    tool = tool_task_for(task, robot, rows, robot.home if q_start is None else q_start)
-    return rows[:, :3], tool, q_start
+    return replace(setup, input=kind_of(setup.task).build(setup))
 
 
 __all__ = ["Setup", "build_setup", "base_setup", "with_input", "limits_for", "task_limits_for", "payload_for",

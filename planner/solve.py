@@ -10,12 +10,11 @@ from planner.errors import InfeasibleError, ObstacleError, PathError, Unreachabl
 from planner.paths.motion import Motion
 from planner.problem import Problem
 from planner.setup import base_setup, build_setup, with_input
+from planner.tasks import TRAJECTORY_TASKS, get_kind, kind_of
 from planner.tasks.base import Setup
 from planner.timing import PLANNERS, Status, get_planner
 from planner.trajectory import Trajectory
 from planner.verify import Report, verify
-
-TRAJECTORY_TASKS = ("free", "line", "bug2")
 
 
 @dataclass(frozen=True)
@@ -78,7 +77,7 @@ class SolveResult:
         if expected is None:  # a Problem always has one (default: feasible); None asks for nothing
             return True, ""
         def outcome(status: str) -> str:  # feasible: the older name of an analysis's computed
-            return "computed" if status == "feasible" and self.kind not in TRAJECTORY_TASKS else status
+            return "computed" if status == "feasible" and not get_kind(self.kind).trajectory else status
 
         wanted = outcome(expected.status)
         if outcome(self.status) != wanted:
@@ -100,12 +99,9 @@ class SolveResult:
         return min(d) if d else None
 
 
-def default_planners(problem: Problem, robot) -> list[str]:
+def default_planners(problem: Problem, robot=None) -> list[str]:
     """Every planner that applies to the task, baselines first."""
-    names = list(PLANNERS)
-    if problem.task.kind != "bug2" or problem.task.sensing_range is None:
-        names = [n for n in names if n != "ruckig_online"]
-    return names
+    return kind_of(problem.task).default_planners(problem.task, list(PLANNERS))
 
 
 def build_motion(problem: Problem, robot):
@@ -132,9 +128,7 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
     try:
         setup = with_input(setup)
         if not setup.trajectory:
-            from planner.analysis import run_analysis
-
-            status, message, extras = run_analysis(problem, setup.robot, out_dir)
+            status, message, extras = kind_of(problem.task).run(setup, out_dir)
             return SolveResult(problem.name, kind, status, message, {}, extras=extras,
                                solve_ms=(time.perf_counter() - t0) * 1e3, setup=setup)
     except (UnreachableError, UnreachableGoalError) as e:
@@ -151,8 +145,8 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
     names = planners or problem.planners or default_planners(problem, robot)
     options = problem.options.for_planners()
     options.setdefault("lspb", {}).setdefault("accel_factor", problem.baseline.accel_factor)
-    if problem.task.sensing_range is not None:
-        options.setdefault("ruckig_online", {})["sensing_range"] = problem.task.sensing_range
+    for name, given in kind_of(problem.task).planner_options(problem.task).items():
+        options.setdefault(name, {}).update(given)
     ctx = setup.context(problem.baseline.segment_time, options)
     outcomes = {}
     for name in names:
@@ -192,4 +186,4 @@ def _why(o: PlannerOutcome) -> str:
     return o.message or o.status.value
 
 
-__all__ = ["solve", "SolveResult", "PlannerOutcome", "build_motion"]
+__all__ = ["solve", "SolveResult", "PlannerOutcome", "build_motion", "TRAJECTORY_TASKS"]

@@ -79,28 +79,102 @@ def validate(model: type[BaseModel], data: Any, path: Path, lines: dict[tuple, i
     try:
         return model.model_validate(data, context=context)
     except ValidationError as e:
-        errors = e.errors()
-        first, loc = _most_specific(errors)
-        if first["type"] == "missing":  # a required field mistyped is also an unknown one: name the typo
-            typo = [err for err in errors if err["type"] == "extra_forbidden" and tuple(err["loc"][:-1]) == loc[:-1]]
-            if typo:
-                first, loc = typo[0], tuple(typo[0]["loc"])
-        field = ".".join(_key_text(x) for x in loc).replace(".[", "[")
-        msg = first["msg"]
-        if msg.startswith("Value error, "):
-            msg = msg[len("Value error, "):]
-        if first["type"] not in ("missing", "extra_forbidden") and "input" in first and not isinstance(
-            first["input"], (dict, list)
-        ):
-            if "got" not in msg:
-                msg = f"{msg}, got {first['input']!r}"
-        if first["type"] == "extra_forbidden":
-            allowed = _allowed_keys(model, loc[:-1])
-            hint = _did_you_mean(str(loc[-1]), allowed)
-            msg = "unknown field" + hint + (f"{' ' if hint else '; '}allowed: {', '.join(allowed)}" if allowed else "")
-        elif first["type"] == "literal_error" and isinstance(first.get("input"), str):
-            msg += _did_you_mean(first["input"], re.findall(r"'([^']*)'", first.get("ctx", {}).get("expected", "")))
+        field, msg, loc = _explain(model, e.errors())
         raise error(str(path), field, msg, line_of(lines, loc)) from None
+
+
+def _explain(model: type[BaseModel], errors: Sequence[Mapping[str, Any]]) -> tuple[str, str, tuple]:
+    """The dotted field, the message and the location (for the line) of the error that says most."""
+    errors = [_untagged(model, err) for err in errors]
+    first, loc = _most_specific(errors)
+    if first["type"] == "missing":  # a required field mistyped is also an unknown one: name the typo
+        typo = [err for err in errors if err["type"] == "extra_forbidden" and _loc_of(err)[:-1] == loc[:-1]]
+        if typo:
+            first, loc = typo[0], _loc_of(typo[0])
+    msg = first["msg"]
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+    if first["type"] in ("union_tag_invalid", "union_tag_not_found"):
+        msg, loc = _tag_message(first, loc)
+    elif first["type"] not in ("missing", "extra_forbidden") and "input" in first and not isinstance(
+        first["input"], (dict, list)
+    ):
+        if "got" not in msg:
+            msg = f"{msg}, got {first['input']!r}"
+    if first["type"] == "extra_forbidden":
+        msg = _unknown_field(model, loc, first.get("tags", {}))
+    elif first["type"] == "literal_error" and isinstance(first.get("input"), str):
+        msg += _did_you_mean(first["input"], re.findall(r"'([^']*)'", first.get("ctx", {}).get("expected", "")))
+    field = ".".join(_key_text(x) for x in loc).replace(".[", "[")
+    return field, msg, loc
+
+
+def _untagged(model: type[BaseModel], err: Mapping[str, Any]) -> dict:
+    """``err`` with a discriminated union's tag taken out of its location (``task.line.waypoint`` ->
+    ``task.waypoint``); ``tags`` holds, for the last such union, each member model by its tag."""
+    out = dict(err)
+    loc, clean, tags = tuple(err["loc"]), [], {}
+    m: Any = model
+    i = 0
+    while i < len(loc):
+        k = loc[i]
+        clean.append(k)
+        i += 1
+        f = m.model_fields.get(k) if isinstance(m, type) and issubclass(m, BaseModel) and isinstance(k, str) else None
+        if f is None:
+            m = None
+            continue
+        members = _tagged_members(f)
+        if members and i < len(loc) and loc[i] in members:
+            tags = {"members": members, "tag": loc[i], "depth": len(clean)}
+            m = members[loc[i]]
+            i += 1
+        else:
+            m = _model_in(f.annotation)
+    out["loc"] = tuple(clean)
+    out["tags"] = tags if tags and tags["depth"] == len(clean) - 1 else {}  # the error is in the member itself
+    return out
+
+
+def _tagged_members(f: Any) -> dict[str, type[BaseModel]]:
+    """The members of a discriminated-union field by their tag ({} for any other field)."""
+    key = f.discriminator
+    if not isinstance(key, str):
+        return {}
+    out = {}
+    for member in getattr(f.annotation, "__args__", ()) or ():
+        tag = getattr(member.model_fields.get(key), "annotation", None)
+        for value in getattr(tag, "__args__", ()) or ():
+            out[value] = member
+    return out
+
+
+def _tag_message(err: Mapping[str, Any], loc: tuple) -> tuple[str, tuple]:
+    """A missing or unknown ``kind`` (a discriminated union's tag), worded as a Literal's error."""
+    key = str(err.get("ctx", {}).get("discriminator", "")).strip("'")
+    tags = re.findall(r"'([^']*)'", err.get("ctx", {}).get("expected_tags", ""))
+    given = err.get("input", {}).get(key) if isinstance(err.get("input"), dict) else None
+    if not tags:  # not_found carries no expected tags: the input had none
+        return f"Field required (the {key} of the section)", loc + (key,)
+    choices = ", ".join(f"'{t}'" for t in tags[:-1]) + f" or '{tags[-1]}'" if len(tags) > 1 else f"'{tags[0]}'"
+    msg = f"Input should be {choices}, got {given!r}"
+    if isinstance(given, str):
+        msg += _did_you_mean(given, tags)
+    return msg, loc + (key,)
+
+
+def _unknown_field(model: type[BaseModel], loc: tuple, tags: Mapping[str, Any]) -> str:
+    """``unknown field`` with the closest allowed one or, for a field another kind of the section
+    takes (``clearance`` on a workspace task), the kinds that take it; and the allowed fields."""
+    allowed = _allowed_keys(model, loc[:-1], tags)
+    name = str(loc[-1])
+    others = [tag for tag, m in tags.get("members", {}).items() if tag != tags.get("tag") and name in m.model_fields]
+    if others:
+        shown = ", ".join(others[:-1]) + f" and {others[-1]}" if len(others) > 1 else others[0]
+        hint = f"applies to {shown} tasks, not to {tags['tag']}"
+        return hint + (f"; allowed: {', '.join(allowed)}" if allowed else "")
+    hint = _did_you_mean(name, allowed)
+    return "unknown field" + hint + (f"{' ' if hint else '; '}allowed: {', '.join(allowed)}" if allowed else "")
 
 
 def _did_you_mean(word: str, choices: list[str]) -> str:
@@ -117,6 +191,11 @@ def _key_text(x: Any) -> str:
     return x if x and x.isprintable() and x.strip() == x else repr(x)
 
 
+def _loc_of(err: Mapping[str, Any]) -> tuple:
+    loc = tuple(x for x in err["loc"] if not (isinstance(x, str) and x.startswith("function-")))
+    return _strip_union_tags(loc)
+
+
 def _most_specific(errors: Sequence[Mapping[str, Any]]) -> tuple[Mapping[str, Any], tuple]:
     """The first error and its location, or a deeper one at the same place.
 
@@ -124,13 +203,9 @@ def _most_specific(errors: Sequence[Mapping[str, Any]]) -> tuple[Mapping[str, An
     member's "not a number" comes first, but the list member's ``[1]: must be positive`` is the
     one that says what is wrong.
     """
-    def loc_of(err: Mapping[str, Any]) -> tuple:
-        loc = tuple(x for x in err["loc"] if not (isinstance(x, str) and x.startswith("function-")))
-        return _strip_union_tags(loc)
-
-    best, best_loc = errors[0], loc_of(errors[0])
+    best, best_loc = errors[0], _loc_of(errors[0])
     for err in errors[1:]:
-        loc = loc_of(err)
+        loc = _loc_of(err)
         if len(loc) > len(best_loc) and loc[:len(best_loc)] == best_loc:
             best, best_loc = err, loc
     return best, best_loc
@@ -158,8 +233,10 @@ def _model_names(cls: type) -> set[str]:
     return out
 
 
-def _allowed_keys(model: type[BaseModel], loc: tuple) -> list[str]:
+def _allowed_keys(model: type[BaseModel], loc: tuple, tags: Mapping[str, Any] | None = None) -> list[str]:
     m: Any = model
+    if tags and tags.get("members"):  # the fields of the union member the tag chose
+        return list(tags["members"][tags["tag"]].model_fields)
     for k in loc:
         if isinstance(k, int) or not (isinstance(m, type) and issubclass(m, BaseModel)):
             continue

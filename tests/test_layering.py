@@ -21,12 +21,13 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("robot", ("planner.robot",)),
     ("paths", ("planner.paths",)),
     ("timing", ("planner.timing",)),
-    ("tasks", ("planner.tasks",)),
-    ("problem", ("planner.problem", "planner.setup", "planner.precheck")),
     ("verify", ("planner.verify", "planner.verify_task", "planner.checks")),
+    ("plot", ("planner.plot",)),
+    # The task kinds: schemas, checks, builders and analyses (the workspaces draw their figures).
+    ("tasks", ("planner.tasks", "planner.tasks_parallel", "planner.tasks_workspace")),
+    ("problem", ("planner.problem", "planner.setup", "planner.precheck")),
     # The package root (exactly "planner") re-exports load_problem, load_robot, solve and verify.
-    ("results", ("planner.solve", "planner.analysis", "planner.tasks_parallel", "planner.tasks_workspace",
-                 "planner.outputs", "planner.report", "planner.plot", "planner.checks.command", "planner")),
+    ("results", ("planner.solve", "planner.outputs", "planner.report", "planner.checks.command", "planner")),
     ("batch", ("planner.batch",)),
     ("bench", ("planner.bench",)),
     ("cli", ("planner.cli",)),

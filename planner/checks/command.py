@@ -17,7 +17,8 @@ from planner.errors import PlannerError
 def _setup(problem_path: Path):
     """The problem file and its :class:`~planner.tasks.base.Setup` (PlannerError if it has no trajectory)."""
     from planner.problem import load_problem
-    from planner.setup import TRAJECTORY_TASKS, base_setup, with_input
+    from planner.setup import base_setup, with_input
+    from planner.tasks import TRAJECTORY_TASKS
 
     problem = load_problem(problem_path)
     setup = base_setup(problem)
