@@ -8,7 +8,7 @@ from typing import Literal
 import numpy as np
 from pydantic import model_validator
 
-from planner.paths.bug2_motion import bug2_motion
+from planner.bug2.motion import bug2_motion
 from planner.paths.motion import Motion
 from planner.tasks.base import Fail, Setup
 from planner.tasks.fields import NonNeg, Positive
