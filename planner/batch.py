@@ -13,7 +13,6 @@ import shutil
 import signal
 import threading
 import time
-import traceback
 from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -23,6 +22,7 @@ from pathlib import Path
 from planner.deadline import Timeout, deadline
 from planner.errors import PlannerError, ProblemFileError
 from planner.problem import load_problem, problem_paths
+from planner.status import Status, failure
 
 SCHEDULER_TIMEOUT = 10  # [s] to connect to a dask scheduler
 
@@ -64,9 +64,11 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
     # Written into a hidden staging folder, renamed into place once complete: an interrupted or
     # timed-out problem leaves no half-written folder (and an older complete one stays).
     stage = None if out is None else stage_folder(Path(out), problem.name)
-    use_alarm = timeout and threading.current_thread() is threading.main_thread() and hasattr(signal, "SIGALRM")
+    main = threading.current_thread() is threading.main_thread() and hasattr(signal, "SIGALRM")
+    alarm_s = timeout if timeout and main else None  # [s] the alarm, or None (no limit, or not the main thread)
+    use_alarm = alarm_s is not None
     alarm = {"armed": True, "fired": False}
-    if use_alarm:
+    if alarm_s is not None:
         def _raise(signum, frame):
             if alarm["armed"]:
                 alarm["fired"] = True
@@ -75,7 +77,7 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
         old = signal.signal(signal.SIGALRM, _raise)
         # Repeating: a back-end that turns the alarm's exception into its own error (SWIG's
         # argument conversion in CasADi does) meets the next one; ``fired`` decides the verdict.
-        signal.setitimer(signal.ITIMER_REAL, timeout, 0.05)
+        signal.setitimer(signal.ITIMER_REAL, alarm_s, 0.05)
     try:
         # Without the alarm (a dask worker's thread), the solver's loops check the deadline themselves.
         with deadline(None if use_alarm else timeout):
@@ -83,7 +85,7 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
             # they draw none (their summary still reaches result.json).
             result = solve(problem, planners, out_dir=stage if plots else None)
             rows = rows_for(result, problem.expected)
-            if out is not None and not alarm["fired"]:  # a timed-out problem must not look complete to --resume
+            if out is not None and stage is not None and not alarm["fired"]:  # timed out: not complete to --resume
                 write_problem_outputs(problem, result, rows, Path(out), plots=plots, planners=planners,
                                       compress=compress, folder=stage)
                 commit_folder(stage, Path(out) / problem.name)
@@ -100,13 +102,13 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
         if stage is not None and stage.exists():  # not committed: timed out or failed
             shutil.rmtree(stage, ignore_errors=True)
     if alarm["fired"]:
-        return _failure_row(problem.name, "timeout", f"timed out after {timeout:g} s", problem)
+        return _failure_row(problem.name, Status.TIMEOUT, f"timed out after {timeout:g} s", problem)
     met, why = result.met_expected(problem.expected)
     return {"name": problem.name, "rows": rows, "met": met, "why": why, "status": result.status,
             "expected": problem.expected.status}
 
 
-def _failure_row(name: str, status: str, message: str, problem=None) -> dict:
+def _failure_row(name: str, status: Status, message: str, problem=None) -> dict:
     exp = problem.expected.status if problem is not None and problem.expected is not None else ""
     row = {"problem": name, "planner": "", "status": status, "feasible": False, "expected": exp,
            "met_expected": False, "message": message}
@@ -207,7 +209,7 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
             rows = completed_rows(Path(out) / problem.name, f, planners)
             if rows is not None:
                 _collect(batch, {"name": problem.name, "rows": rows, "met": all(r.get("met_expected") for r in rows),
-                                 "why": "", "status": "resumed"})
+                                 "why": "", "status": Status.RESUMED})
                 if progress:
                     progress(str(f), {"status": "skipped (complete)"})
                 continue
@@ -220,8 +222,8 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
         executor, close = make_executor(workers, scheduler)
     try:
         if executor is None:
-            for f in todo:
-                _finish(batch, f, _guarded(f, *args), progress)
+            for path in todo:
+                _finish(batch, path, _guarded(path, *args), progress)
         else:
             _run_on(executor, todo, args, batch, progress, workers, rebuild=own and not scheduler)
     except KeyboardInterrupt:  # Ctrl-C: stop now, keep what finished; the caller writes the summary
@@ -243,16 +245,10 @@ def _guarded(path: str, *args) -> dict:
     try:
         return solve_file(path, *args)
     except Timeout:  # the alarm struck after solve_file's own handler (while it was switching the alarm off)
-        return _failure_row(Path(path).stem, "timeout", f"timed out after {args[2]:g} s")
-    except PlannerError as e:
-        return _failure_row(Path(path).stem, "failed", str(e))
-    except Exception as e:  # a bug in one problem must not stop the batch
-        return _failure_row(Path(path).stem, "error", f"{type(e).__name__}: {e} ({_where(e)})")
-
-
-def _where(e: Exception) -> str:
-    tb = traceback.extract_tb(e.__traceback__)
-    return f"{tb[-1].filename}:{tb[-1].lineno}" if tb else ""
+        return _failure_row(Path(path).stem, Status.TIMEOUT, f"timed out after {args[2]:g} s")
+    except Exception as e:  # one problem's failure (a bug, or our error outside solve) must not stop the batch
+        status, message, _ = failure(e)
+        return _failure_row(Path(path).stem, status, message)
 
 
 def _run_on(executor: Executor, todo: list[str], args: tuple, batch: BatchResult, progress, workers: int,
@@ -290,11 +286,11 @@ def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: Batc
             except BrokenProcessPool:
                 broken.append(f)
             except Exception as e:  # the executor itself failed on this task (e.g. a dask worker died)
-                _finish(batch, f, _failure_row(Path(f).stem, "error", f"worker failed: {type(e).__name__}: {e}"),
+                _finish(batch, f, _failure_row(Path(f).stem, Status.ERROR, f"worker failed: {type(e).__name__}: {e}"),
                         progress)
         if broken and not rebuild:  # not our pool: what it lost is reported, never dropped
             for f in broken:
-                _finish(batch, f, _failure_row(Path(f).stem, "error", "a worker process died"), progress)
+                _finish(batch, f, _failure_row(Path(f).stem, Status.ERROR, "a worker process died"), progress)
         if broken and rebuild:
             # Every task still in the broken pool is lost with it: collect them, rebuild, resubmit once.
             for fut in list(pending):
@@ -306,7 +302,8 @@ def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: Batc
                 try:
                     _finish(batch, f, executor.submit(_guarded, f, *args).result(), progress)
                 except BrokenProcessPool:
-                    _finish(batch, f, _failure_row(Path(f).stem, "error", "the worker process died (twice)"), progress)
+                    _finish(batch, f, _failure_row(Path(f).stem, Status.ERROR, "the worker process died (twice)"),
+                            progress)
                     executor = fresh()
             for f in [f for f in broken if f not in retried]:
                 retried.add(f)

@@ -6,13 +6,13 @@ import time
 from dataclasses import dataclass, field
 
 from planner import deadline
-from planner.errors import InfeasibleError, ObstacleError, PathError, UnreachableError, UnreachableGoalError
 from planner.paths.motion import Motion
 from planner.problem import Problem
 from planner.setup import base_setup, build_setup, with_input
+from planner.status import Status, failure
 from planner.tasks import TRAJECTORY_TASKS, get_kind, kind_of
 from planner.tasks.base import Setup
-from planner.timing import PLANNERS, Status, get_planner
+from planner.timing import PLANNERS, get_planner
 from planner.trajectory import Trajectory
 from planner.verify import Report, verify
 
@@ -49,17 +49,19 @@ class SolveResult:
 
     Attributes:
         status: ``feasible`` (some planner's trajectory passed the verifier), ``computed`` (an
-            analysis task ran), ``unreachable``, ``infeasible`` or ``invalid``.
+            analysis task ran), ``unreachable``, ``infeasible``, ``invalid``, ``failed`` (another of
+            our errors) or ``error`` (an unexpected exception; its traceback is in ``extras``).
         outcomes: Per planner, in the order run (baselines first).
         baseline_s: Duration of the 2 s-per-segment baselines in [s], or None.
         extras: Task detail: notes, key configurations, analysis tables.
         setup: The problem worked out (robot, limits, payload, obstacles, motion); its input is None
-            when the task's geometry could not be built (the status says why).
+            when the task's geometry could not be built (the status says why), the whole Setup None
+            when the robot itself could not be loaded.
     """
 
     problem: str
     kind: str
-    status: str
+    status: Status
     message: str
     outcomes: dict
     baseline_s: float | None = None
@@ -120,32 +122,35 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
         out_dir: Where analysis tasks (workspaces) write their figures; None writes nothing.
 
     Returns:
-        A :class:`SolveResult`; failures are statuses, never exceptions (except programming errors).
+        A :class:`SolveResult`. Failures are statuses, never exceptions: any exception becomes the
+        status :func:`planner.status.failure` gives it (an unexpected one ``error``, its traceback
+        in ``extras["traceback"]``). Only a :class:`~planner.deadline.Timeout` or a
+        ``KeyboardInterrupt`` passes through (neither is an ``Exception``).
     """
     t0 = time.perf_counter()
-    kind = problem.task.kind
-    setup = base_setup(problem)
+    setup: Setup | None = None
     try:
-        setup = with_input(setup)
-        if not setup.trajectory:
-            status, message, extras = kind_of(problem.task).run(setup, out_dir)
-            return SolveResult(problem.name, kind, status, message, {}, extras=extras,
-                               solve_ms=(time.perf_counter() - t0) * 1e3, setup=setup)
-    except (UnreachableError, UnreachableGoalError) as e:
-        return SolveResult(problem.name, kind, "unreachable", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3,
-                           setup=setup)
-    except ObstacleError as e:
-        return SolveResult(problem.name, kind, "invalid", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3,
-                           setup=setup)
-    except (PathError, InfeasibleError) as e:
-        return SolveResult(problem.name, kind, "infeasible", str(e), {}, solve_ms=(time.perf_counter() - t0) * 1e3,
-                           setup=setup)
+        setup = base_setup(problem)
+        return _solve(problem, setup, planners, dt, out_dir, t0)
+    except Exception as e:  # the base Setup (robot, limits) still reaches the outputs
+        status, message, extras = failure(e)
+        return SolveResult(problem.name, problem.task.kind, status, message, {}, extras=extras,
+                           solve_ms=(time.perf_counter() - t0) * 1e3, setup=setup)
 
+
+def _solve(problem: Problem, setup: Setup, planners: list[str] | None, dt: float, out_dir,
+           t0: float) -> SolveResult:
+    kind = kind_of(problem.task)
+    setup = with_input(setup)
+    if not kind.trajectory:
+        verdict, note, details = kind.run(setup, out_dir)
+        return SolveResult(problem.name, kind.name, Status(verdict), note, {}, extras=details,
+                           solve_ms=(time.perf_counter() - t0) * 1e3, setup=setup)
     robot, motion = setup.robot, setup.motion
     names = planners or problem.planners or default_planners(problem, robot)
     options = problem.options.for_planners()
     options.setdefault("lspb", {}).setdefault("accel_factor", problem.baseline.accel_factor)
-    for name, given in kind_of(problem.task).planner_options(problem.task).items():
+    for name, given in kind.planner_options(problem.task).items():
         options.setdefault(name, {}).update(given)
     ctx = setup.context(problem.baseline.segment_time, options)
     outcomes = {}
@@ -167,16 +172,16 @@ def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
     n_seg = len(motion.joint_waypoints) - 1
     baseline_s = problem.baseline.segment_time * n_seg
     if any(o.feasible for o in outcomes.values()):
-        status, message = "feasible", "; ".join(motion.notes)
+        status, message = Status.FEASIBLE, "; ".join(motion.notes)
     else:
         from planner.report import common_message
 
-        status = "infeasible"
+        status = Status.INFEASIBLE
         tried = [o for o in outcomes.values() if o.status != Status.NOT_APPLICABLE]
         shared = common_message([_why(o) for o in tried])
         message = f"every planner: {shared}" if shared else "; ".join(f"{o.planner}: {_why(o)}" for o in tried)
     extras = {"notes": list(motion.notes), "key_configurations": motion.key_configurations}
-    return SolveResult(problem.name, kind, status, message, outcomes, baseline_s, extras,
+    return SolveResult(problem.name, kind.name, status, message, outcomes, baseline_s, extras,
                        (time.perf_counter() - t0) * 1e3, setup)
 
 

@@ -11,11 +11,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from planner.limits import Limits
 from planner.timing import PlanContext
+
+if TYPE_CHECKING:
+    from planner.paths.motion import Motion
+    from planner.robot.chain import Payload
+    from planner.robot.serial import SerialRobot
 
 PROBLEMS_DIR = Path(__file__).resolve().parents[2] / "problems"
 M_PROBLEMS = ("m_free", "m_line", "m_line_blend", "m_line_torque")
@@ -35,16 +41,16 @@ class Case:
         robot: The serial robot.
         motion: The geometry (:class:`~planner.paths.motion.Motion`).
         limits: Joint limits; ``tau_max`` set on torque cases.
-        payload: Payload in [kg].
+        payload: A mass in [kg] at the tool point, or a :class:`~planner.robot.chain.Payload`.
         segment_time: Baseline time per segment in [s].
     """
 
     name: str
     kind: str
-    robot: object
-    motion: object
+    robot: SerialRobot
+    motion: Motion
     limits: Limits
-    payload: float
+    payload: float | Payload
     segment_time: float = 2.0
 
     @property
@@ -63,8 +69,8 @@ def m_cases() -> list[Case]:
     out = []
     for name in M_PROBLEMS:
         problem = load_problem(PROBLEMS_DIR / f"{name}.yaml")
-        s = build_setup(problem)
-        out.append(Case(name, "m", s.robot, s.motion, s.limits, s.payload, problem.baseline.segment_time))
+        c = build_setup(problem).context()
+        out.append(Case(name, "m", c.robot, c.motion, c.limits, c.payload, problem.baseline.segment_time))
     return out
 
 

@@ -49,8 +49,11 @@ def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
         if not f.exists():
             continue
         problem = planner.load_problem(f)
-        setup = build_setup(problem)
-        robot, motion, lim, payload = setup.robot, setup.motion, setup.limits, setup.payload
+        ctx = build_setup(problem).context()
+        robot, motion, lim, payload = ctx.robot, ctx.motion, ctx.limits, ctx.payload
+        task = lim.task
+        if task is None:  # every problem of PROBLEMS sets task-space limits
+            continue
         free_lim = dataclasses.replace(lim, task=None)
         for name in planners:
             p = get_planner(name)
@@ -59,7 +62,7 @@ def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
             if ours.trajectory is None or free.trajectory is None:
                 continue
             t0 = time.perf_counter()
-            k = max(segment_time_scale(s, robot, lim.task) for s in free.trajectory.segments)
+            k = max(segment_time_scale(s, robot, task) for s in free.trajectory.segments)
             scale_ms = (time.perf_counter() - t0) * 1e3
             slowed = k * free.trajectory.duration
             rep = verify(ours.trajectory, robot, lim, payload, motion, judge_jerk=ours.claims_jerk, judge_path=True)
@@ -73,12 +76,13 @@ def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
                     "unconstrained solve + finding k"),
                 Row("task_space", case, name, "unconstrained_solve_ms", free_ms),
                 Row("task_space", case, name, "feasible", float(rep.feasible)),
-                Row("task_space", case, name, "unconstrained_tilt_deg", free_rep.max_tilt_deg),
             ]
+            if free_rep.max_tilt_deg is not None:
+                rows.append(Row("task_space", case, name, "unconstrained_tilt_deg", free_rep.max_tilt_deg))
             for metric in ("max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio", "max_tilt_deg"):
                 if getattr(rep, metric) is not None:
                     rows.append(Row("task_space", case, name, metric, getattr(rep, metric)))
-            if name == "toppra" and lim.task.liquid_tilt is not None:
+            if name == "toppra" and task.liquid_tilt is not None:
                 rows += _drake_rows(case, robot, motion, lim, payload, d, ours_ms)
             if name == "toppra":
                 fine = p.plan(PlanContext(robot, motion, lim, payload, options={"toppra": {"polygon": FINE_POLYGON}}))
@@ -137,9 +141,11 @@ def _drake_rows(case, robot, motion, lim, payload, ours_s: float, ours_ms: float
         return []
     d, ms, share, tilt = best
     method = f"Drake Toppra, box (a_z >= -{share:g} g)"
-    return [Row("task_space", case, method, "duration_s", d, ratio(d, ours_s), "toppra (ours)"),
-            Row("task_space", case, method, "solve_ms", ms, ratio(ms, ours_ms), "toppra (ours)"),
-            Row("task_space", case, method, "max_tilt_ratio", tilt)]
+    rows = [Row("task_space", case, method, "duration_s", d, ratio(d, ours_s), "toppra (ours)"),
+            Row("task_space", case, method, "solve_ms", ms, ratio(ms, ours_ms), "toppra (ours)")]
+    if tilt is not None:
+        rows.append(Row("task_space", case, method, "max_tilt_ratio", tilt))
+    return rows
 
 
 def task_space_section(rows: list[Row]) -> str:
