@@ -8,7 +8,8 @@ from typing import Any, Literal
 import numpy as np
 from pydantic import model_validator
 
-from planner.paths.motion import Motion, free_motion, ik_waypoints
+from planner.paths import motion as paths
+from planner.paths.motion import Motion
 from planner.tasks import findings
 from planner.tasks.base import Fail, Setup
 from planner.tasks.fields import Finite
@@ -63,10 +64,10 @@ class Free(ToolKind):
     def build(self, setup: Setup) -> Motion:
         task, robot = setup.task, setup.robot
         if task.joint_waypoints is not None:
-            return free_motion(robot, np.array(task.joint_waypoints, float))
+            return paths.free_motion(robot, np.array(task.joint_waypoints, float))
         P, tool, q_start = cartesian_task(task, robot)
-        Q, _, notes = ik_waypoints(robot, P, task.tool_pitch, q_start=q_start, tool=tool)
-        motion = free_motion(robot, Q, P, tuple(notes))
+        Q, _, notes = paths.ik_waypoints(robot, P, task.tool_pitch, q_start=q_start, tool=tool)
+        motion = paths.free_motion(robot, Q, P, tuple(notes))
         if tool is not None:
             motion = replace(motion, tool_rotation=tool.held_rotation, tool_axis=tool.axis)
         return motion

@@ -8,7 +8,8 @@ from typing import Literal
 import numpy as np
 from pydantic import model_validator
 
-from planner.paths.motion import Motion, line_motion
+from planner.paths import motion as paths
+from planner.paths.motion import Motion
 from planner.tasks import findings
 from planner.tasks.base import Fail, Setup
 from planner.tasks.fields import Positive
@@ -50,7 +51,7 @@ class Line(ToolKind):
     def build(self, setup: Setup) -> Motion:
         task = setup.task
         P, tool, q_start = cartesian_task(task, setup.robot)
-        motion = line_motion(setup.robot, P, task.tool_pitch, task.stop_at_waypoints, task.blend_tolerance,
+        motion = paths.line_motion(setup.robot, P, task.tool_pitch, task.stop_at_waypoints, task.blend_tolerance,
                              tool=tool, q_start=q_start)
         if task.stop_at_waypoints and task.blend_tolerance is not None:
             motion = replace(motion, notes=motion.notes + (
