@@ -22,11 +22,13 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     # Bug2 sits with the paths; its online executor runs a timing controller and sits with the planners.
     ("paths", ("planner.paths", "planner.bug2")),
     ("timing", ("planner.timing", "planner.bug2.online")),
-    ("problem", ("planner.problem", "planner.precheck")),
     ("verify", ("planner.verify", "planner.verify_task", "planner.checks")),
+    ("plot", ("planner.plot",)),
+    # The task kinds: schemas, checks, builders and analyses (the workspaces draw their figures).
+    ("tasks", ("planner.tasks", "planner.tasks_parallel", "planner.tasks_workspace")),
+    ("problem", ("planner.problem", "planner.setup", "planner.precheck")),
     # The package root (exactly "planner") re-exports load_problem, load_robot, solve and verify.
-    ("results", ("planner.solve", "planner.analysis", "planner.tasks_parallel", "planner.tasks_workspace",
-                 "planner.outputs", "planner.report", "planner.plot", "planner.checks.command", "planner")),
+    ("results", ("planner.solve", "planner.outputs", "planner.report", "planner.checks.command", "planner")),
     ("batch", ("planner.batch", "planner.batch_figures", "planner.executors")),
     ("bench", ("planner.bench",)),
     ("cli", ("planner.cli",)),

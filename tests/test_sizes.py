@@ -11,9 +11,6 @@ PACKAGE = Path(__file__).resolve().parents[1] / "planner"
 MAX_MODULE_LINES = 400
 MAX_FUNCTION_LINES = 80
 
-PENDING = {"problem.py"}  # TEMPORARY: the Setup work splits it; the lead empties this once it is merged
-
-
 def _modules() -> list[Path]:
     return sorted(PACKAGE.rglob("*.py"))
 
@@ -45,7 +42,7 @@ def test_the_walk_sees_every_function():
     assert found == {"A.f": 5, "A.f.g": 2}
 
 
-@pytest.mark.parametrize("path", [p for p in _modules() if _name(p) not in PENDING], ids=_name)
+@pytest.mark.parametrize("path", _modules(), ids=_name)
 def test_module_and_functions_within_limits(path: Path):
     """The module has at most 400 lines and each of its functions at most 80."""
     text = path.read_text()

@@ -63,17 +63,14 @@ class Case:
 
 def m_cases() -> list[Case]:
     """The M problems, loaded and built the way ``planner solve`` does."""
-    from planner.problem import limits_for, load_problem
-    from planner.robot.serial import payload_of
-    from planner.solve import build_motion
+    from planner.problem import load_problem
+    from planner.setup import build_setup
 
     out = []
     for name in M_PROBLEMS:
         problem = load_problem(PROBLEMS_DIR / f"{name}.yaml")
-        robot = problem.robot_model()
-        payload = robot.payload if problem.payload is None else payload_of(problem.payload)
-        out.append(Case(name, "m", robot, build_motion(problem, robot), limits_for(problem, robot), payload,
-                        problem.baseline.segment_time))
+        c = build_setup(problem).context()
+        out.append(Case(name, "m", c.robot, c.motion, c.limits, c.payload, problem.baseline.segment_time))
     return out
 
 

@@ -37,9 +37,7 @@ def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
     """The section's rows for every problem of ``PROBLEMS`` that exists in ``problems_dir``."""
     import planner
     from planner.bench.cases import PROBLEMS_DIR
-    from planner.problem import limits_for
-    from planner.robot.serial import payload_of
-    from planner.solve import build_motion
+    from planner.setup import build_setup
     from planner.timing import PlanContext, get_planner
     from planner.timing.task_space import segment_time_scale
     from planner.verify import verify
@@ -51,10 +49,11 @@ def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
         if not f.exists():
             continue
         problem = planner.load_problem(f)
-        robot = problem.robot_model()
-        motion = build_motion(problem, robot)
-        lim = limits_for(problem, robot)
-        payload = robot.payload if problem.payload is None else payload_of(problem.payload)
+        ctx = build_setup(problem).context()
+        robot, motion, lim, payload = ctx.robot, ctx.motion, ctx.limits, ctx.payload
+        task = lim.task
+        if task is None:  # every problem of PROBLEMS sets task-space limits
+            continue
         free_lim = dataclasses.replace(lim, task=None)
         for name in planners:
             p = get_planner(name)
@@ -63,7 +62,7 @@ def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
             if ours.trajectory is None or free.trajectory is None:
                 continue
             t0 = time.perf_counter()
-            k = max(segment_time_scale(s, robot, lim.task) for s in free.trajectory.segments)
+            k = max(segment_time_scale(s, robot, task) for s in free.trajectory.segments)
             scale_ms = (time.perf_counter() - t0) * 1e3
             slowed = k * free.trajectory.duration
             rep = verify(ours.trajectory, robot, lim, payload, motion, judge_jerk=ours.claims_jerk, judge_path=True)
@@ -83,7 +82,7 @@ def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
             for metric in ("max_tool_speed_ratio", "max_tool_acc_ratio", "max_tilt_ratio", "max_tilt_deg"):
                 if getattr(rep, metric) is not None:
                     rows.append(Row("task_space", case, name, metric, getattr(rep, metric)))
-            if name == "toppra" and lim.task.liquid_tilt is not None:
+            if name == "toppra" and task.liquid_tilt is not None:
                 rows += _drake_rows(case, robot, motion, lim, payload, d, ours_ms)
             if name == "toppra":
                 fine = p.plan(PlanContext(robot, motion, lim, payload, options={"toppra": {"polygon": FINE_POLYGON}}))
