@@ -1,5 +1,5 @@
 """Serial-arm dynamics (CasADi Newton-Euler) against Pinocchio, built here from the model file, and
-against the seed's planar 3R numbers as corrected in SEED_NOTES.md (§6)."""
+against the seed's planar 3R numbers as corrected in docs/seed-errata.md (§6)."""
 
 from __future__ import annotations
 
@@ -143,7 +143,7 @@ def test_gravity_matches_pinocchio(name):
 
 
 def test_planar3r_seed_torques():
-    """Seed §6 state (q = 0, qd = 2 rad/s, qdd = 7 rad/s^2, 0.9 kg pint): the SEED_NOTES.md torques."""
+    """Seed §6 state (q = 0, qd = 2 rad/s, qdd = 7 rad/s^2, 0.9 kg pint): the docs/seed-errata.md torques."""
     robot = load_robot("planar3r")
     q, qd, qdd = np.zeros(3), np.full(3, 2.0), np.full(3, 7.0)
     np.testing.assert_allclose(robot.inverse_dynamics(q, qd, qdd), [97.867, 49.542, 11.903], rtol=0, atol=1e-3)

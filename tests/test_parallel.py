@@ -26,7 +26,7 @@ CENTROID = np.array([RB * math.sqrt(3) / 2, RB / 2])           # the seed's {B},
 
 
 def ref_platform(x, y, a):
-    """PP_i = C + R(a) (C->PP_i), C->PP_i = -r_p (cos(pi/6 + 2pi(i-1)/3), sin(...)) (SEED_NOTES)."""
+    """PP_i = C + R(a) (C->PP_i), C->PP_i = -r_p (cos(pi/6 + 2pi(i-1)/3), sin(...)) (docs/seed-errata.md)."""
     out = []
     for i in range(3):
         phi = math.pi / 6 + 2 * math.pi * i / 3

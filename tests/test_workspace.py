@@ -38,7 +38,7 @@ def test_seed_ranges_reach(seed_ws):
     r = np.linalg.norm(seed_ws.points - SHOULDER, axis=1)
     assert r.max() == pytest.approx(ext.max_reach)
     assert (ext.z[0], ext.z[1]) == pytest.approx((0.2 - REACH, 0.2 + REACH), abs=1e-9)
-    # SEED_NOTES: M point 1, (0, 0, 0.5), 0.3 m from the shoulder, is unreachable under these
+    # docs/seed-errata.md: M point 1, (0, 0, 0.5), 0.3 m from the shoulder, is unreachable under these
     # ranges (the elbow bends at most 90 deg, so the tool stays about 0.51 m away).
     assert ext.min_reach > 0.3
 

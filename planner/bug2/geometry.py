@@ -3,7 +3,7 @@
 The pieces a Bug2 path is made of (:class:`Line`, :class:`Arc`), the detours and key points the
 seed's §4.4 asks for, and :class:`Bug2Path`, evaluated at any arc length s in [m] with its
 derivatives. Line-circle intersections use the parametric m-line p(t) = m1 + t (m2 - m1), exact
-for vertical and horizontal lines (the seed's slope form is not; SEED_NOTES, "Bug2"). The
+for vertical and horizontal lines (the seed's slope form is not; docs/seed-errata.md, "Bug2"). The
 algorithm that builds a path is in :mod:`planner.bug2.plan`.
 """
 

@@ -6,7 +6,7 @@ split at its corners (hit, leave and pillar-switch points, where the tangent jum
 at each corner, since a sharp corner cannot be passed at speed. Each piece becomes a joint path by
 dense IK with branch continuity (:func:`~planner.paths.cartesian.joint_path`).
 
-Bug2 keeps only the tool clear. A floor-to-ceiling pillar can also hit the links (SEED_NOTES,
+Bug2 keeps only the tool clear. A floor-to-ceiling pillar can also hit the links (docs/seed-errata.md,
 "Bug2"): with the arm reaching out from its base, walking round the far side of a pillar puts the
 pillar between the base and the tool. With ``turn="auto"`` both directions are built and their
 whole-arm clearance computed at every IK sample, with capsules (one per pair of consecutive chain

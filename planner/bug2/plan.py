@@ -11,7 +11,7 @@ A pillar is a disc in the horizontal plane, inflated by the clearance. Overlappi
 obstacle: the boundary of their union is a closed chain of circular arcs joined at circle-circle
 intersections, walked arc by arc. Line-circle intersections use the parametric m-line
 p(t) = m1 + t (m2 - m1); the seed report's slope form (sec. 4.3.3) has a wrong linear coefficient
-and fails for vertical m-lines (SEED_NOTES, "Bug2").
+and fails for vertical m-lines (docs/seed-errata.md, "Bug2").
 
 The result is exact geometry, lines and arcs parameterised by arc length s in [m] (the pieces are
 in :mod:`planner.bug2.geometry`). Only the tool point is kept clear; the arm's links are

@@ -1,6 +1,6 @@
 """Analytic inverse kinematics of the Lynxmotion 5-DoF arm.
 
-Seed report §3 as corrected in SEED_NOTES.md: the wrist point is r_w = r + L3 sin(psi),
+Seed report §3 as corrected in docs/seed-errata.md: the wrist point is r_w = r + L3 sin(psi),
 z_w = z - d1 - L3 cos(psi) with psi = q2 + q3 + q4; q3 = +-acos(c3) and q2 = atan2(z_w, r_w) -
 atan2(L2 s3, L1 + L2 c3) (Craig §4.7, two-link planar arm).
 

@@ -1,6 +1,6 @@
 """The planar 3-RRR parallel robot of the seed report (§5): IK, FK, Jacobians, singularities.
 
-Geometry (seed §5.1, eq. 32-34, 36-46, with the platform vertices of SEED_NOTES.md): positions
+Geometry (seed §5.1, eq. 32-34, 36-46, with the platform vertices of docs/seed-errata.md): positions
 in [mm] in the frame of base vertex PB1 = (0, 0), PB2 = (r_b sqrt 3, 0), PB3 = (r_b sqrt 3 / 2,
 3 r_b / 2); the base centroid, the seed's frame {B} of eq. 39, is B = (r_b sqrt 3 / 2, r_b / 2).
 Leg i turns its proximal link to the absolute angle theta_i, so the elbow is

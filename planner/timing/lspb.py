@@ -1,6 +1,6 @@
 """``lspb``: linear segments with parabolic blends, rest-to-rest per segment (seed §4.1.1).
 
-Craig, *Introduction to Robotics*, §7.3 (eq. 7.16-7.19), correctly bracketed as in SEED_NOTES.md:
+Craig, *Introduction to Robotics*, §7.3 (eq. 7.16-7.19), correctly bracketed as in docs/seed-errata.md:
 for a move Delta = q_f - q_0 in time T with blend acceleration |qdd| >= 4 |Delta| / T^2,
 t_b = T/2 - sqrt(qdd^2 T^2 - 4 |qdd| |Delta|) / (2 |qdd|), the acceleration taking the sign of
 Delta. All joints share the segment time T (synchronised). The default blend acceleration is
