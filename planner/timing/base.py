@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -16,6 +16,10 @@ from planner.ppoly import PPoly
 from planner.robot.chain import Payload
 from planner.status import Status, failure
 from planner.trajectory import Trajectory
+
+if TYPE_CHECKING:  # annotations only: importing them here would load the path builders with every planner
+    from planner.paths.motion import Motion
+    from planner.robot.serial import SerialRobot
 
 
 @dataclass(frozen=True)
@@ -31,8 +35,8 @@ class PlanContext:
         options: Planner options by planner name (e.g. ``{"lspb": {"accel_factor": 1.5}}``).
     """
 
-    robot: Any
-    motion: Any
+    robot: SerialRobot
+    motion: Motion
     limits: Limits
     payload: float | Payload
     segment_time: float = 2.0
