@@ -231,13 +231,13 @@ def test_closed_form_reference_is_right():
 def test_working_set_gives_the_full_qps_solution():
     """A QP with 600 random 4-column rows, solved on a working set grown from the rows near the start, has the
     solution OSQP finds with every row (to its 1e-5 tolerance), and violates no row."""
-    from planner.timing.jerk_profile import _Rows
+    from planner.timing.jerk_profile import ConstraintRows
     from planner.timing.qp import solve_qp
 
     rng = np.random.default_rng(11)
     n, m = 24, 600
     cols = np.sort(np.array([rng.choice(n, 4, replace=False) for _ in range(m)]), axis=1)
-    rows = _Rows(cols, rng.normal(size=(m, 4)), -rng.uniform(0.1, 1.0, m), rng.uniform(0.1, 1.0, m))
+    rows = ConstraintRows(cols, rng.normal(size=(m, 4)), -rng.uniform(0.1, 1.0, m), rng.uniform(0.1, 1.0, m))
     diag, off = rng.uniform(0.5, 1.0, n), rng.uniform(-0.2, 0.2, n - 1)
     q = rng.normal(size=n) * 5  # the unconstrained optimum lies far outside: many rows bind
     P = jerk_scp._upper_band(diag, off)

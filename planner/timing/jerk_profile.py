@@ -39,22 +39,22 @@ from planner.timing.path_torque import torque_coefficients
 MARGIN = 5e-4        # relative margin on every limit inside the QPs
 
 
-class _Rows:
+class ConstraintRows:
     """Constraint rows lo <= sum_k vals[r, k] v[cols[r, k]] <= up, each on one interval's four unknowns."""
 
     def __init__(self, cols: np.ndarray, vals: np.ndarray, lo: np.ndarray, up: np.ndarray):
         self.cols, self.vals, self.lo, self.up = cols, vals, lo, up
 
     @staticmethod
-    def stack(parts: list[_Rows]) -> _Rows:
-        return _Rows(*(np.concatenate([getattr(p, k) for p in parts]) for k in ("cols", "vals", "lo", "up")))
+    def stack(parts: list[ConstraintRows]) -> ConstraintRows:
+        return ConstraintRows(*(np.concatenate([getattr(p, k) for p in parts]) for k in ("cols", "vals", "lo", "up")))
 
     def __matmul__(self, v: np.ndarray) -> np.ndarray:
         return np.einsum("rk,rk->r", self.vals, v[self.cols])
 
-    def take(self, keep: np.ndarray) -> _Rows:
+    def take(self, keep: np.ndarray) -> ConstraintRows:
         """The rows where ``keep`` (a mask or indices)."""
-        return _Rows(self.cols[keep], self.vals[keep], self.lo[keep], self.up[keep])
+        return ConstraintRows(self.cols[keep], self.vals[keep], self.lo[keep], self.up[keep])
 
     def slack(self, v: np.ndarray) -> np.ndarray:
         """Distance of each row to its nearer bound at v (negative: violated)."""
@@ -102,24 +102,24 @@ class JerkProfile:
         with np.errstate(divide="ignore"):
             xmax = np.min(np.where(np.abs(d1) > tiny, self.v_max**2 / d1**2, np.inf), axis=1)
         fin = np.isfinite(xmax)
-        rows.append(_Rows(self.p_cols[fin], self.p_x[fin] / xmax[fin, None], np.zeros(fin.sum()), np.ones(fin.sum())))
+        rows.append(ConstraintRows(self.p_cols[fin], self.p_x[fin] / xmax[fin, None], np.zeros(fin.sum()), np.ones(fin.sum())))
         one = np.ones(len(s_pts))
         for j in np.flatnonzero((np.abs(d1).max(0) + np.abs(d2).max(0)) > tiny).tolist():
             vals = (d2[:, j, None] * self.p_x + 0.5 * d1[:, j, None] * self.p_y) / self.a_max[j]
-            rows.append(_Rows(self.p_cols, vals, -one, one))
+            rows.append(ConstraintRows(self.p_cols, vals, -one, one))
         if self.tau_max is not None:
             a, b, c = torque_coefficients(robot, path, s_pts, payload)
             for j in range(a.shape[1]):
                 vals = (b[:, j, None] * self.p_x + 0.5 * a[:, j, None] * self.p_y) / self.tau_max[j]
-                rows.append(_Rows(self.p_cols, vals, (-self.tau_max[j] - c[:, j]) / self.tau_max[j],
+                rows.append(ConstraintRows(self.p_cols, vals, (-self.tau_max[j] - c[:, j]) / self.tau_max[j],
                                   (self.tau_max[j] - c[:, j]) / self.tau_max[j]))
         if limits.task is not None:
             from planner.timing.jerk_task import joint_box, task_rows
 
             rows += task_rows(robot, path, s_pts, limits.task, k, self.p_cols, self.p_x, self.p_y,
                                joint_box(d1, d2, self.v_max, self.a_max))
-        self.lin = _Rows.stack(rows)
-        self.lin = _Rows(*(getattr(self.lin, k)[np.abs(self.lin.vals).max(axis=1) > 0]
+        self.lin = ConstraintRows.stack(rows)
+        self.lin = ConstraintRows(*(getattr(self.lin, k)[np.abs(self.lin.vals).max(axis=1) > 0]
                            for k in ("cols", "vals", "lo", "up")))
         # jerk points: start, middle and end of each interior interval, just inside it (the path's
         # third derivative jumps at spline knots)
@@ -134,7 +134,7 @@ class JerkProfile:
         vals = np.vstack([[0.0, -4 / (3 * h[0]), 0.0, 1.0],
                           np.column_stack([-1 / h[inner], 1 / h[inner], -0.5 * np.ones(N - 2), -0.5 * np.ones(N - 2)]),
                           [4 / (3 * h[-1]), 0.0, 1.0, 0.0]])
-        self.eq = _Rows(cols, vals, np.zeros(N), np.zeros(N))
+        self.eq = ConstraintRows(cols, vals, np.zeros(N), np.zeros(N))
         # bounds: rest at both ends; x >= 0; the end intervals' jerk phases bound x_1 and x_{N-1}
         self.lb = np.concatenate([np.zeros(N + 1), np.full(N + 1, -np.inf)])
         self.ub = np.full(self.nv, np.inf)
@@ -214,7 +214,7 @@ class JerkProfile:
         return g, diag, off
 
     # -- the jerk rows, linearised about xbar --------------------------------------------------------
-    def jerk_rows(self, xbar: np.ndarray) -> _Rows:
+    def jerk_rows(self, xbar: np.ndarray) -> ConstraintRows:
         """|L| <= j (1.5 / sqrt(xb) - 0.5 x / xb^1.5) at every jerk point, two rows per joint, times
         sqrt(xb) / j: (w / j) L + 0.5 x / xb <= 1.5 and (w / j) L - 0.5 x / xb >= -1.5."""
         w, P = np.sqrt(xbar)[:, None], len(xbar)
@@ -223,9 +223,9 @@ class JerkProfile:
         for j in self.jerk_joints:
             L = (self.j3[:, j, None] * self.j_x + 1.5 * self.j2[:, j, None] * self.j_y
                  + 0.5 * self.j1[:, j, None] * self.j_z) * (w / self.j_max[j])
-            parts += [_Rows(self.j_cols, L + tang, np.full(P, -np.inf), np.full(P, 1.5)),
-                      _Rows(self.j_cols, L - tang, np.full(P, -1.5), np.full(P, np.inf))]
-        return _Rows.stack(parts)
+            parts += [ConstraintRows(self.j_cols, L + tang, np.full(P, -np.inf), np.full(P, 1.5)),
+                      ConstraintRows(self.j_cols, L - tang, np.full(P, -1.5), np.full(P, np.inf))]
+        return ConstraintRows.stack(parts)
 
     def jerk_x(self, v: np.ndarray) -> np.ndarray:
         """x at the jerk points."""

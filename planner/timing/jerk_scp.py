@@ -24,7 +24,7 @@ import numpy as np
 from planner import deadline
 from planner.errors import SolverError
 from planner.limits import Limits
-from planner.timing.jerk_profile import MARGIN, JerkProfile, _Rows
+from planner.timing.jerk_profile import MARGIN, JerkProfile, ConstraintRows
 from planner.timing.qp import solve_qp
 
 MAX_ITER = 40
@@ -140,7 +140,7 @@ def _solve_qp(prof: JerkProfile, v_lin: np.ndarray, v_k: np.ndarray, floor: floa
     Pv[:N] += off * vs[1 : N + 1]
     Pv[1 : N + 1] += off * vs[:N]
     q = np.concatenate([g * X / T_k, np.zeros(N + 1)]) - Pv
-    rows = _Rows.stack([prof.lin, prof.jerk_rows(np.maximum(prof.jerk_x(v_lin), floor))])
+    rows = ConstraintRows.stack([prof.lin, prof.jerk_rows(np.maximum(prof.jerk_x(v_lin), floor))])
     rows, eq = (_scaled(r, dv) for r in (rows, prof.eq))
     lb, ub = prof.lb / dv, prof.ub / dv
     if np.isfinite(rho):
@@ -157,11 +157,11 @@ def _solve_qp(prof: JerkProfile, v_lin: np.ndarray, v_k: np.ndarray, floor: floa
         return solve_qp("osqp", *qp, rows.matrix(prof.nv).tocsc(), rows.lo, rows.up, lb, ub, vs) * dv
 
 
-def _scaled(rows: _Rows, dv: np.ndarray) -> _Rows:
+def _scaled(rows: ConstraintRows, dv: np.ndarray) -> ConstraintRows:
     """The rows in the variables v / dv, each divided by its largest coefficient."""
     vals = rows.vals * dv[rows.cols]
     rn = np.abs(vals).max(axis=1)
-    return _Rows(rows.cols, vals / rn[:, None], rows.lo / rn, rows.up / rn)
+    return ConstraintRows(rows.cols, vals / rn[:, None], rows.lo / rn, rows.up / rn)
 
 
 def _upper_band(diag: np.ndarray, off: np.ndarray):
@@ -177,7 +177,7 @@ def _upper_band(diag: np.ndarray, off: np.ndarray):
     return sp.csc_matrix((vals, rows, np.concatenate([[0], np.cumsum(per)])), shape=(n, n))
 
 
-def _working_set(solver: str, qp: tuple[Any, np.ndarray, Any, np.ndarray], rows: _Rows, lb: np.ndarray,
+def _working_set(solver: str, qp: tuple[Any, np.ndarray, Any, np.ndarray], rows: ConstraintRows, lb: np.ndarray,
                  ub: np.ndarray, v: np.ndarray, slack: float) -> np.ndarray:
     """The QP's solution over every inequality row, solved on the rows within ``slack`` of a bound at v;
     while a row left out is violated, the rows a solution comes within ``NEAR_SLACK`` of join. The full

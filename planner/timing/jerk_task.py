@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from planner.timing.jerk_profile import _Rows
+from planner.timing.jerk_profile import ConstraintRows
 from planner.timing.task_space import cone_rows, essential_rows, path_coefficients, tilt_lambda_max, x_max
 
 
@@ -26,7 +26,7 @@ def joint_box(d1: np.ndarray, d2: np.ndarray, v_max: np.ndarray, a_max: np.ndarr
 
 
 def task_rows(robot, path, s_pts: np.ndarray, lim, k: float, cols: np.ndarray, px: np.ndarray,
-               py: np.ndarray, box: tuple[np.ndarray, np.ndarray]) -> list[_Rows]:
+               py: np.ndarray, box: tuple[np.ndarray, np.ndarray]) -> list[ConstraintRows]:
     """The task-space limits at the constraint points, linear in (x, y) with u = y / 2: the inner polyhedra of
     the tool-acceleration and tilt cones, and the tool speed's bound on x (each limit times k). Rows that hold
     on the whole joint-limit ``box`` (u_max, x_top) are left out."""
@@ -37,11 +37,11 @@ def task_rows(robot, path, s_pts: np.ndarray, lim, k: float, cols: np.ndarray, p
     for r in range(au.shape[1]):
         live = keep[:, r]
         vals = ax[live, r, None] * px[live] + 0.5 * au[live, r, None] * py[live]
-        out.append(_Rows(cols[live], vals, np.full(live.sum(), -np.inf), -c0[live, r]))
+        out.append(ConstraintRows(cols[live], vals, np.full(live.sum(), -np.inf), -c0[live, r]))
     xm = x_max(coef, lim, k)
     fin = np.isfinite(xm)
     if fin.any():
-        out.append(_Rows(cols[fin], px[fin] / xm[fin, None], np.zeros(fin.sum()), np.ones(fin.sum())))
+        out.append(ConstraintRows(cols[fin], px[fin] / xm[fin, None], np.zeros(fin.sum()), np.ones(fin.sum())))
     return out
 
 
