@@ -24,7 +24,7 @@ import numpy as np
 from planner import deadline
 from planner.errors import SolverError
 from planner.limits import Limits
-from planner.timing.jerk_profile import MARGIN, JerkProfile, ConstraintRows
+from planner.timing.jerk_profile import MARGIN, ConstraintRows, JerkProfile
 from planner.timing.qp import solve_qp
 
 MAX_ITER = 40
