@@ -102,7 +102,8 @@ class JerkProfile:
         with np.errstate(divide="ignore"):
             xmax = np.min(np.where(np.abs(d1) > tiny, self.v_max**2 / d1**2, np.inf), axis=1)
         fin = np.isfinite(xmax)
-        rows.append(ConstraintRows(self.p_cols[fin], self.p_x[fin] / xmax[fin, None], np.zeros(fin.sum()), np.ones(fin.sum())))
+        rows.append(ConstraintRows(self.p_cols[fin], self.p_x[fin] / xmax[fin, None], np.zeros(fin.sum()),
+                                   np.ones(fin.sum())))
         one = np.ones(len(s_pts))
         for j in np.flatnonzero((np.abs(d1).max(0) + np.abs(d2).max(0)) > tiny).tolist():
             vals = (d2[:, j, None] * self.p_x + 0.5 * d1[:, j, None] * self.p_y) / self.a_max[j]
