@@ -69,7 +69,7 @@ def to_markdown(rows: list[Row], header: dict) -> str:
         "## 6. Reading",
         "Each statement below is computed from the rows above.",
         "\n".join(f"- {line}" for line in reading(rows)),
-        "## 6. Task-space limits",
+        "## 7. Task-space limits",
         TASK_SPACE_TEXT,
         task_space_section(rows),
     ]
