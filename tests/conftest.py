@@ -30,6 +30,19 @@ expected: {{status: {status}}}
 #  3 task          7 second waypoint   11 planners
 #  4 kind          8 limits
 
+# A free motion to a point 2 m out, beyond the arm's 1.2 m reach: unreachable before any planner runs.
+UNREACHABLE = """\
+name: far
+robot: lynxmotion
+task:
+  kind: free
+  waypoints:
+    - [0.0, 0.5, 0.5]
+    - [0.0, 2.0, 0.5]
+planners: [cubic, toppra]
+expected: {status: unreachable}
+"""
+
 
 @pytest.fixture
 def free_problem_text():

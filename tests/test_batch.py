@@ -10,23 +10,12 @@ from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import pytest
+from conftest import UNREACHABLE
 
 from planner import batch as batch_mod
 from planner.batch import make_executor, run_batch
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
-
-UNREACHABLE = """\
-name: far
-robot: lynxmotion
-task:
-  kind: free
-  waypoints:
-    - [0.0, 0.5, 0.5]
-    - [0.0, 2.0, 0.5]
-planners: [cubic, toppra]
-expected: {status: unreachable}
-"""
 
 # --- stand-ins submitted through run_batch's own code path (module level: they pickle by name) ----
 

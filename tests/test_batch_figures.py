@@ -8,23 +8,12 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+from conftest import UNREACHABLE
 from PIL import Image
 
 from planner import batch as batch_mod
 from planner.batch import run_batch
 from planner.batch_figures import draw_figure
-
-UNREACHABLE = """\
-name: far
-robot: lynxmotion
-task:
-  kind: free
-  waypoints:
-    - [0.0, 0.5, 0.5]
-    - [0.0, 2.0, 0.5]
-planners: [cubic, toppra]
-expected: {status: unreachable}
-"""
 
 
 def _draw_failing_comparison(job):
