@@ -28,7 +28,7 @@ def test_solve_path_loads_no_plotting_or_cluster(code):
 
 def test_toppra_debug_names_resolve_after_import():
     """The stand-ins toppra imported for matplotlib.pyplot and scipy.interpolate reach the real modules later."""
-    code = ("import planner.timing.toppra_\n"
+    code = ("import planner.timing.toppra_lib\n"
             "import numpy as np\n"
             "import toppra.interpolator as ti\n"
             "import toppra.algorithm.algorithm as ta\n"

@@ -206,6 +206,16 @@ def essential_rows(a_u: np.ndarray, a_x: np.ndarray, c: np.ndarray, u_max: np.nd
     return keep
 
 
+def path_rows(robot: SerialRobot, path: GeometricPath, s: np.ndarray, lim: TaskLimits, scale: float = 1.0,
+              m: int = POLYGON) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
+    """The rows of :func:`cone_rows` along ``path`` at the path positions ``s``, and the tool speed's
+    bound on x there (capped at 1e8; None without a tool-speed limit)."""
+    coef = path_coefficients(robot, path, s, lim.container_axis)
+    a_u, a_x, c = cone_rows(coef, lim, np.asarray(robot.gravity, float), scale, m)
+    top = None if lim.tool_speed is None else np.minimum(x_max(coef, lim, scale), 1e8)
+    return a_u, a_x, c, top
+
+
 def x_max(coef: ToolCoefficients, lim: TaskLimits, scale: float = 1.0) -> np.ndarray:
     """The tool speed's bound on x = s_dot^2: (scale v_max)^2 / |p_s|^2, inf where unbounded. Shape (N,)."""
     if lim.tool_speed is None:
@@ -306,6 +316,6 @@ def static_tilt_check(robot: SerialRobot, path: GeometricPath, lim: TaskLimits |
             f"limit {np.degrees(lim.liquid_tilt):.2f} deg: no trajectory can follow this path", s=float(s[k]))
 
 
-__all__ = ["POLYGON", "ToolCoefficients", "cone_rows", "essential_rows", "path_coefficients", "ratios",
+__all__ = ["POLYGON", "ToolCoefficients", "cone_rows", "essential_rows", "path_coefficients", "path_rows", "ratios",
            "segment_time_scale", "slow_segment", "static_tilt_check", "tilt_angle", "tilt_lambda_max", "time_scale",
            "task_limit_names", "tool_coefficients", "worst_ratio", "x_max"]

@@ -14,14 +14,12 @@ the default ``ParametrizeSpline`` overshoots acceleration ~10% at switch points)
 
 from __future__ import annotations
 
-from functools import lru_cache
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from planner import deadline
-from planner.deferred import deferred
-from planner.errors import InfeasibleError, SolverError
+from planner.errors import InfeasibleError
 from planner.limits import Limits
 from planner.ppoly import PPoly
 from planner.robot.chain import Payload
@@ -35,78 +33,8 @@ if TYPE_CHECKING:
     from planner.paths.base import GeometricPath
     from planner.robot.serial import SerialRobot
 
-with deferred("matplotlib", "matplotlib.pyplot", "scipy.interpolate"):  # toppra: its own plots, splines
-    import toppra
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
-    from toppra.constraint.linear_constraint import LinearConstraint, canlinear_colloc_to_interpolate
-
-toppra.setup_logging("CRITICAL")
-
 EXACT = True  # follow a Cartesian segment's exact-derivative path where its builder made one
 MARGIN = 1e-4  # relative margin on every limit, absorbing what the grid does not see
-
-
-class ToppraPath(toppra.interpolator.AbstractGeometricPath):
-    """Adapter: a :class:`~planner.paths.base.GeometricPath` as a toppra geometric path."""
-
-    def __init__(self, path: GeometricPath):
-        self.path = path
-
-    def __call__(self, path_positions, order=0):
-        s = np.asarray(path_positions, float)
-        out = self.path.eval(np.atleast_1d(s), order)
-        return out[0] if s.ndim == 0 else out
-
-    @property
-    def dof(self):
-        return self.path.dof
-
-    @property
-    def path_interval(self):
-        return np.array([0.0, self.path.length])
-
-    @property
-    def waypoints(self):
-        return None
-
-
-class CasadiTorqueConstraint(LinearConstraint):
-    """|tau_i(s)| <= tau_max_i with tau = a s_ddot + b s_dot^2 + c from vectorised CasADi RNEA.
-
-    ``coefficients`` (s, a, b, c), when given, are reused if toppra asks for the same grid.
-    """
-
-    def __init__(self, robot: SerialRobot, tau_max: np.ndarray, payload: float | Payload, coefficients=None):
-        super().__init__()
-        self.robot = robot
-        self.tau_max = np.asarray(tau_max, float)
-        self.payload = payload
-        self.dof = robot.n_joints
-        self.coefficients = coefficients
-        self.identical = True  # one F, g for every grid point: |tau| <= tau_max
-        self.set_discretization_type(constraint.DiscretizationType.Interpolation)
-
-    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-        pre = self.coefficients
-        if pre is not None and np.array_equal(pre[0], gridpoints):
-            a, b, c = pre[1:]
-        else:
-            a, b, c = torque_coefficients(self.robot, path.path, gridpoints, self.payload)
-        n = self.dof
-        F = np.vstack([np.eye(n), -np.eye(n)])
-        g = np.concatenate([self.tau_max, self.tau_max])
-        return canlinear_colloc_to_interpolate(a, b, c, F, g, None, None, gridpoints, identical=True)
-
-
-@lru_cache(maxsize=64)
-def _kinematic_constraints(v: tuple, a: tuple) -> tuple:
-    """toppra's joint velocity and acceleration constraints, built once per bound (their constructors format
-    strings for logging, which costs as much as a short solve)."""
-    v_max, a_max = np.array(v), np.array(a)
-    return (constraint.JointVelocityConstraint(np.column_stack([-v_max, v_max])),
-            constraint.JointAccelerationConstraint(
-                np.column_stack([-a_max, a_max]), discretization_scheme=constraint.DiscretizationType.Interpolation))
 
 
 def grid_for(path: GeometricPath, n_min: int = 100) -> np.ndarray:
@@ -147,36 +75,31 @@ def parameterize(path: GeometricPath, limits: Limits, robot: SerialRobot | None 
     if gridpoints is None:
         gridpoints = grid_for(path)
     k = 1.0 - margin
-    cons = list(_kinematic_constraints(tuple(limits.v_max * k), tuple(limits.a_max * k)))
+    dq, ddq = path.eval(gridpoints, 1), path.eval(gridpoints, 2)
+    x_hi = reach.velocity_x_max(dq, limits.v_max * k)
+    rows = [reach.box_rows(dq, ddq, np.zeros_like(dq), limits.a_max * k)]
     if limits.tau_max is not None and robot is not None:
         if coefficients is None:
             coefficients = torque_coefficients(robot, path, gridpoints, payload)
         static_torque_check(robot, path, limits.tau_max, payload, segment, gridpoints, coefficients[2])
-        cons.append(CasadiTorqueConstraint(robot, limits.tau_max * k, payload, (gridpoints, *coefficients)))
+        rows.append(reach.box_rows(*coefficients, limits.tau_max * k))
     if limits.task is not None and robot is not None:
-        from planner.timing.task_space import POLYGON
-        from planner.timing.toppra_task import TaskSpaceConstraint
+        from planner.timing.task_space import POLYGON, path_rows
 
-        cons.append(TaskSpaceConstraint(robot, limits.task, k, polygon or POLYGON))
-    tpath = ToppraPath(path)
-    sd = reach.solve(*reach.stage_rows(cons, tpath, gridpoints), gridpoints)
+        *task, top = path_rows(robot, path, gridpoints, limits.task, k, polygon or POLYGON)
+        rows.append(tuple(task))
+        if top is not None:
+            x_hi = np.minimum(x_hi, top)
+    rows = [reach.interpolated(*r, gridpoints) for r in rows]  # toppra's order: per constraint
+    A, B, C = (np.hstack([r[i] for r in rows]) for i in range(3))
+    sd = reach.solve(A, B, C, x_hi, gridpoints)
     if sd is None:  # outside the closed form's scope: toppra's own stage-wise solver
-        sd = _toppra_sd(cons, tpath, gridpoints, segment)
+        from planner.timing import toppra_lib
+
+        pre = None if coefficients is None else (gridpoints, *coefficients)
+        cons = toppra_lib.constraints_for(limits, k, robot, payload, pre, polygon)
+        sd = toppra_lib.toppra_sd(cons, path, gridpoints, segment)
     return s_of_t_const_accel(gridpoints, sd), {"grid": len(gridpoints), "sd": sd, "coefficients": coefficients}
-
-
-def _toppra_sd(cons: list, tpath: ToppraPath, gridpoints: np.ndarray, segment: int) -> np.ndarray:
-    """s_dot at the grid points by toppra's ``TOPPRA`` with its Seidel solver, rest to rest."""
-    try:
-        inst = algo.TOPPRA(cons, tpath, gridpoints=gridpoints, solver_wrapper="seidel")
-        _, sd, _, _ = inst.compute_parameterization(0.0, 0.0, return_data=True)
-    except Exception as e:  # toppra raises bare exceptions on numerical trouble
-        raise SolverError(f"segment {segment}: toppra failed: {e}") from e
-    code = inst.problem_data.return_code
-    if sd is None or code != algo.ParameterizationReturnCode.Ok or np.any(~np.isfinite(sd)):
-        raise InfeasibleError(f"segment {segment}: toppra found no parameterisation ({code.name}): the path cannot be "
-                              "followed within the limits")
-    return np.maximum(sd, 0.0)
 
 
 def s_of_t_const_accel(s: np.ndarray, sd: np.ndarray) -> PPoly:

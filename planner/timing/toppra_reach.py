@@ -65,6 +65,46 @@ def stage_rows(constraints, path, grid: np.ndarray) -> tuple[np.ndarray, np.ndar
     return np.hstack(As), np.hstack(Bs), np.hstack(Cs), x_hi
 
 
+MAX_SD = 1e8  # toppra's cap on s_dot where no joint moves (its JVEL_MAXSD)
+
+
+def velocity_x_max(dq: np.ndarray, v_max: np.ndarray) -> np.ndarray:
+    """Upper bound on x = s_dot^2 from |q'_j| s_dot <= v_max_j per grid point. Shape (N + 1,).
+
+    toppra's ``JointVelocityConstraint`` bound, computed in double precision (toppra's Cython
+    rounds s_dot_max to single precision, up to 6e-8 relative, in either direction).
+    """
+    with np.errstate(divide="ignore"):
+        sd = np.min(np.where(dq != 0.0, v_max / np.abs(dq), MAX_SD), axis=1, initial=MAX_SD)
+    return sd**2
+
+
+def box_rows(a: np.ndarray, b: np.ndarray, c: np.ndarray,
+             limit: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Rows A u + B x + C <= 0 of |a u + b x + c| <= limit at every grid point (each array (N + 1, n))."""
+    return np.hstack([a, -a]), np.hstack([b, -b]), np.hstack([c - limit, -c - limit])
+
+
+def interpolated(A: np.ndarray, B: np.ndarray, C: np.ndarray,
+                 grid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pointwise rows in toppra's Interpolation discretisation: each stage's rows, and the next grid
+    point's rows with x_{i+1} = x_i + 2 h_i u_i (the last stage repeats its own), as toppra's
+    ``canlinear_colloc_to_interpolate`` does.
+
+    Args:
+        A, B, C: Rows A u + B x + C <= 0 at every grid point, each (N + 1, R).
+        grid: Path positions. Shape (N + 1,).
+
+    Returns:
+        A, B, C of shape (N + 1, 2 R).
+    """
+    h = np.diff(grid)[:, None]
+    An, Bn, Cn = A.copy(), B.copy(), C.copy()
+    An[:-1] = A[1:] + 2 * h * B[1:]
+    Bn[:-1], Cn[:-1] = B[1:], C[1:]
+    return np.hstack([A, An]), np.hstack([B, Bn]), np.hstack([C, Cn])
+
+
 def solve(A: np.ndarray, B: np.ndarray, C: np.ndarray, x_hi: np.ndarray, grid: np.ndarray) -> np.ndarray | None:
     """The time-optimal s_dot at every grid point, at rest at both ends; None outside this module's scope.
 
@@ -209,4 +249,4 @@ def _forward(X: np.ndarray, P: np.ndarray, Q: np.ndarray, h: np.ndarray) -> np.n
     return np.array(x)
 
 
-__all__ = ["solve", "stage_rows"]
+__all__ = ["box_rows", "interpolated", "solve", "stage_rows", "velocity_x_max"]

@@ -3,16 +3,22 @@
 The rows A_u u + A_x x + C <= 0 enter toppra's canonical linear form (a u + b x + c = v, F v <= g)
 with F = I and g = 0, identical at every grid point, in the Interpolation discretisation (each
 row also at the interval's far end, x_{i+1} = x_i + 2 h_i u_i); the tool speed bounds x directly.
+Used only where toppra's own solver runs (:mod:`planner.timing.toppra_lib`).
 """
 
 from __future__ import annotations
+
+from typing import TYPE_CHECKING
 
 import numpy as np
 import toppra.constraint as constraint
 from toppra.constraint.linear_constraint import LinearConstraint, canlinear_colloc_to_interpolate
 
 from planner.limits import TaskLimits
-from planner.timing.task_space import cone_rows, path_coefficients, x_max
+from planner.timing.task_space import path_rows
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 
 class TaskSpaceConstraint(LinearConstraint):
@@ -25,18 +31,15 @@ class TaskSpaceConstraint(LinearConstraint):
         m: Sides of the inner polygons.
     """
 
-    def __init__(self, robot, lim: TaskLimits, scale: float, m: int):
+    def __init__(self, robot: SerialRobot, lim: TaskLimits, scale: float, m: int):
         super().__init__()
         self.robot, self.lim, self.scale, self.m = robot, lim, scale, m
         self.identical = True
         self.set_discretization_type(constraint.DiscretizationType.Interpolation)
 
     def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-        coef = path_coefficients(self.robot, path.path, gridpoints, self.lim.container_axis)
-        a, b, c = cone_rows(coef, self.lim, np.asarray(self.robot.gravity, float), self.scale, self.m)
-        xb = None
-        if self.lim.tool_speed is not None:
-            xb = np.column_stack([np.zeros(len(gridpoints)), np.minimum(x_max(coef, self.lim, self.scale), 1e8)])
+        a, b, c, top = path_rows(self.robot, path.path, gridpoints, self.lim, self.scale, self.m)
+        xb = None if top is None else np.column_stack([np.zeros(len(gridpoints)), top])
         r = a.shape[1]
         if r == 0:
             return None, None, None, None, None, None, xb
