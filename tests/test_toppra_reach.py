@@ -103,7 +103,8 @@ def test_own_rows_match_toppra_constraint_rows():
     cons = _constraints(v, a) + [CasadiTorqueConstraint(arm, tau, 0.4)]
     A_ref, B_ref, C_ref, x_ref = reach.stage_rows(cons, ToppraPath(path), grid)
     dq, ddq = path.eval(grid, 1), path.eval(grid, 2)
-    rows = [reach.box_rows(dq, ddq, np.zeros_like(dq), a), reach.box_rows(*torque_coefficients(arm, path, grid, 0.4), tau)]
+    rows = [reach.box_rows(dq, ddq, np.zeros_like(dq), a),
+            reach.box_rows(*torque_coefficients(arm, path, grid, 0.4), tau)]
     rows = [reach.interpolated(*r, grid) for r in rows]
     A, B, C = (np.hstack([r[i] for r in rows]) for i in range(3))
     keep = np.any(A_ref != 0.0, axis=0) | np.any(B_ref != -1.0, axis=0)  # toppra's extra row -x <= 0 aside

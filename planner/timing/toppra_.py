@@ -10,6 +10,10 @@ Known traps avoided (issue 3): every constraint uses Interpolation discretisatio
 ``JointTorqueConstraint`` defaults to Collocation and overshoots ~2x at N = 100), and s(t) is
 rebuilt with constant path acceleration between grid points (toppra's ``ParametrizeConstAccel``;
 the default ``ParametrizeSpline`` overshoots acceleration ~10% at switch points).
+
+The stage rows are built here, in toppra's canonical form and order, and solved in closed form
+(:mod:`planner.timing.toppra_reach`); toppra itself (:mod:`planner.timing.toppra_lib`) is imported
+only where that closed form does not apply.
 """
 
 from __future__ import annotations
@@ -82,12 +86,13 @@ def parameterize(path: GeometricPath, limits: Limits, robot: SerialRobot | None 
         if coefficients is None:
             coefficients = torque_coefficients(robot, path, gridpoints, payload)
         static_torque_check(robot, path, limits.tau_max, payload, segment, gridpoints, coefficients[2])
-        rows.append(reach.box_rows(*coefficients, limits.tau_max * k))
+        a, b, c = coefficients
+        rows.append(reach.box_rows(a, b, c, limits.tau_max * k))
     if limits.task is not None and robot is not None:
         from planner.timing.task_space import POLYGON, path_rows
 
-        *task, top = path_rows(robot, path, gridpoints, limits.task, k, polygon or POLYGON)
-        rows.append(tuple(task))
+        a_u, a_x, c_t, top = path_rows(robot, path, gridpoints, limits.task, k, polygon or POLYGON)
+        rows.append((a_u, a_x, c_t))
         if top is not None:
             x_hi = np.minimum(x_hi, top)
     rows = [reach.interpolated(*r, gridpoints) for r in rows]  # toppra's order: per constraint

@@ -9,9 +9,10 @@ toppra costs about 0.6 s, so it happens on first use of this module, not at star
 from __future__ import annotations
 
 from functools import lru_cache
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.deferred import deferred
 from planner.errors import InfeasibleError, SolverError
@@ -38,21 +39,21 @@ class ToppraPath(toppra.interpolator.AbstractGeometricPath):
     def __init__(self, path: GeometricPath):
         self.path = path
 
-    def __call__(self, path_positions, order=0):
+    def __call__(self, path_positions: ArrayLike, order: int = 0) -> np.ndarray:
         s = np.asarray(path_positions, float)
         out = self.path.eval(np.atleast_1d(s), order)
         return out[0] if s.ndim == 0 else out
 
     @property
-    def dof(self):
+    def dof(self) -> int:
         return self.path.dof
 
     @property
-    def path_interval(self):
+    def path_interval(self) -> np.ndarray:
         return np.array([0.0, self.path.length])
 
     @property
-    def waypoints(self):
+    def waypoints(self) -> None:
         return None
 
 
@@ -62,7 +63,8 @@ class CasadiTorqueConstraint(LinearConstraint):
     ``coefficients`` (s, a, b, c), when given, are reused if toppra asks for the same grid.
     """
 
-    def __init__(self, robot: SerialRobot, tau_max: np.ndarray, payload: float | Payload, coefficients=None):
+    def __init__(self, robot: SerialRobot, tau_max: np.ndarray, payload: float | Payload,
+                 coefficients: tuple | None = None):
         super().__init__()
         self.robot = robot
         self.tau_max = np.asarray(tau_max, float)
@@ -72,7 +74,7 @@ class CasadiTorqueConstraint(LinearConstraint):
         self.identical = True  # one F, g for every grid point: |tau| <= tau_max
         self.set_discretization_type(constraint.DiscretizationType.Interpolation)
 
-    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+    def compute_constraint_params(self, path: ToppraPath, gridpoints: np.ndarray, *args: Any, **kwargs: Any) -> tuple:
         pre = self.coefficients
         if pre is not None and np.array_equal(pre[0], gridpoints):
             a, b, c = pre[1:]

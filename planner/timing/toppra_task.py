@@ -8,7 +8,7 @@ Used only where toppra's own solver runs (:mod:`planner.timing.toppra_lib`).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import toppra.constraint as constraint
@@ -19,6 +19,7 @@ from planner.timing.task_space import path_rows
 
 if TYPE_CHECKING:
     from planner.robot.serial import SerialRobot
+    from planner.timing.toppra_lib import ToppraPath
 
 
 class TaskSpaceConstraint(LinearConstraint):
@@ -37,7 +38,7 @@ class TaskSpaceConstraint(LinearConstraint):
         self.identical = True
         self.set_discretization_type(constraint.DiscretizationType.Interpolation)
 
-    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+    def compute_constraint_params(self, path: ToppraPath, gridpoints: np.ndarray, *args: Any, **kwargs: Any) -> tuple:
         a, b, c, top = path_rows(self.robot, path.path, gridpoints, self.lim, self.scale, self.m)
         xb = None if top is None else np.column_stack([np.zeros(len(gridpoints)), top])
         r = a.shape[1]
