@@ -267,3 +267,23 @@ def test_random_scenes_reach_goal_or_report():
             gaps = [np.hypot(*(d.hit - ends[1])) for d in path.detours]
             assert all(b < a for a, b in zip(gaps, gaps[1:]))  # hit points approach the goal
     assert outcomes["path"] > 50
+
+
+def test_smoothed_curve_matches_the_quadrature_sum():
+    """The smoothed curve (closed form inside a primitive, quadrature across junctions) equals the Gaussian
+    quadrature sum_k w_k p(s + tau_k) of the raw line-arc-line curve at every s, to 1e-12 m; on the arc's
+    middle it lies at radius r exp(-sigma^2 / (2 r^2)) (the untruncated Gaussian's closed form) to 0.5 um."""
+    from planner.bug2.rounding import SmoothedCurve
+
+    r, sigma = 0.05, 0.004
+    arc = Arc(np.array([0.3, 0.05]), r, -math.pi / 2, math.pi)
+    prims = [Line(np.array([0.0, 0.0]), arc.start), arc, Line(arc.end, np.array([0.0, 0.1]))]
+    curve = SmoothedCurve(prims, sigma, 0.2)
+    s = np.linspace(0.0, curve.length, 3001)
+    tau = np.linspace(-4.0, 4.0, 321) * sigma
+    w = np.exp(-0.5 * (tau / sigma) ** 2)
+    w /= w.sum()
+    ref = np.array([w @ curve._raw(x + tau) for x in s])
+    np.testing.assert_allclose(curve.point(s), ref, rtol=0, atol=1e-12)
+    mid = curve.point(np.array([0.3 + r * math.pi / 2]))[0]
+    assert np.hypot(*(mid - arc.center)) == pytest.approx(r * math.exp(-sigma**2 / (2 * r**2)), abs=5e-7)

@@ -140,11 +140,32 @@ class SmoothedCurve:
         return out
 
     def point(self, s) -> np.ndarray:
-        """Smoothed planar points at parameters ``s`` [m]. Shape (N, 2)."""
+        """Smoothed planar points at parameters ``s`` [m]. Shape (N, 2).
+
+        Where the quadrature window lies inside one primitive, the quadrature has a closed form (the
+        weights are symmetric): a line's own point, an arc's point pulled to radius r sum_k w_k cos(tau_k / r).
+        Only windows that straddle a junction or an end are summed point by point.
+        """
         s = np.atleast_1d(np.asarray(s, float))
-        grid = (s[:, None] + self._tau[None]).ravel()
-        return np.einsum("nk,nkj->nj", np.broadcast_to(self._w, (len(s), len(self._w))),
-                         self._raw(grid).reshape(len(s), len(self._tau), 2))
+        out = np.empty((len(s), 2))
+        breaks, reach = self.path.breaks, self._tau[-1]
+        j = np.clip(np.searchsorted(breaks, s, "right") - 1, 0, len(breaks) - 2)
+        inside = (s - reach >= breaks[j]) & (s + reach <= breaks[j + 1])
+        for k in np.unique(j[inside]):
+            m = inside & (j == k)
+            prim = self.path.primitives[k]
+            u = s[m] - breaks[k]
+            if isinstance(prim, Arc):
+                shrink = float(self._w @ np.cos(self._tau / prim.radius))
+                out[m] = prim.center + (prim.eval(u) - prim.center) * shrink
+            else:
+                out[m] = prim.eval(u)
+        rest = ~inside
+        if rest.any():
+            sr = s[rest]
+            grid = (sr[:, None] + self._tau[None]).ravel()
+            out[rest] = np.einsum("k,nkj->nj", self._w, self._raw(grid).reshape(len(sr), len(self._tau), 2))
+        return out
 
     def sample(self, ds: float) -> tuple[np.ndarray, np.ndarray]:
         """Points (N, 3) in [m] and their parameters s (N,), spaced at most ``ds``."""
