@@ -9,6 +9,7 @@ taken from a stub resolves to the real object, importing the real module, on fir
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import sys
 import types
 from collections.abc import Iterator
@@ -50,13 +51,17 @@ class _DeferredModule(types.ModuleType):
 
 
 @contextmanager
-def deferred(*names: str) -> Iterator[None]:
+def deferred(*names: str, shallow: tuple[str, ...] = ()) -> Iterator[None]:
     """Inside the block, importing any of ``names`` (dotted module names) binds a stand-in.
 
     A module already loaded is left alone. List a package before its submodule to stub both
     (``"matplotlib", "matplotlib.pyplot"``); an unlisted parent is imported for real (``scipy`` for
     ``"scipy.interpolate"``). After the block the stand-ins leave ``sys.modules``, so a later import
     loads the real modules, and what the block bound resolves through them.
+
+    A package in ``shallow`` (listed in ``names`` too) is stubbed without running its ``__init__``, but
+    its submodules import for real: yourdfpy needs ``trimesh.transformations`` (plain numpy) to read a
+    URDF, and importing ``trimesh`` itself loads scipy's spatial, optimize and linalg (2-4 s).
     """
     stubs: dict[str, _DeferredModule] = {}
     for name in names:
@@ -67,6 +72,9 @@ def deferred(*names: str) -> Iterator[None]:
             importlib.import_module(parent)
         stub = stubs[name] = _DeferredModule(name)
         stub.__path__ = []  # a package: a submodule import finds its stub in sys.modules
+        if name in shallow:  # ... or, for a shallow one, the real submodule file
+            spec = importlib.util.find_spec(name)
+            stub.__path__ = list(spec.submodule_search_locations or []) if spec else []
         if parent in stubs:
             setattr(stubs[parent], child, stub)
         sys.modules[name] = stub

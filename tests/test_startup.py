@@ -50,3 +50,18 @@ def test_package_names_are_the_functions():
         import planner
 
         planner.no_such_name  # noqa: B018
+
+
+def test_urdf_read_skips_trimesh_and_scipy():
+    """Reading the Panda's URDF loads neither trimesh's package nor scipy; trimesh still imports for real later,
+    and the names yourdfpy bound to it resolve to the real ones."""
+    code = ("import planner\n"
+            "arm = planner.load_robot('panda')\n"
+            "assert arm.n_joints == 7\n"
+            "print(','.join(m for m in ('trimesh', 'scipy') if m in sys.modules))\n"
+            "import trimesh, yourdfpy.urdf\n"
+            "assert yourdfpy.urdf.trimesh.Scene is trimesh.Scene\n"
+            "assert trimesh.creation.box().is_volume\n")
+    probe = f"import sys\n{code}"
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == ""

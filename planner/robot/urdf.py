@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from planner.deferred import deferred
 from planner.errors import ModelFileError
 from planner.robot.chain import Body, Chain, Joint, _axis_angle, transform
 from planner.robot.serial import ArmData, payload_of, tool_pose_of
@@ -58,7 +59,8 @@ def check_urdf(path: Path) -> None:
 
 def read_urdf(path: Path):
     """The yourdfpy robot description of ``path`` (no meshes, no scene graph)."""
-    import yourdfpy
+    with deferred("trimesh", shallow=("trimesh",)):  # meshes are not read: trimesh's package is not needed
+        import yourdfpy
 
     check_urdf(path)
     try:
