@@ -150,6 +150,25 @@ def test_ruckig_torque_scaling_meets_bounds(arm):
     assert "scaled" in res.message
 
 
+@pytest.mark.parametrize("bounds", [[10, 33, 15, 5, 5], [12, 40, 20, 8, 8]])
+def test_ruckig_torque_scale_is_the_largest_that_holds(arm, bounds):
+    """The torque scale found for each segment holds the bounds at 2 kHz, and 1.001 times it does not (the
+    search stops within 1e-4 of the boundary; checked against the definition, not the search)."""
+    from planner.timing.ruckig_segment import ruckig_segment, torque_ratio
+
+    Q, _, _ = ik_waypoints(arm, M[:3], 0.0)
+    m = free_motion(arm, Q, M[:3])
+    lim = Limits.from_robot(arm, torque=bounds)
+    res = _plan(arm, m, "ruckig", lim)
+    scaled = [(path, k) for path, k in zip(m.segments, res.extras["torque_scale"]) if k < 1.0]
+    assert scaled
+    for path, kappa in scaled:
+        ok, _ = ruckig_segment(path, lim.scaled(kappa))
+        over, _ = ruckig_segment(path, lim.scaled(kappa * 1.001))
+        assert torque_ratio(ok, arm, lim, 0.9) <= 1.0
+        assert torque_ratio(over, arm, lim, 0.9) > 1.0 - 1e-5
+
+
 def test_paths_with_repeated_and_tiny_moves(arm):
     """Zero-length segments are skipped and a 1e-3 rad move is timed like the trapezoid's closed form."""
     q0 = np.zeros(5)

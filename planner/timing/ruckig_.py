@@ -64,8 +64,9 @@ class Ruckig(Planner):
                              "limits (its time synchronisation would leave the line): the exact jerk-limited 1-DoF "
                              "motion along the line instead")
             kappa = 1.0
-            if lim.tau_max is not None and torque_ratio(seg, ctx.robot, lim, ctx.payload) > 1.0:
-                seg, kappa = scale_for_torque(path, ctx, i + 1)
+            ratio = None if lim.tau_max is None else torque_ratio(seg, ctx.robot, lim, ctx.payload)
+            if ratio is not None and ratio > 1.0:
+                seg, kappa = scale_for_torque(path, ctx, i + 1, seg)
                 notes.append(f"segment {i + 1}: kinematic limits scaled by {kappa:.4f} (v), "
                              f"{kappa**2:.4f} (a), {kappa**3:.4f} (j) to meet the torque bounds")
             if lim.task is not None:
@@ -81,6 +82,6 @@ class Ruckig(Planner):
             "motion along the joint lines" if lines else "path-parameter motion with uniform limits"
         return Trajectory(tuple(segs), jerk_defined=True), "; ".join([kind] + notes), extras
 
-    def _scale_for_torque(self, path, ctx: PlanContext, segment: int):
+    def _scale_for_torque(self, path, ctx: PlanContext, segment: int, start=None):
         """:func:`~planner.timing.ruckig_segment.scale_for_torque` (``topp_jerk``'s fallback calls it here)."""
-        return scale_for_torque(path, ctx, segment)
+        return scale_for_torque(path, ctx, segment, start)

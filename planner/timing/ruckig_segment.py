@@ -91,27 +91,86 @@ def meet_task_limits(seg, robot, lim: Limits, segment: int):
                                   "limits (Ruckig knows none)")
 
 
-def scale_for_torque(path, ctx: PlanContext, segment: int):
-    """The segment with its kinematic limits time-scaled by kappa (bisection) until it meets the torque
-    bounds, and kappa: (segment, kappa). Raises InfeasibleError where gravity alone is too much or no kappa does."""
+def _torque_scale_model(seg, robot, lim: Limits, payload: float | Payload, kappa: float,
+                        rate: float = 2000.0) -> float:
+    """The largest scale the time-scaling model allows, from ``seg`` (the motion at scale ``kappa``).
+
+    A time scaling leaves gravity g and multiplies the rest of the torque by kappa^2: with
+    d = (tau - g) / kappa^2 at every sample, |g + k^2 d| <= tau_max holds for k^2 <= (tau_max - sign(d) g) / |d|.
+    """
+    t = np.linspace(0.0, seg.duration, min(20001, max(2, int(seg.duration * rate) + 1)))
+    q, qd, qdd, _ = seg.evaluate(t)
+    g = robot.gravity_torque(q, payload)
+    d = (robot.inverse_dynamics(q, qd, qdd, payload) - g) / kappa**2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k2 = np.where(np.abs(d) > 1e-12, (lim.tau_max - np.sign(d) * g) / np.abs(d), np.inf)
+    return float(np.sqrt(np.clip(np.min(k2), 1e-6, 1.0)))
+
+
+def scale_for_torque(path, ctx: PlanContext, segment: int, start=None):
+    """The segment with its kinematic limits time-scaled by kappa until it meets the torque bounds, and kappa:
+    (segment, kappa). Raises InfeasibleError where gravity alone is too much or no kappa does.
+
+    kappa is the largest scale that holds the bounds, to 1e-4 of itself. From the unscaled segment ``start``
+    (when given) the time-scaling model (:func:`_torque_scale_model`) guesses it, and the guess is refined on
+    the motion at the guess; a bracket is then grown from it, 1e-4 wide, then 2e-4, ..., and bisected.
+    Without ``start`` the bracket is [0, 1].
+    """
     lim = ctx.limits
     static_torque_check(ctx.robot, path, lim.tau_max, ctx.payload, segment)
-    lo, hi, best = 0.0, 1.0, None
-    for _ in range(30):
-        mid = 0.5 * (lo + hi)
+    best: list = []
+
+    def meets(kappa: float):
         try:
-            seg, _ = ruckig_segment(path, lim.scaled(mid))
-        except SolverError:  # limits so small that Ruckig's duration overflows: stop here
-            break
-        if torque_ratio(seg, ctx.robot, lim, ctx.payload) <= 1.0 - 1e-5:
-            lo, best = mid, (seg, mid)
+            seg, _ = ruckig_segment(path, lim.scaled(kappa))
+        except SolverError:  # limits so small that Ruckig's duration overflows
+            return None, None
+        ok = torque_ratio(seg, ctx.robot, lim, ctx.payload) <= 1.0 - 1e-5
+        if ok and (not best or kappa > best[1]):
+            best[:] = [seg, kappa]
+        return ok, seg
+
+    lo, hi, tol = 0.0, 1.0, 1e-4
+    if start is not None:
+        k = _torque_scale_model(start, ctx.robot, lim, ctx.payload, 1.0)
+        for _ in range(3):
+            ok, seg = meets(k)
+            if seg is None:
+                break
+            k_new = _torque_scale_model(seg, ctx.robot, lim, ctx.payload, k)
+            if ok:
+                lo = k
+            else:
+                hi = k
+            if abs(k_new - k) < tol * k or not lo <= k_new <= hi:
+                break
+            k = k_new
+        step = 1 + tol
+        if best:
+            while lo * step < hi * (1 - 1e-9):  # up from the largest that holds the bounds
+                if not meets(lo * step)[0]:
+                    hi = lo * step
+                    break
+                lo, step = lo * step, 1 + 2 * (step - 1)
         else:
-            hi = mid
-        if hi - lo < 1e-3 * hi:
+            k = hi
+            while k > 1e-3:  # down from the smallest that does not
+                k /= step
+                if meets(k)[0]:
+                    lo = k
+                    break
+                hi, step = k, 1 + 2 * (step - 1)
+    for _ in range(40):
+        if hi - lo < tol * hi:
             break
-    if best is None:
+        mid = 0.5 * (lo + hi)
+        got = meets(mid)[0]
+        if got is None:
+            break
+        lo, hi = (mid, hi) if got else (lo, mid)
+    if not best:
         raise InfeasibleError(f"segment {segment}: ruckig found no time scaling that meets the torque bounds")
-    return best
+    return best[0], best[1]
 
 
 __all__ = ["LINE_TOL", "meet_task_limits", "off_line", "ruckig_segment", "scale_for_torque", "torque_ratio"]

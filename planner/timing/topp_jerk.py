@@ -278,8 +278,9 @@ def _fallback(path, ctx: PlanContext, segment: int):
     from planner.timing.ruckig_segment import ruckig_segment as _segment
 
     seg, _ = _segment(path, ctx.limits)
-    if ctx.limits.tau_max is not None and torque_ratio(seg, ctx.robot, ctx.limits, ctx.payload) > 1.0:
-        seg, _ = Ruckig()._scale_for_torque(path, ctx, segment)
+    ratio = None if ctx.limits.tau_max is None else torque_ratio(seg, ctx.robot, ctx.limits, ctx.payload)
+    if ratio is not None and ratio > 1.0:
+        seg, _ = Ruckig()._scale_for_torque(path, ctx, segment, seg)
     if ctx.limits.task is not None:
         seg, _ = meet_task_limits(seg, ctx.robot, ctx.limits, segment)
     return seg
