@@ -210,3 +210,23 @@ def test_online_bug2_two_detours():
     assert rep.feasible, rep.violations
     _, _, qd, _, _ = res.trajectory.sample(DT)
     assert np.all(np.linalg.norm(qd[1:-1], axis=1) > 0.0)
+
+
+def test_online_bug2_holds_task_space_limits(online_bug2):
+    """With a tool-speed limit at 60 % of the unlimited run's peak tool speed (by FK finite differences), the online
+    run slows down until the verifier passes it, and says so; the peak tool speed is then within 0.1 % under it."""
+    from planner.limits import TaskLimits
+
+    robot, motion, limits, res = online_bug2
+    t, q, *_ = res.trajectory.sample(DT)
+    peak = float(np.max(np.linalg.norm(np.diff(robot.tool_positions(q), axis=0), axis=1) / DT))
+    slow = Limits.from_robot(robot, TaskLimits(tool_speed=0.6 * peak))
+    ctx = PlanContext(robot, motion, slow, robot.payload, options={"ruckig_online": {"sensing_range": 0.15}})
+    got = RuckigOnline().plan(ctx)
+    assert got.status.value == "ok", got.message
+    assert "task-space limits" in got.message
+    rep = verify(got.trajectory, robot, slow, robot.payload, motion, judge_jerk=True)
+    assert rep.feasible, rep.violations
+    _, q2, *_ = got.trajectory.sample(DT)
+    speed = np.linalg.norm(np.diff(robot.tool_positions(q2), axis=0), axis=1) / DT
+    assert speed.max() <= 0.6 * peak * 1.001

@@ -3,9 +3,9 @@
 The planner is a thin adapter: the online run itself (sensing, rounding a detour, replanning from
 the moving state, splicing) is :class:`planner.bug2.online.OnlineBug2`, whose docstring gives the
 design. Here the run is repeated with the kinematic limits time-scaled (v kappa, a kappa^2,
-j kappa^3) until the torques hold, and the online duration is reported next to the offline
-``ruckig`` plan's, which rests at every corner; it does not claim to follow the Bug2 path (the
-verifier judges limits, clearance, m1 and m2).
+j kappa^3) until the torques and the task-space limits (tool speed, acceleration, tilt) hold,
+and the online duration is reported next to the offline ``ruckig`` plan's, which rests at every
+corner; it does not claim to follow the Bug2 path (the verifier judges limits, clearance, m1 and m2).
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from planner.errors import InfeasibleError
 from planner.timing.base import PlanContext, Planner
 from planner.timing.online import DT, hermite_ppoly
 from planner.timing.ruckig_ import planned
+from planner.timing.task_space import static_tilt_check, time_scale, tool_coefficients
 from planner.trajectory import JointPolySegment, Trajectory
 
 
@@ -37,20 +38,25 @@ class RuckigOnline(Planner):
         opts = ctx.options.get("ruckig_online", {})
         sensing, dt = float(opts["sensing_range"]), float(opts.get("dt", DT))
         kappa, notes = 1.0, []
+        if ctx.limits.task is not None:
+            static_tilt_check(ctx.robot, ctx.motion.segments[0], ctx.limits.task, 1)
         for _ in range(8):
             limits = ctx.limits if kappa == 1.0 else ctx.limits.scaled(kappa)
             run = OnlineBug2(ctx.robot, ctx.motion, sensing, dt, limits)
             t, q, qd, qdd = run.run()
             ratio = _torque_ratio(ctx, q, qd, qdd)
-            if ratio <= 1.0:
+            slow = _task_scale(ctx, q, qd, qdd)
+            if ratio <= 1.0 and slow <= 1.0:
                 break
-            kappa *= 0.98 / math.sqrt(ratio)
+            kappa *= min(0.98 / math.sqrt(max(ratio, 1e-300)), 1.0 / slow)
         else:
-            raise InfeasibleError(f"ruckig_online: the torques exceed their bounds {ratio:.3f}x even with the "
-                                  f"kinematic limits time-scaled by {kappa:.3f}")
+            raise InfeasibleError(f"ruckig_online: the torque ({ratio:.3f}x its bound) or task-space limits (slow "
+                                  f"down {slow:.3f}x) fail even with the kinematic limits time-scaled by {kappa:.3f}")
         if kappa < 1.0:
+            held = " and ".join(w for w, on in (("torque bounds", ratio > 0.0),
+                                                 ("task-space limits", ctx.limits.task is not None)) if on)
             notes.append(f"kinematic limits scaled by {kappa:.4f} (v), {kappa**2:.4f} (a), {kappa**3:.4f} (j) "
-                         "to meet the torque bounds")
+                         f"to meet the {held}")
         traj = Trajectory((JointPolySegment(hermite_ppoly(t, q, qd, qdd)),), jerk_defined=True)
         extras = dict(run.extras, torque_scale=kappa)
         offline = _offline_duration(ctx)
@@ -74,6 +80,16 @@ def _torque_ratio(ctx: PlanContext, q, qd, qdd) -> float:
         raise InfeasibleError(f"ruckig_online: holding the arm against gravity alone needs {g:.3f}x the torque "
                               "bound somewhere along the path")
     return float(np.max(np.abs(ctx.robot.inverse_dynamics(q, qd, qdd, ctx.payload)) / tau_max))
+
+
+def _task_scale(ctx: PlanContext, q, qd, qdd) -> float:
+    """How much slower (>= 1) the samples must run to hold the task-space limits; 1 without any."""
+    lim = ctx.limits.task
+    if lim is None:
+        return 1.0
+    coef = tool_coefficients(ctx.robot, q, qd, qdd, lim.container_axis)
+    k = time_scale(lim, coef.p_s, coef.p_ss, coef.c, np.asarray(ctx.robot.gravity, float))
+    return k * (1 + 1e-4) if k > 1.0 else 1.0
 
 
 def _offline_duration(ctx: PlanContext) -> float | None:
