@@ -176,13 +176,14 @@ def test_too_short_timeout_gives_a_timeout_row(folder, tmp_path, workers):
 def test_timeout_inside_a_back_end_is_not_swallowed(tmp_path, write_problem, monkeypatch):
     """A timeout that strikes inside TOPPRA (which wraps the back-end's exceptions) is still a timeout row."""
     import planner.timing.toppra_ as toppra_mod
+    import planner.timing.toppra_lib as toppra_lib
 
     def slow_toppra(*args, **kwargs):
         time.sleep(5.0)
         raise AssertionError("the timeout did not strike")
 
     monkeypatch.setattr(toppra_mod.reach, "solve", lambda *args: None)  # toppra's own solver, the fallback
-    monkeypatch.setattr(toppra_mod.algo, "TOPPRA", slow_toppra)
+    monkeypatch.setattr(toppra_lib.algo, "TOPPRA", slow_toppra)
     path = write_problem(tmp_path / "in", "p")
     path.write_text(path.read_text().replace("[cubic, toppra]", "[toppra]"))
     b = run_batch([path], tmp_path / "out", workers=0, plots=False, timeout=0.5)
