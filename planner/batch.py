@@ -23,6 +23,7 @@ from planner.deadline import Timeout, deadline
 from planner.errors import ProblemFileError
 from planner.executors import kill_pool, local_pool, make_executor
 from planner.problem import load_problem, problem_paths
+from planner.rows import SummaryRow
 from planner.status import Status, failure
 
 
@@ -30,7 +31,7 @@ from planner.status import Status, failure
 class BatchResult:
     """Rows of every problem, the invalid files, and per-problem verdicts."""
 
-    rows: list = field(default_factory=list)
+    rows: list[SummaryRow] = field(default_factory=list)
     invalid: list = field(default_factory=list)   # (path, message)
     met: dict = field(default_factory=dict)       # problem name -> met its expected status
     messages: dict = field(default_factory=dict)  # problem name -> why not
@@ -54,7 +55,8 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
     undrawn, with the staging folder, as ``figures``, ``stage``, ``folder`` (:mod:`planner.batch_figures`).
 
     Returns:
-        ``{"name", "rows", "met", "why", "status"}`` — plain data, cheap to send back.
+        ``{"name", "rows", "met", "why", "status", "expected"}``: the rows as
+        :class:`~planner.rows.SummaryRow`, the rest plain data; cheap to send back.
     """
     from planner.outputs import commit_folder, stage_folder, write_problem_outputs
     from planner.report import rows_for
@@ -116,8 +118,8 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
 
 def _failure_row(name: str, status: Status, message: str, problem=None, expected: str = "") -> dict:
     exp = problem.expected.status if problem is not None and problem.expected is not None else expected
-    row = {"problem": name, "planner": "", "status": status, "feasible": False, "expected": exp,
-           "met_expected": False, "message": message}
+    row = SummaryRow(problem=name, planner="", status=status, feasible=False, expected=exp, met_expected=False,
+                     message=message)
     return {"name": name, "rows": [row], "met": False, "why": message, "status": status, "expected": exp}
 
 
@@ -163,7 +165,7 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
         if resume and out is not None:
             rows = completed_rows(Path(out) / problem.name, f, planners)
             if rows is not None:
-                _collect(batch, {"name": problem.name, "rows": rows, "met": all(r.get("met_expected") for r in rows),
+                _collect(batch, {"name": problem.name, "rows": rows, "met": all(r.met_expected for r in rows),
                                  "why": "", "status": Status.RESUMED})
                 if progress:
                     progress(str(f), {"status": "skipped (complete)"})
@@ -190,7 +192,7 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
         if own:
             close()
     order = {p.stem: i for i, p in enumerate(files)}
-    batch.rows.sort(key=lambda r: order.get(r["problem"], len(order)))
+    batch.rows.sort(key=lambda r: order.get(r.problem, len(order)))
     batch.elapsed_s = time.perf_counter() - t0
     return batch
 
@@ -337,14 +339,14 @@ def _collect(batch: BatchResult, outcome: dict) -> None:
         batch.messages[outcome["name"]] = outcome["why"]
 
 
-def summary_rows(new_rows: list[dict], out: str | Path) -> list[dict]:
+def summary_rows(new_rows: list[SummaryRow], out: str | Path) -> list[SummaryRow]:
     """The rows of every problem in the output folder: ``new_rows`` (this run's), and for each other problem
     folder in ``out`` the rows of its ``result.json``, in problem-name order."""
     from planner.outputs import folder_rows
 
-    fresh = {r["problem"] for r in new_rows}
+    fresh = {r.problem for r in new_rows}
     older = [r for name, rows in folder_rows(Path(out)).items() if name not in fresh for r in rows]
-    return sorted(new_rows + older, key=lambda r: r["problem"])  # stable: each problem's planner order kept
+    return sorted(new_rows + older, key=lambda r: r.problem)  # stable: each problem's planner order kept
 
 
 def write_summary(batch: BatchResult, out: str | Path, plots: bool = True) -> None:
@@ -364,7 +366,7 @@ def write_summary(batch: BatchResult, out: str | Path, plots: bool = True) -> No
     try:
         from planner.plot.trajectory import plot_overview
 
-        plot_overview([r for r in rows if r.get("duration_s") is not None], out / "overview.png")
+        plot_overview([r for r in rows if r.duration_s is not None], out / "overview.png")
     except ImportError:  # pragma: no cover - plots are optional
         pass
 

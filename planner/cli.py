@@ -7,12 +7,14 @@ problem files are invalid (the valid ones are still solved).
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
 from planner.errors import PlannerError
+from planner.rows import SummaryRow
 
 
 def _count(minimum: int) -> Callable[[str], int]:
@@ -246,7 +248,7 @@ def _bench(args) -> int:
     return 0
 
 
-def _print_table(rows: list[dict]) -> None:
+def _print_table(rows: list[SummaryRow]) -> None:
     """Per problem on a terminal: its status, the fastest feasible planner with its duration and speed-up, and
     where the limits include jerk, the fastest feasible trajectory that also holds it."""
     from rich.console import Console
@@ -255,32 +257,37 @@ def _print_table(rows: list[dict]) -> None:
     from planner.report import off_path_mm
     from planner.verify import RATIO_TOL
 
-    def timing(r: dict) -> str:
-        speed = f" ×{r['speedup']:.2f}" if r.get("speedup") else ""
+    def timing(r: SummaryRow) -> str:
+        speed = f" ×{r.speedup:.2f}" if r.speedup else ""
         mm = off_path_mm(r)
         off = f", joint space, {mm:.0f} mm off the lines" if mm is not None else ""
-        return f"{r['planner']} {r['duration_s']:.3f} s{speed}{off}"
+        return f"{r.planner} {r.duration_s:.3f} s{speed}{off}"
 
-    problems: dict[str, list[dict]] = {}
+    problems: dict[str, list[SummaryRow]] = {}
     for r in rows:
-        problems.setdefault(r["problem"], []).append(r)
+        problems.setdefault(r.problem, []).append(r)
     table = Table(title="fastest feasible trajectory per problem (and within the jerk limit)")
     table.add_column("problem", min_width=8)
     for col in ("status", "as expected", "fastest"):
         table.add_column(col, no_wrap=True)  # a narrow terminal shortens the problem names instead
     for name, group in problems.items():
-        timed = [r for r in group if r.get("feasible") and r.get("duration_s") is not None]
-        best = min(timed, key=lambda r: r["duration_s"]) if timed else None
-        smooth = [r for r in timed if r.get("max_jerk_ratio") is not None and r["max_jerk_ratio"] <= 1 + RATIO_TOL]
-        best_smooth = min(smooth, key=lambda r: r["duration_s"]) if smooth else None
-        status = "feasible" if timed else group[0]["status"] if len(group) == 1 else "infeasible"
-        met = all(r.get("met_expected", True) for r in group)
-        expected = group[0].get("expected") or "feasible"
+        timed = [r for r in group if r.feasible and r.duration_s is not None]
+        best = min(timed, key=_duration) if timed else None
+        smooth = [r for r in timed if r.max_jerk_ratio is not None and r.max_jerk_ratio <= 1 + RATIO_TOL]
+        best_smooth = min(smooth, key=_duration) if smooth else None
+        status = "feasible" if timed else group[0].status if len(group) == 1 else "infeasible"
+        met = all(r.met_expected for r in group)
+        expected = group[0].expected or "feasible"
         fastest = timing(best) if best else ""
         if best_smooth is not None and best_smooth is not best:  # the robot has a jerk limit toppra ignores
-            fastest += f"\nwithin jerk: {best_smooth['planner']} {best_smooth['duration_s']:.3f} s"
+            fastest += f"\nwithin jerk: {best_smooth.planner} {best_smooth.duration_s:.3f} s"
         table.add_row(name, status, "yes" if met else f"[bold red]no[/], expected {expected}", fastest)
     Console().print(table)
+
+
+def _duration(row: SummaryRow) -> float:
+    """A row's duration in [s] to order rows by (infinite without a trajectory)."""
+    return math.inf if row.duration_s is None else row.duration_s
 
 
 _COMMANDS = {"solve": _solve, "validate": _validate, "verify": _verify, "report": _report, "workspace": _workspace,

@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from planner import deadline
+from planner.rows import SummaryRow
 from planner.setup import base_setup
 
 RESULT_FILE = "result.json"
@@ -93,31 +94,46 @@ def file_hash(path: str | Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
 
 
-def completed_rows(problem_dir: Path, source: str | Path, planners: list[str] | None = None) -> list[dict] | None:
-    """The rows of a finished earlier run of this very problem file with the same planners, or None."""
-    f = Path(problem_dir) / RESULT_FILE
-    if not f.exists():
+def completed_rows(problem_dir: Path, source: str | Path,
+                   planners: list[str] | None = None) -> list[SummaryRow] | None:
+    """The rows of a finished earlier run of this very problem file with the same planners, or None (none, or
+    a ``result.json`` that does not read: the problem is solved again)."""
+    data = _result_json(Path(problem_dir) / RESULT_FILE)
+    if data is None or data.get("source_hash") != file_hash(source) or data.get("planners_requested") != planners:
         return None
-    try:
-        data = json.loads(f.read_text())
-    except (OSError, ValueError):
-        return None
-    if data.get("source_hash") != file_hash(source) or data.get("planners_requested") != planners:
-        return None
-    return data.get("rows")
+    return _rows_of(data)
 
 
-def folder_rows(out: Path) -> dict[str, list[dict]]:
-    """The summary rows of every complete problem folder in ``out`` (its ``result.json``), by problem name."""
+def folder_rows(out: Path) -> dict[str, list[SummaryRow]]:
+    """The summary rows of every complete problem folder in ``out`` (its ``result.json``), by problem name;
+    a folder whose ``result.json`` does not read is left out."""
     found = {}
     for f in sorted(Path(out).glob(f"*/{RESULT_FILE}")):
-        try:
-            data = json.loads(f.read_text())
-        except (OSError, ValueError):
-            continue
-        if data.get("rows"):
-            found[data.get("problem") or f.parent.name] = data["rows"]
+        data = _result_json(f)
+        rows = None if data is None else _rows_of(data)
+        if data is not None and rows:
+            found[data.get("problem") or f.parent.name] = rows
     return found
+
+
+def _result_json(path: Path) -> dict | None:
+    """A ``result.json``'s content, or None when it is absent or not a JSON object."""
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) else None
+
+
+def _rows_of(data: dict) -> list[SummaryRow] | None:
+    """The summary rows a ``result.json`` holds, or None when they are missing or not rows."""
+    rows = data.get("rows")
+    if not isinstance(rows, list):
+        return None
+    try:
+        return [SummaryRow.from_dict(r) for r in rows]
+    except (TypeError, ValueError):
+        return None
 
 
 def trajectory_csv(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, tau: np.ndarray) -> str:
@@ -200,7 +216,7 @@ def _jsonable(x):
     return str(x)
 
 
-def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plots: bool = True,
+def write_problem_outputs(problem, result, rows: list[SummaryRow], out_dir: Path, plots: bool = True,
                           planners: list[str] | None = None, compress: bool = False,
                           folder: Path | None = None, figures: list | None = None) -> Path:
     """Write everything for one solved problem; returns its folder.
@@ -258,7 +274,7 @@ def write_problem_outputs(problem, result, rows: list[dict], out_dir: Path, plot
                             "duration_s": o.duration_s, "extras": _jsonable(o.extras),
                             "report": None if o.report is None else _jsonable(o.report.to_dict())}
                      for name, o in result.outcomes.items()},
-        "rows": _jsonable(rows),
+        "rows": _jsonable([r.to_dict() for r in rows]),
     }
     atomic_write(d / RESULT_FILE, json.dumps(data, indent=2) + "\n")
     return d

@@ -56,18 +56,18 @@ def folder(tmp_path, write_problem):
 
 
 def _key(rows):
-    return [(r["problem"], r["planner"], r["status"], bool(r["feasible"])) for r in rows]
+    return [(r.problem, r.planner, r.status, r.feasible) for r in rows]
 
 
 def _durations(rows):
-    return [r.get("duration_s") for r in rows]
+    return [r.duration_s for r in rows]
 
 
 def _status(batch):
     """{problem: set of row statuses}."""
     out: dict[str, set] = {}
     for r in batch.rows:
-        out.setdefault(r["problem"], set()).add(r["status"])
+        out.setdefault(r.problem, set()).add(r.status)
     return out
 
 
@@ -111,8 +111,8 @@ def test_unexpected_error_becomes_an_error_row(folder, tmp_path, monkeypatch, wr
     b = run_batch([folder], tmp_path / "out", workers=workers, plots=False, progress=lambda p, o: seen.append(p))
     assert _status(b) == {"a": {"feasible"}, "b": {"feasible"}, "boom": {"error"}, "c": {"feasible"},
                           "far": {"unreachable"}}
-    (row,) = [r for r in b.rows if r["problem"] == "boom"]
-    assert row["message"].startswith("RuntimeError: a bug in one problem (") and row["met_expected"] is False
+    (row,) = [r for r in b.rows if r.problem == "boom"]
+    assert row.message.startswith("RuntimeError: a bug in one problem (") and row.met_expected is False
     assert b.met["boom"] is False and b.exit_code == 1
     assert sorted(Path(p).stem for p in seen) == ["a", "b", "boom", "c", "far"]
     assert not (tmp_path / "out" / "boom").exists()
@@ -129,8 +129,8 @@ def test_a_dead_worker_fails_only_its_problem(folder, tmp_path, monkeypatch, wri
     assert st.pop("b_die") == {"error"}
     assert st == {"a": {"feasible"}, "b": {"feasible"}, "c": {"feasible"}, "d": {"feasible"}, "e": {"feasible"},
                   "far": {"unreachable"}}
-    (row,) = [r for r in b.rows if r["problem"] == "b_die"]
-    assert "worker process died" in row["message"]
+    (row,) = [r for r in b.rows if r.problem == "b_die"]
+    assert "worker process died" in row.message
     assert b.exit_code == 1 and sum(b.met.values()) == 6
 
 
@@ -167,8 +167,8 @@ def test_too_short_timeout_gives_a_timeout_row(folder, tmp_path, workers):
     st = _status(b)
     assert st.pop("m_line_blend") == {"timeout"}
     assert st == {"a": {"feasible"}, "b": {"feasible"}, "c": {"feasible"}, "far": {"unreachable"}}
-    (row,) = [r for r in b.rows if r["problem"] == "m_line_blend"]
-    assert row["message"] == "timed out after 8 s" and row["expected"] == "feasible"
+    (row,) = [r for r in b.rows if r.problem == "m_line_blend"]
+    assert row.message == "timed out after 8 s" and row.expected == "feasible"
     assert b.met["m_line_blend"] is False and b.exit_code == 1
     assert not (tmp_path / "out" / "m_line_blend" / "result.json").exists()  # so --resume retries it
 
@@ -186,7 +186,7 @@ def test_timeout_inside_a_back_end_is_not_swallowed(tmp_path, write_problem, mon
     path = write_problem(tmp_path / "in", "p")
     path.write_text(path.read_text().replace("[cubic, toppra]", "[toppra]"))
     b = run_batch([path], tmp_path / "out", workers=0, plots=False, timeout=0.5)
-    assert [(r["problem"], r["status"]) for r in b.rows] == [("p", "timeout")]
+    assert [(r.problem, r.status) for r in b.rows] == [("p", "timeout")]
 
 
 def test_a_file_without_expected_is_expected_feasible(tmp_path, write_problem):

@@ -57,8 +57,8 @@ def test_a_failing_figure_fails_its_problem(tmp_path, write_problem, monkeypatch
     monkeypatch.setattr(batch_mod, "draw_figure", _draw_failing_comparison)
     out = tmp_path / "out"
     b = run_batch([src], out, workers=2)
-    (row,) = [r for r in b.rows if r["problem"] == "b"]
-    assert row["status"] == "error" and row["message"].startswith("figure comparison.png: ValueError: unknown")
-    assert row["expected"] == "feasible" and b.met == {"a": True, "b": False, "c": True} and b.exit_code == 1
+    (row,) = [r for r in b.rows if r.problem == "b"]
+    assert row.status == "error" and row.message.startswith("figure comparison.png: ValueError: unknown")
+    assert row.expected == "feasible" and b.met == {"a": True, "b": False, "c": True} and b.exit_code == 1
     assert sorted(p.name for p in out.iterdir() if p.is_dir()) == ["a", "c"]
     assert {"toppra.png", "tool_path.png", "comparison.png", "result.json"} <= set(_files(out)["c"])

@@ -258,9 +258,9 @@ def test_terminal_table_names_the_fastest_feasible_planner(tmp_path, write_probl
 
     write_problem(tmp_path / "in", "p")
     batch = run_batch([tmp_path / "in"], None, workers=0, plots=False)
-    (toppra,) = [r for r in batch.rows if r["planner"] == "toppra"]
+    (toppra,) = [r for r in batch.rows if r.planner == "toppra"]
     capsys.readouterr()
     _print_table(batch.rows)
     line = next(ln for ln in capsys.readouterr().out.splitlines() if ln.strip("│ ").startswith("p "))
-    assert "feasible" in line and "toppra" in line and f"{toppra['duration_s']:.3f}" in line
-    assert f"×{toppra['speedup']:.2f}" in line
+    assert "feasible" in line and "toppra" in line and f"{toppra.duration_s:.3f}" in line
+    assert f"×{toppra.speedup:.2f}" in line

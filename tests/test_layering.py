@@ -17,7 +17,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "planner"
 # Lowest first. A module belongs to the layer of the longest prefix below that names it.
 LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("foundation", ("planner.errors", "planner.limits", "planner.yamlio", "planner.ppoly", "planner.deadline",
-                    "planner.deferred", "planner.trajectory", "planner.status")),
+                    "planner.deferred", "planner.trajectory", "planner.status", "planner.rows")),
     ("robot", ("planner.robot",)),
     # Bug2 sits with the paths; its online executor runs a timing controller and sits with the planners.
     ("paths", ("planner.paths", "planner.bug2")),

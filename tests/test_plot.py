@@ -12,6 +12,8 @@ import pytest
 
 from planner.limits import Limits
 from planner.plot.trajectory import plot_comparison, plot_joints, plot_overview, plot_tool_path
+from planner.rows import SummaryRow
+from planner.status import Status
 
 PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
@@ -184,16 +186,26 @@ def test_tool_path_in_a_plane(tmp_path, drawn):
     np.testing.assert_allclose(np.column_stack(line3.get_data_3d()), m)
 
 
+def _row(planner: str, duration_s: float | None, feasible: bool, baseline: bool, status: str) -> SummaryRow:
+    """A planner's summary row of problem ``m_line``, as the comparison figure reads it."""
+    return SummaryRow(problem="m_line", planner=planner, duration_s=duration_s, feasible=feasible, baseline=baseline,
+                      status=Status(status))
+
+
+def _speedup(problem: str, planner: str, speedup: float | None, feasible: bool) -> SummaryRow:
+    """A summary row as the overview figure reads it."""
+    return SummaryRow(problem=problem, planner=planner, speedup=speedup, feasible=feasible,
+                      status=Status.FEASIBLE if feasible else Status.VIOLATES)
+
+
 def test_comparison_with_infeasible_and_missing(tmp_path, drawn):
     """Baselines, a feasible planner, an infeasible one and one without a trajectory."""
     rows = [
-        {"planner": "toppra", "duration_s": 1.52, "feasible": True, "baseline": False, "status": "ok"},
-        {"planner": "lspb", "duration_s": 8.0, "feasible": True, "baseline": True, "status": "ok"},
-        {"planner": "ruckig", "duration_s": 1.1, "feasible": False, "baseline": False,
-         "status": "torque 1.3x limit at t=0.4 s"},
-        {"planner": "cubic", "duration_s": 8.0, "feasible": True, "baseline": True, "status": "ok"},
-        {"planner": "ruckig_online", "duration_s": None, "feasible": False, "baseline": False,
-         "status": "not_applicable"},
+        _row("toppra", 1.52, True, False, "feasible"),
+        _row("lspb", 8.0, True, True, "feasible"),
+        _row("ruckig", 1.1, False, False, "violates"),
+        _row("cubic", 8.0, True, True, "feasible"),
+        _row("ruckig_online", None, False, False, "not_applicable"),
     ]
     assert _is_png(plot_comparison(rows, tmp_path / "cmp.png", title="m_line"))
     (ax,) = drawn[0].axes
@@ -203,12 +215,12 @@ def test_comparison_with_infeasible_and_missing(tmp_path, drawn):
     assert [b.get_hatch() for b in bars] == [None, None, None, "///"]  # the infeasible one hatched
     assert _vlines(ax) == [8.0] and ax.get_title() == "m_line"
     text = _texts(ax)
-    assert "×5.3" in text and "torque 1.3x limit" in text and "not_applicable" in text
+    assert "×5.3" in text and "violates" in text and "not_applicable" in text
 
 
 def test_comparison_without_baseline(tmp_path, drawn):
     """Without a baseline row there is no speed-up and no baseline line, but still a figure."""
-    rows = [{"planner": "toppra", "duration_s": 2.0, "feasible": True, "baseline": False, "status": "ok"}]
+    rows = [_row("toppra", 2.0, True, False, "feasible")]
     assert _is_png(plot_comparison(rows, tmp_path / "cmp.png"))
     (ax,) = drawn[0].axes
     assert [b.get_width() for b in _bars(ax)] == [2.0] and _vlines(ax) == []
@@ -218,12 +230,12 @@ def test_comparison_without_baseline(tmp_path, drawn):
 def test_overview(tmp_path, drawn):
     """Grouped speed-ups over three problems with an infeasible and a missing entry."""
     table = [
-        {"problem": "m_line", "planner": "toppra", "speedup": 4.2, "feasible": True},
-        {"problem": "m_line", "planner": "ruckig", "speedup": 3.1, "feasible": True},
-        {"problem": "m_free", "planner": "toppra", "speedup": 5.0, "feasible": True},
-        {"problem": "m_free", "planner": "ruckig", "speedup": 6.3, "feasible": False},
-        {"problem": "bug2", "planner": "toppra", "speedup": None, "feasible": False},
-        {"problem": "bug2", "planner": "ruckig", "speedup": 2.0, "feasible": True},
+        _speedup("m_line", "toppra", 4.2, True),
+        _speedup("m_line", "ruckig", 3.1, True),
+        _speedup("m_free", "toppra", 5.0, True),
+        _speedup("m_free", "ruckig", 6.3, False),
+        _speedup("bug2", "toppra", None, False),
+        _speedup("bug2", "ruckig", 2.0, True),
     ]
     assert _is_png(plot_overview(table, tmp_path / "overview.png"))
     (ax,) = drawn[0].axes
@@ -241,11 +253,9 @@ def test_nan_entries_are_skipped(tmp_path, drawn):
     p = np.column_stack([s, s**2, np.ones_like(s)])
     p[10] = np.nan
     assert _is_png(plot_tool_path({"toppra": p}, tmp_path / "tool.png", waypoints=p[[0, -1]]))
-    rows = [{"planner": "lspb", "duration_s": 4.0, "feasible": True, "baseline": True, "status": "ok"},
-            {"planner": "toppra", "duration_s": float("nan"), "feasible": False, "baseline": False,
-             "status": "error"}]
+    rows = [_row("lspb", 4.0, True, True, "feasible"), _row("toppra", float("nan"), False, False, "error")]
     assert _is_png(plot_comparison(rows, tmp_path / "cmp.png"))
-    table = [{"problem": "p", "planner": "toppra", "speedup": float("nan"), "feasible": False}]
+    table = [_speedup("p", "toppra", float("nan"), False)]
     assert _is_png(plot_overview(table, tmp_path / "overview.png"))
     tool, cmp, overview = drawn
     xy = tool.axes[1].get_lines()[0].get_xydata()

@@ -24,6 +24,7 @@ from planner.errors import (
 )
 from planner.problem import Expected, load_problem
 from planner.report import rows_for, to_csv
+from planner.rows import SummaryRow
 from planner.solve import solve
 from planner.status import Status, failure
 from planner.timing import PLANNERS, Planner
@@ -56,7 +57,8 @@ def test_status_is_its_string():
     assert Status.FEASIBLE == "feasible" and str(Status.VIOLATES) == "violates"
     assert f"{Status.NOT_APPLICABLE}" == "not_applicable" and f"{Status.OK:>4}" == "  ok"
     assert {Status.ERROR} == {"error"} and Status("timeout") is Status.TIMEOUT
-    assert to_csv([{"problem": "p", "status": Status.COMPUTED}]).splitlines()[1].startswith("p,,computed,")
+    assert to_csv([SummaryRow(problem="p", planner="", status=Status.COMPUTED)]).splitlines()[1].startswith(
+        "p,,computed,")
 
 
 def test_every_expected_status_is_a_status():
@@ -114,7 +116,7 @@ def test_solve_turns_a_plain_value_error_in_path_building_into_a_status(tmp_path
     assert result.message.startswith("ValueError: a plain ValueError from the path builder")
     assert "_path_bug" in result.extras["traceback"] and result.outcomes == {}
     (row,) = rows_for(result, problem.expected)
-    assert row["status"] == "error" and row["feasible"] is False and row["met_expected"] is False
+    assert row.status == "error" and row.feasible is False and row.met_expected is False
 
 
 def test_a_planner_bug_is_an_error_outcome_and_the_others_still_run(tmp_path, write_problem, monkeypatch):
@@ -128,7 +130,7 @@ def test_a_planner_bug_is_an_error_outcome_and_the_others_still_run(tmp_path, wr
     assert boom.status is Status.ERROR and boom.message.startswith("ZeroDivisionError: division by zero")
     assert "ZeroDivisionError" in boom.extras["traceback"]
     assert stuck.status is Status.INFEASIBLE and stuck.message == "joint 2 too slow"
-    rows = {r["planner"]: r["status"] for r in rows_for(result)}
+    rows = {r.planner: r.status for r in rows_for(result)}
     assert rows == {"boom": "error", "stuck": "infeasible", "toppra": "feasible"}
 
 
@@ -140,8 +142,8 @@ def test_batch_rows_use_the_same_vocabulary(tmp_path, write_problem, monkeypatch
         write_problem(folder, name)
     monkeypatch.setattr(motion_mod, "free_motion", _path_bug)
     b = run_batch([folder], tmp_path / "out", workers=0, plots=False)
-    assert {r["problem"]: r["status"] for r in b.rows} == {"a": "error", "b": "error"}
-    assert all("got error: ValueError: a plain ValueError" in r["message"] for r in b.rows)
+    assert {r.problem: r.status for r in b.rows} == {"a": "error", "b": "error"}
+    assert all("got error: ValueError: a plain ValueError" in r.message for r in b.rows)
     assert b.exit_code == 1 and not any(b.met.values())
 
     for exc in (PathError("corner too sharp"), UnreachableGoalError("trapped", [0], (0.0, 0.0)),
@@ -150,5 +152,5 @@ def test_batch_rows_use_the_same_vocabulary(tmp_path, write_problem, monkeypatch
             raise exc
         monkeypatch.setattr(batch_mod, "solve_file", raise_it)
         (row,) = batch_mod._guarded(str(folder / "a.yaml"), None, None, None, False, False)["rows"]
-        assert row["status"] is failure(exc).status and row["message"] == failure(exc).message
-    assert all(Status(r["status"]) for r in b.rows)
+        assert row.status is failure(exc).status and row.message == failure(exc).message
+    assert all(r.status is Status(r.status) for r in b.rows)

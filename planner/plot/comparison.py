@@ -3,7 +3,7 @@ problem and planner (the batch's overview)."""
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +12,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from planner.plot.style import BASELINE_GREY, finite, new_figure, planner_colour, save
+from planner.rows import SummaryRow
 
 # [in] the comparison figure's margins as tight_layout sets them; "left" before the widest planner name
 COMPARISON_EDGES = {"left": 0.247, "right": 0.15, "bottom": 0.581, "top": 0.361}
@@ -23,12 +24,12 @@ def _speedup_text(x: float) -> str:
 
 
 
-def _baseline_duration(rows: Sequence[Mapping]) -> float | None:
-    """The first baseline's duration (feasible ones preferred)."""
-    base = [r for r in rows if r.get("baseline") and r.get("duration_s") is not None
-            and np.isfinite(r["duration_s"]) and r["duration_s"] > 0]
-    base.sort(key=lambda r: not r.get("feasible"))
-    return float(base[0]["duration_s"]) if base else None
+def _baseline_duration(rows: Sequence[SummaryRow]) -> float | None:
+    """The first baseline's duration in [s] (feasible ones preferred)."""
+    base = [(not r.feasible, r.duration_s) for r in rows
+            if r.baseline and r.duration_s is not None and np.isfinite(r.duration_s) and r.duration_s > 0]
+    base.sort(key=lambda fd: fd[0])  # stable: the first feasible baseline, else the first
+    return float(base[0][1]) if base else None
 
 
 def _short(text: str, n: int = 42) -> str:
@@ -36,7 +37,7 @@ def _short(text: str, n: int = 42) -> str:
     return text if len(text) <= n else text[: n - 1] + "…"
 
 
-def plot_comparison(rows: Sequence[Mapping], path: Path | str, title: str = "") -> Path:
+def plot_comparison(rows: Sequence[SummaryRow], path: Path | str, title: str = "") -> Path:
     """Write one problem's planner durations to a PNG as horizontal bars.
 
     Baselines come first, in grey; infeasible trajectories are hatched with their status; planners
@@ -44,26 +45,26 @@ def plot_comparison(rows: Sequence[Mapping], path: Path | str, title: str = "") 
     each feasible bar ends with its speed-up over it.
 
     Args:
-        rows: Per planner: ``planner`` (str), ``duration_s`` (float in [s] or None),
-            ``feasible`` (bool), ``baseline`` (bool), ``status`` (str).
+        rows: The problem's summary rows, one per planner (its ``planner``, ``duration_s`` in [s] or None,
+            ``feasible``, ``baseline`` and ``status`` are drawn).
         path: Output file (``.png``).
         title: Figure title.
 
     Returns:
         The written path.
     """
-    rows = sorted(rows, key=lambda r: not r.get("baseline"))  # stable: baselines first
+    rows = sorted(rows, key=lambda r: not r.baseline)  # stable: baselines first
     base_s = _baseline_duration(rows)
-    durations = finite([r["duration_s"] for r in rows if r.get("duration_s") is not None])
+    durations = finite([r.duration_s for r in rows if r.duration_s is not None])
     x_max = float(durations.max()) if len(durations) and durations.max() > 0 else 1.0
     fig = new_figure((8.5, 1.2 + 0.45 * max(len(rows), 2)))
     ax = fig.add_subplot()
     for y, r in enumerate(rows):
-        d, feasible = r.get("duration_s"), bool(r.get("feasible"))
-        d = None if d is None or not np.isfinite(d) else float(d)
-        colour = BASELINE_GREY if r.get("baseline") else planner_colour(r["planner"])
+        d = None if r.duration_s is None or not np.isfinite(r.duration_s) else float(r.duration_s)
+        feasible = r.feasible
+        colour = BASELINE_GREY if r.baseline else planner_colour(r.planner)
         if d is None:
-            ax.text(0.01 * x_max, y, _short(r.get("status", "")), va="center", fontsize=8, color="0.35",
+            ax.text(0.01 * x_max, y, _short(r.status), va="center", fontsize=8, color="0.35",
                     style="italic")
             continue
         if feasible:
@@ -71,15 +72,15 @@ def plot_comparison(rows: Sequence[Mapping], path: Path | str, title: str = "") 
         else:
             ax.barh(y, d, color="white", edgecolor=colour, hatch="///", height=0.65, lw=1.2)
         label = f"{d:.3g} s"
-        if feasible and base_s is not None and not r.get("baseline") and d > 0:
+        if feasible and base_s is not None and not r.baseline and d > 0:
             label += f"   ×{_speedup_text(base_s / d)}"
         if not feasible:
-            status = str(r.get("status") or "ok")
+            status = str(r.status)
             label += "   " + _short("failed verification" if status == "ok" else status)
         ax.text(d + 0.01 * x_max, y, label, va="center", fontsize=8)
     if base_s is not None:
         ax.axvline(base_s, color="0.3", ls="--", lw=1.0)
-    ax.set_yticks(range(len(rows)), [r["planner"] for r in rows])
+    ax.set_yticks(range(len(rows)), [r.planner for r in rows])
     ax.set_ylim(len(rows) - 0.4, -0.6)
     ax.set_xlim(0, x_max * 1.45)
     ax.set_xlabel("duration [s]")
@@ -102,26 +103,26 @@ def _comparison_margins(fig, ax) -> dict:
             "bottom": COMPARISON_EDGES["bottom"] / height, "top": 1 - COMPARISON_EDGES["top"] / height}
 
 
-def plot_overview(table: Sequence[Mapping], path: Path | str) -> Path:
+def plot_overview(table: Sequence[SummaryRow], path: Path | str) -> Path:
     """Write the speed-up over the baseline per problem and planner to a PNG as grouped bars.
 
     Args:
-        table: Rows with ``problem`` (str), ``planner`` (str), ``speedup`` (baseline duration over
-            the planner's duration, or None) and ``feasible`` (bool); infeasible bars are hatched,
-            missing ones marked "n/a".
+        table: Summary rows (their ``problem``, ``planner``, ``speedup``: the baseline duration over
+            the planner's duration, or None, and ``feasible``); infeasible bars are hatched, missing
+            ones marked "n/a".
         path: Output file (``.png``).
 
     Returns:
         The written path.
     """
-    problems = list(dict.fromkeys(r["problem"] for r in table))
-    planners = list(dict.fromkeys(r["planner"] for r in table))
-    cell = {(r["problem"], r["planner"]): r for r in table}
+    problems = list(dict.fromkeys(r.problem for r in table))
+    planners = list(dict.fromkeys(r.planner for r in table))
+    cell = {(r.problem, r.planner): r for r in table}
     n_p, n_k = max(len(problems), 1), max(len(planners), 1)
     width = 0.8 / n_k
     fig = new_figure((min(max(6.0, 1.2 + 0.3 * n_p * n_k + 0.4 * n_p), 18.0), 4.8))
     ax = fig.add_subplot()
-    values = finite([r.get("speedup") for r in table if r.get("speedup") is not None])
+    values = finite([r.speedup for r in table if r.speedup is not None])
     top = max(float(values.max()) if len(values) else 1.0, 1.0)
     for k, name in enumerate(planners):
         colour = planner_colour(name)
@@ -130,11 +131,11 @@ def plot_overview(table: Sequence[Mapping], path: Path | str) -> Path:
             if r is None:
                 continue
             x = i - 0.4 + width * (k + 0.5)
-            s = r.get("speedup")
+            s = r.speedup
             if s is None or not np.isfinite(s):
                 ax.text(x, 0.02 * top, "n/a", ha="center", va="bottom", fontsize=7, color="0.4", rotation=90)
                 continue
-            if r.get("feasible"):
+            if r.feasible:
                 ax.bar(x, s, width * 0.92, color=colour)
             else:
                 ax.bar(x, s, width * 0.92, color="white", edgecolor=colour, hatch="///", lw=1.0)

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from planner.plot.joint_panels import joint_panels
+from planner.rows import SummaryRow
 
 TOOL_PATH_STRIDE = 10  # the tool path figure's samples: every 10th 1 ms sample
 
@@ -56,7 +57,7 @@ def _drawer(kind: str) -> Callable[..., Path]:
     raise ValueError(f"unknown figure kind {kind!r}; known: joints, tool_path, comparison, task_space")
 
 
-def problem_figures(problem, result, rows: list[dict], robot, limits, samples: dict, d: Path) -> list[FigureJob]:
+def problem_figures(problem, result, rows: list[SummaryRow], robot, limits, samples: dict, d: Path) -> list[FigureJob]:
     """The figures of one solved problem, to be written into folder ``d``.
 
     ``<planner>.png`` per sampled planner, ``tool_path.png``, ``comparison.png`` and, with task-space
