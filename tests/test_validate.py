@@ -191,14 +191,14 @@ def test_terminal_names_the_fastest_trajectory_within_the_jerk_limit(tmp_path, w
     path = write_problem(tmp_path / "in", "p")
     path.write_text(path.read_text().replace("planners: [cubic, toppra]", "planners: [cubic, toppra, ruckig]"))
     batch = run_batch([path], None, workers=0, plots=False)
-    by = {r["planner"]: r for r in batch.rows}
-    assert by["toppra"]["max_jerk_ratio"] > 1 >= by["ruckig"]["max_jerk_ratio"] - 1e-6
-    smooth = min((r for r in batch.rows if r["feasible"] and r["max_jerk_ratio"] <= 1 + 1e-6),
-                 key=lambda r: r["duration_s"])
-    assert smooth["planner"] != "toppra"
+    by = {r.planner: r for r in batch.rows}
+    assert by["toppra"].max_jerk_ratio > 1 >= by["ruckig"].max_jerk_ratio - 1e-6
+    smooth = min((r for r in batch.rows if r.feasible and r.max_jerk_ratio <= 1 + 1e-6),
+                 key=lambda r: r.duration_s)
+    assert smooth.planner != "toppra"
     capsys.readouterr()
     _print_table(batch.rows)
     lines = capsys.readouterr().out.splitlines()
     i = next(i for i, ln in enumerate(lines) if ln.strip("│ ").startswith("p "))
-    assert f"toppra {by['toppra']['duration_s']:.3f} s ×{by['toppra']['speedup']:.2f}" in lines[i]
-    assert f"within jerk: {smooth['planner']} {smooth['duration_s']:.3f} s" in lines[i + 1]
+    assert f"toppra {by['toppra'].duration_s:.3f} s ×{by['toppra'].speedup:.2f}" in lines[i]
+    assert f"within jerk: {smooth.planner} {smooth.duration_s:.3f} s" in lines[i + 1]
