@@ -32,9 +32,9 @@ class BatchResult:
     """Rows of every problem, the invalid files, and per-problem verdicts."""
 
     rows: list[SummaryRow] = field(default_factory=list)
-    invalid: list = field(default_factory=list)   # (path, message)
-    met: dict = field(default_factory=dict)       # problem name -> met its expected status
-    messages: dict = field(default_factory=dict)  # problem name -> why not
+    invalid: list[tuple[str, str]] = field(default_factory=list)  # (path, message)
+    met: dict[str, bool] = field(default_factory=dict)            # problem name -> met its expected status
+    messages: dict[str, str] = field(default_factory=dict)        # problem name -> why not
     elapsed_s: float = 0.0
     interrupted: bool = False                     # Ctrl-C: the rows are those of the problems finished
 
