@@ -1,39 +1,85 @@
 """The verifier's own path geometry: how far the tool strays from the intended path.
 
 The intended path is a dense polyline (:attr:`~planner.paths.motion.Motion.reference`); the
-distance of a point from it is the least distance to its edges, found near the nearest vertices
-of the polyline densified to 1 mm edges.
+distance of a point from it is the least distance to its edges, after densifying it to 1 mm
+edges. The least distance is exact, found without a spatial index: the edges are grouped in
+blocks of consecutive edges with bounding boxes; each point first takes the exact distance to
+the edges of the block whose box is nearest, then to every other block whose box lies within
+that distance. Both curves run along the path, so a point meets only the few blocks beside it;
+memory stays bounded by working through the points in chunks.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+_BLOCK = 16  # edges per block
+_CHUNK = 2048  # points per chunk
+_SLACK = 1e-12  # [m] added to the bound, so that rounding never skips the nearest edge
+
 
 def distance_to_polyline(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
     """Distance from each point (N, 3) to the polyline (M, 3), in [m].
 
-    The polyline is first densified so that no edge is longer than 1 mm; the nearest vertex is
-    found with a KD-tree and the exact distance taken to the edges within reach of it.
+    The polyline is first densified so that no edge is longer than 1 mm; the distance is the
+    exact minimum over all its edges of the point-to-segment distance.
     """
-    from scipy.spatial import cKDTree
+    points = np.asarray(points, float).reshape(-1, 3)
+    edges = _Edges(densify(np.asarray(poly, float), 1e-3))
+    return np.concatenate([edges.distance(points[i:i + _CHUNK]) for i in range(0, len(points), _CHUNK)]
+                          or [np.zeros(0)])
 
-    poly = densify(np.asarray(poly, float), 1e-3)
-    tree = cKDTree(poly)
-    k = min(8, len(poly))
-    _, idx = tree.query(points, k=k)
-    idx = np.atleast_2d(idx.T).T if k > 1 else idx[:, None]
-    best = np.full(len(points), np.inf)
-    for shift in (-1, 0):  # the edges before and after each candidate vertex
-        i0 = np.clip(idx + shift, 0, len(poly) - 2)
-        a, b = poly[i0], poly[i0 + 1]
-        ab = b - a
-        L2 = np.maximum(np.einsum("nkj,nkj->nk", ab, ab), 1e-300)
-        ap = points[:, None, :] - a
-        u = np.clip(np.einsum("nkj,nkj->nk", ap, ab) / L2, 0.0, 1.0)
-        d = np.linalg.norm(ap - u[..., None] * ab, axis=-1).min(axis=1)
-        best = np.minimum(best, d)
-    return best
+
+class _Edges:
+    """A polyline's edges a + u (b - a), 0 <= u <= 1, padded to whole blocks, with the blocks' boxes."""
+
+    def __init__(self, poly: np.ndarray):
+        n = len(poly) - 1
+        pad = -n % _BLOCK
+        a, b = poly[:-1], poly[1:]
+        a = np.vstack([a, np.repeat(a[-1:], pad, axis=0)])  # padding repeats the last edge
+        b = np.vstack([b, np.repeat(b[-1:], pad, axis=0)])
+        self.a = a.T.copy()  # (3, E), coordinates apart
+        self.ab = (b - a).T.copy()
+        self.L2 = np.maximum(np.einsum("jk,jk->k", self.ab, self.ab), 1e-300)
+        lo = np.minimum(a, b).reshape(-1, _BLOCK, 3).min(axis=1)
+        hi = np.maximum(a, b).reshape(-1, _BLOCK, 3).max(axis=1)
+        self.lo, self.hi = lo, hi
+
+    def distance(self, pts: np.ndarray) -> np.ndarray:
+        """Exact least distance of each point (P, 3) to the edges: shape (P,)."""
+        n = len(pts)
+        pts = np.vstack([pts, np.repeat(pts[-1:], -n % _BLOCK, axis=0)])  # whole blocks of points too
+        gap = _gap(pts.reshape(-1, _BLOCK, 3).min(axis=1)[:, None], pts.reshape(-1, _BLOCK, 3).max(axis=1)[:, None],
+                   self.lo, self.hi)  # (point blocks, edge blocks)
+        first = np.argmin(gap, axis=1)
+        p = np.arange(len(pts))
+        best2 = self._d2(pts, p, first[p // _BLOCK])
+        bound = np.sqrt(best2) * (1 + 1e-9) + _SLACK
+        gap[np.arange(len(gap)), first] = np.inf
+        pb, eb = np.nonzero(gap <= bound.reshape(-1, _BLOCK).max(axis=1)[:, None])
+        p = (pb[:, None] * _BLOCK + np.arange(_BLOCK)).ravel()
+        e = np.repeat(eb, _BLOCK)
+        keep = _gap(pts[p], pts[p], self.lo[e], self.hi[e]) <= bound[p]  # each point against each box
+        p, e = p[keep], e[keep]
+        for i in range(0, len(p), _CHUNK):
+            np.minimum.at(best2, p[i:i + _CHUNK], self._d2(pts, p[i:i + _CHUNK], e[i:i + _CHUNK]))
+        return np.sqrt(best2[:n])
+
+    def _d2(self, pts: np.ndarray, p: np.ndarray, blk: np.ndarray) -> np.ndarray:
+        """Least squared distance of point ``pts[p[i]]`` to the edges of block ``blk[i]``: shape (len(p),)."""
+        idx = blk[:, None] * _BLOCK + np.arange(_BLOCK)
+        ap = [pts[p, j, None] - self.a[j][idx] for j in range(3)]
+        abj = [self.ab[j][idx] for j in range(3)]
+        u = np.clip((ap[0] * abj[0] + ap[1] * abj[1] + ap[2] * abj[2]) / self.L2[idx], 0.0, 1.0)
+        r = [ap[j] - u * abj[j] for j in range(3)]
+        return (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]).min(axis=1)
+
+
+def _gap(lo: np.ndarray, hi: np.ndarray, lo2: np.ndarray, hi2: np.ndarray) -> np.ndarray:
+    """Distance between the boxes [lo, hi] and [lo2, hi2] (corners (..., 3), broadcast) in [m]."""
+    g = np.maximum(0.0, np.maximum(lo2 - hi, lo - hi2))
+    return np.sqrt(np.einsum("...j,...j->...", g, g))
 
 
 def densify(poly: np.ndarray, step: float) -> np.ndarray:
