@@ -6,7 +6,8 @@ layout and the same results, so that a solve does not load ``scipy.interpolate``
 about half a second of start-up, most of it in ``scipy.special``).
 
 The spline's end conditions follow de Boor, "A Practical Guide to Splines" (2001), ch. IV:
-the slopes at the knots solve a tridiagonal system (LAPACK's banded solver, as SciPy does).
+the slopes at the knots solve a tridiagonal system, here by the Thomas algorithm (SciPy uses
+LAPACK's banded solver; importing scipy.linalg alone costs a fifth of a second).
 """
 
 from __future__ import annotations
@@ -96,22 +97,46 @@ def cubic_spline(x, y, bc_type: str = "not-a-knot") -> PPoly:
 
 
 def _slopes(dx: np.ndarray, slope: np.ndarray, x: np.ndarray, clamped: bool) -> np.ndarray:
-    """The first derivatives at the knots: a tridiagonal system, in LAPACK's banded layout."""
-    from scipy.linalg import solve_banded  # loaded with scipy.sparse.linalg anyway; far lighter than interpolate
-
+    """The first derivatives at the knots: a tridiagonal system, solved for every column at once."""
     n = len(dx) + 1
-    A = np.zeros((3, n))  # rows: upper diagonal (shifted right), diagonal, lower diagonal (shifted left)
+    lower, diag, upper = np.zeros(n), np.zeros(n), np.zeros(n)  # row i: lower[i] d[i-1] + diag[i] d[i] + upper[i] d[i+1]
     r = np.zeros((n, slope.shape[1]))
-    A[1, 1:-1] = 2 * (dx[:-1] + dx[1:])
-    A[0, 2:] = dx[:-1]
-    A[2, :-2] = dx[1:]
+    diag[1:-1] = 2 * (dx[:-1] + dx[1:])
+    upper[1:-1] = dx[:-1]
+    lower[1:-1] = dx[1:]
     r[1:-1] = 3 * (dx[1:, None] * slope[:-1] + dx[:-1, None] * slope[1:])
     if clamped:
-        A[1, 0] = A[1, -1] = 1.0
+        diag[0] = diag[-1] = 1.0
     else:
         d0, d1 = x[2] - x[0], x[-1] - x[-3]
-        A[1, 0], A[0, 1] = dx[1], d0
+        diag[0], upper[0] = dx[1], d0
         r[0] = ((dx[0] + 2 * d0) * dx[1] * slope[0] + dx[0] ** 2 * slope[1]) / d0
-        A[1, -1], A[2, -2] = dx[-2], d1
+        diag[-1], lower[-1] = dx[-2], d1
         r[-1] = (dx[-1] ** 2 * slope[-2] + (2 * d1 + dx[-1]) * dx[-2] * slope[-1]) / d1
-    return solve_banded((1, 1), A, r, overwrite_ab=True, overwrite_b=True, check_finite=False)
+    return solve_tridiagonal(lower, diag, upper, r)
+
+
+def solve_tridiagonal(lower: np.ndarray, diag: np.ndarray, upper: np.ndarray, r: np.ndarray) -> np.ndarray:
+    """x with lower[i] x[i-1] + diag[i] x[i] + upper[i] x[i+1] = r[i] (Thomas algorithm, no pivoting).
+
+    Args:
+        lower, diag, upper: The three diagonals, each shape (n,); ``lower[0]`` and ``upper[-1]`` unused.
+        r: Right-hand sides. Shape (n, k): every column solved in the same sweep.
+    """
+    lo, di, up = lower.tolist(), diag.tolist(), upper.tolist()
+    n = len(di)
+    c = [0.0] * n  # the eliminated upper diagonal, and each row's pivot
+    piv = [di[0]] * n
+    c[0] = up[0] / di[0]
+    for i in range(1, n):
+        piv[i] = di[i] - lo[i] * c[i - 1]
+        c[i] = up[i] / piv[i]
+    cols = []
+    for col in np.asarray(r, float).T.tolist():  # plain floats: far cheaper than numpy rows of a few elements
+        col[0] /= piv[0]
+        for i in range(1, n):
+            col[i] = (col[i] - lo[i] * col[i - 1]) / piv[i]
+        for i in range(n - 2, -1, -1):
+            col[i] -= c[i] * col[i + 1]
+        cols.append(col)
+    return np.array(cols).T.reshape(np.shape(r))

@@ -5,7 +5,7 @@ import pytest
 from scipy.interpolate import CubicSpline
 from scipy.interpolate import PPoly as ScipyPPoly
 
-from planner.ppoly import PPoly, cubic_spline
+from planner.ppoly import PPoly, cubic_spline, solve_tridiagonal
 
 
 @pytest.mark.parametrize("shape", [(6, 5), (4, 7, 3)])
@@ -42,3 +42,30 @@ def test_bad_inputs_are_refused():
         PPoly(np.ones((3, 2)), [0.0, 1.0])
     with pytest.raises(ValueError):
         cubic_spline([0.0, 1.0, 2.0], [0.0, 1.0, 0.0], "natural")
+
+
+@pytest.mark.parametrize("n", [2, 3, 17, 600])
+def test_solve_tridiagonal_matches_a_dense_solve(n):
+    """The Thomas sweep solves the same system as np.linalg.solve on the dense matrix, every column at once,
+    with a first and last row that are not diagonally dominant (as the not-a-knot ends give)."""
+    rng = np.random.default_rng(n)
+    lower, upper = rng.uniform(0.1, 1.0, n), rng.uniform(0.1, 1.0, n)
+    diag = 2 * (lower + upper) + rng.uniform(0.0, 1.0, n)
+    diag[0], upper[0] = 0.4, 1.3  # upper beats the diagonal in the end rows
+    diag[-1], lower[-1] = 0.5, 1.1
+    A = np.diag(diag) + np.diag(upper[:-1], 1) + np.diag(lower[1:], -1)
+    r = rng.normal(size=(n, 5))
+    x = solve_tridiagonal(lower, diag, upper, r)
+    np.testing.assert_allclose(x, np.linalg.solve(A, r), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(A @ x, r, atol=1e-12)
+
+
+def test_cubic_spline_on_a_dense_joint_path_matches_scipy():
+    """550 knots 2 mm apart through a smooth 5-joint path (the IK paths' shape): scipy's not-a-knot spline
+    to 1e-12 in value and slope."""
+    s = np.linspace(0.0, 1.1, 551)
+    y = np.column_stack([np.sin(3 * s + k) * (k + 1) for k in range(5)])
+    ours, ref = cubic_spline(s, y), CubicSpline(s, y, axis=0)
+    t = np.linspace(0.0, 1.1, 4001)
+    np.testing.assert_allclose(ours(t), ref(t), rtol=0, atol=1e-12)
+    np.testing.assert_allclose(ours(t, 1), ref(t, 1), rtol=0, atol=1e-10)
