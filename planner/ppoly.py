@@ -99,7 +99,7 @@ def cubic_spline(x, y, bc_type: str = "not-a-knot") -> PPoly:
 def _slopes(dx: np.ndarray, slope: np.ndarray, x: np.ndarray, clamped: bool) -> np.ndarray:
     """The first derivatives at the knots: a tridiagonal system, solved for every column at once."""
     n = len(dx) + 1
-    lower, diag, upper = np.zeros(n), np.zeros(n), np.zeros(n)  # row i: lower[i] d[i-1] + diag[i] d[i] + upper[i] d[i+1]
+    lower, diag, upper = np.zeros(n), np.zeros(n), np.zeros(n)  # row i: lower d[i-1] + diag d[i] + upper d[i+1]
     r = np.zeros((n, slope.shape[1]))
     diag[1:-1] = 2 * (dx[:-1] + dx[1:])
     upper[1:-1] = dx[:-1]
