@@ -198,6 +198,54 @@ def _numeric_path(robot, curve: Curve, pts, s, q_start, segment: int, tool, q_re
 
 def _analytic_path(robot, pts, s, pitch0, pitch1, q_start, segment: int, ds: float, roll: float) -> np.ndarray:
     L = max(float(s[-1]), 1e-12)
+    Q = None
+    if pitch0 is not None:
+        Q = _analytic_path_at_once(robot.ik_solver, pts, pitch0 + (pitch1 - pitch0) * s / L, roll, q_start)
+    if Q is None:  # a chosen pitch, a point on the base axis or a failing one: point by point
+        Q = _analytic_path_by_point(robot, pts, s, pitch0, pitch1, q_start, segment, L, ds, roll)
+    else:
+        step = np.max(np.abs(np.diff(Q, axis=0)), axis=1)
+        jumps = np.flatnonzero(step > _max_step(ds))
+        if len(jumps):
+            k = int(jumps[0]) + 1
+            raise _jump(segment, float(step[k - 1]), pts[k], s[k])
+    measure = getattr(robot.ik_solver, "singularity_measure", None)
+    if measure is not None:
+        sig = measure(Q)
+        k = int(np.argmin(sig))
+        if sig[k] < _SINGULAR:
+            raise PathError(
+                f"segment {segment}: the path crosses a singularity at point {_fmt(pts[k])} (s = {s[k]:.4f} m, "
+                f"smallest singular value {sig[k]:.2e})", segment, pts[k],
+            )
+    return Q
+
+
+def _analytic_path_at_once(solver, pts, pitches, roll: float, q_start) -> np.ndarray | None:
+    """The branch-continuous IK of every point from the closed form evaluated on all points at once, or None
+    if a point is not regular (see ``branches_along``) or has no branch: the point-by-point loop then
+    reports it. Each sample takes the branch nearest the previous one, as :func:`_analytic_path_by_point`."""
+    deadline.check()
+    sols, ok, regular = solver.branches_along(pts, pitches, roll)
+    if not (regular.all() and ok.any(axis=1).all()):
+        return None
+    filled = np.nan_to_num(sols)
+    d0 = np.where(ok[0], np.sum(_wrapdiff(filled[0], q_start) ** 2, axis=-1), np.inf)
+    # from branch bp at sample k - 1 to branch b at k: (N - 1, bp, b)
+    d = np.sum(_wrapdiff(filled[1:, None, :, :], filled[:-1, :, None, :]) ** 2, axis=-1)
+    nearest = np.argmin(np.where(ok[1:, None, :], d, np.inf), axis=2).tolist()
+    chosen = [int(np.argmin(d0))]
+    for row in nearest:
+        chosen.append(row[chosen[-1]])
+    Q = sols[np.arange(len(sols)), chosen]
+    q_prev = np.asarray(q_start, float)
+    for k in range(len(Q)):  # keep joint angles continuous across +-pi
+        Q[k] = q_prev = q_prev + _wrapdiff(Q[k], q_prev)
+    return Q
+
+
+def _analytic_path_by_point(robot, pts, s, pitch0, pitch1, q_start, segment: int, L: float, ds: float,
+                            roll: float) -> np.ndarray:
     Q = np.empty((len(pts), robot.n_joints))
     q_prev = np.asarray(q_start, float)
     for k, p in enumerate(pts):
@@ -211,26 +259,25 @@ def _analytic_path(robot, pts, s, pitch0, pitch1, q_start, segment: int, ds: flo
         q = min(sols, key=lambda c: float(np.sum(_wrapdiff(c, q_prev) ** 2)))
         q = q_prev + _wrapdiff(q, q_prev)  # keep joint angles continuous across +-pi
         if k > 0:
-            step = np.max(np.abs(q - q_prev))
-            expected = 25 * max(ds, 1e-3)  # rad per sample of a well-conditioned arm
-            if step > max(0.15, expected):
-                raise PathError(
-                    f"segment {segment}: IK branch jump of {step:.3f} rad at point {_fmt(p)} (s = {s[k]:.4f} m); "
-                    "the line crosses a singularity or leaves the branch's joint limits",
-                    segment, p,
-                )
+            step = float(np.max(np.abs(q - q_prev)))
+            if step > _max_step(ds):
+                raise _jump(segment, step, p, s[k])
         Q[k] = q
         q_prev = q
-    measure = getattr(robot.ik_solver, "singularity_measure", None)
-    if measure is not None:
-        sig = measure(Q)
-        k = int(np.argmin(sig))
-        if sig[k] < _SINGULAR:
-            raise PathError(
-                f"segment {segment}: the path crosses a singularity at point {_fmt(pts[k])} (s = {s[k]:.4f} m, "
-                f"smallest singular value {sig[k]:.2e})", segment, pts[k],
-            )
     return Q
+
+
+def _max_step(ds: float) -> float:
+    """The largest joint step between samples ``ds`` [m] apart in [rad] before it counts as a branch jump."""
+    return max(0.15, 25 * max(ds, 1e-3))  # rad per sample of a well-conditioned arm
+
+
+def _jump(segment: int, step: float, p, s: float) -> PathError:
+    return PathError(
+        f"segment {segment}: IK branch jump of {step:.3f} rad at point {_fmt(p)} (s = {s:.4f} m); "
+        "the line crosses a singularity or leaves the branch's joint limits",
+        segment, p,
+    )
 
 
 def _wrapdiff(a: np.ndarray, b: np.ndarray) -> np.ndarray:

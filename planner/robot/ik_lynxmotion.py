@@ -11,8 +11,10 @@ reaching over its shoulder. "Elbow up" puts the elbow above the shoulder-wrist l
 
 from __future__ import annotations
 
+from functools import cached_property
 from typing import TYPE_CHECKING
 
+import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -191,6 +193,43 @@ class LynxmotionIK:
             out[real, b] = _wrap(rows[real])
         return out
 
+    def branches_along(self, points: ArrayLike, pitches: ArrayLike, roll: float = 0.0) -> tuple[np.ndarray,
+                       np.ndarray, np.ndarray]:
+        """:meth:`_branches` at many points at once, each at its own pitch (the closed form is elementwise).
+
+        Args:
+            points: Tool points in [m]. Shape (N, 3).
+            pitches: Tool pitch psi per point in [rad]. Shape (N,).
+            roll: Tool roll q5 in [rad].
+
+        Returns:
+            The four branches per point, shape (N, 4, 5), NaN where not real; the mask (N, 4) of the
+            real ones within the joint limits, as :meth:`solve` returns them; and the mask (N,) of the
+            regular points, within reach and off the base axis (where :meth:`solve` takes theta1 from
+            its seed). Only at regular points do the branches equal :meth:`solve`'s.
+        """
+        P = np.atleast_2d(np.asarray(points, float))
+        psi = np.asarray(pitches, float)
+        x, y, z = P.T
+        rho = np.hypot(x, y)
+        q1_front = np.arctan2(y, x)
+        sin_psi, cos_psi = np.sin(psi), np.cos(psi)
+        out = np.full((len(P), 4, 5), np.nan)
+        for b, (sign_r, q1) in enumerate(self._sides(q1_front)):  # type: ignore[arg-type]
+            rw = sign_r * rho + self.L3 * sin_psi
+            zw = z - self.d1 - self.L3 * cos_psi
+            c3 = (rw**2 + zw**2 - self.L1**2 - self.L2**2) / (2 * self.L1 * self.L2)
+            real = np.abs(c3) <= 1 + 1e-12
+            c3 = np.clip(c3, -1.0, 1.0)
+            s3 = np.sqrt(1 - c3 * c3) * (-1.0 if (b % 2 == 0) == (sign_r > 0) else 1.0)
+            q3 = np.arctan2(s3, c3)
+            q2 = np.arctan2(zw, rw) - np.arctan2(self.L2 * s3, self.L1 + self.L2 * c3)
+            rows = np.stack([q1, q2, q3, psi - q2 - q3, np.full_like(psi, roll)], axis=-1)
+            out[real, b] = _wrap(rows[real])
+        ok = ~np.isnan(out[..., 0]) & self._within(np.nan_to_num(out))
+        regular = (rho > _AXIS_EPS) & (np.linalg.norm(P - self.base, axis=1) <= self.reach + 1e-12)
+        return out, ok, regular
+
     def pitch_scores(self, position: ArrayLike, near: ArrayLike | None = None, n: int = 721) -> tuple[np.ndarray,
                      np.ndarray]:
         """``n`` pitches psi in [-pi, pi] and, per pitch and branch (shape (n, 4)), the score
@@ -249,11 +288,15 @@ class LynxmotionIK:
 
         With q4 = psi - q2 - q3, the tool moves with (q1, q2, q3); the Jacobian loses rank on the
         base axis (q1 moves nothing) and with the elbow stretched or folded. Q: (N, 5) -> (N,).
+        The Jacobians come from one mapped CasADi call, their singular values from one batched SVD.
         """
-        Q = np.atleast_2d(Q)
-        out = np.empty(len(Q))
-        for k, q in enumerate(Q):
-            J = self.robot.jacobian(q)[:3]
-            Jt = np.column_stack([J[:, 0], J[:, 1] - J[:, 3], J[:, 2] - J[:, 3]])
-            out[k] = np.linalg.svd(Jt, compute_uv=False)[-1]
-        return out
+        Q = np.atleast_2d(np.asarray(Q, float))
+        J = self.robot.call_mapped(self._pitch_jacobian, Q.T)  # (9, N): each 3 x 3 column by column
+        return np.linalg.svd(J.T.reshape(-1, 3, 3).transpose(0, 2, 1), compute_uv=False)[:, -1]
+
+    @cached_property
+    def _pitch_jacobian(self) -> ca.Function:
+        """q -> the position Jacobian's columns for q1, q2 - q4 and q3 - q4, stacked (9,)."""
+        q = ca.SX.sym("q", self.robot.n_joints)
+        J = self.robot.jacobian_fun(q)[:3, :]
+        return ca.Function("pitch_jacobian", [q], [ca.vertcat(J[:, 0], J[:, 1] - J[:, 3], J[:, 2] - J[:, 3])])
