@@ -96,3 +96,35 @@ def test_bounds_over_shares_equal_the_closed_forms():
     piece = _PieceTable(e1[a:b + 1], e2[a:b + 1], e3[a:b + 1], float(np.min(w[a:b + 1])), limits, j)
     for beta in (0.5, 0.8, 0.995):
         assert piece(beta) == piece_bounds(e1[a:b + 1], e2[a:b + 1], e3[a:b + 1], limits, j, beta)
+
+
+def test_profile_duration_and_low_speed_read_without_the_ppoly():
+    """On random state-to-state motions, including ones that overshoot and run backwards, the duration and
+    lowest speed read off the Ruckig profile are the PPoly's end and the lowest speed sampled densely on it."""
+    from planner.timing.ruckig_motion import profile_duration, profile_low_speed, profile_ppoly
+    from planner.timing.ruckig_pieces import _state_profile
+
+    rng = np.random.default_rng(8)
+    backwards = 0
+    for _ in range(60):
+        bounds = (rng.uniform(0.2, 2.0), rng.uniform(0.5, 5.0), rng.uniform(5.0, 50.0))
+        v0, v1 = rng.uniform(0.0, bounds[0], 2)
+        profile = _state_profile(0.0, v0, rng.uniform(0.001, 0.5), v1, bounds)
+        p = profile_ppoly(profile)
+        assert profile_duration(profile) == p.x[-1]
+        t = np.concatenate([np.linspace(0.0, p.x[-1], 20001), p.x])
+        low = float(p(t, 1).min())
+        assert profile_low_speed(profile) <= low + 1e-12
+        assert profile_low_speed(profile) == pytest.approx(low, abs=1e-6)
+        backwards += low < -1e-6
+    assert backwards > 0  # some short pieces with fast ends do run backwards
+
+
+def test_rest_to_rest_duration_is_the_motions_end():
+    """The duration a beta search compares is the end of the 1-DoF rest-to-rest PPoly it finally keeps."""
+    from planner.timing.ruckig_motion import rest_to_rest, rest_to_rest_duration
+
+    rng = np.random.default_rng(9)
+    for _ in range(30):
+        length, v, a, j = rng.uniform(0.01, 2.0), rng.uniform(0.1, 2.0), rng.uniform(0.5, 7.0), rng.uniform(5.0, 100.0)
+        assert rest_to_rest_duration(length, v, a, j) == rest_to_rest([0.0], [length], v, a, j).x[-1]

@@ -11,6 +11,7 @@ lines), the piecewise s(t) and the online controller.
 
 from __future__ import annotations
 
+import math
 import weakref
 
 import numpy as np
@@ -46,6 +47,66 @@ def profile_ppoly(profile) -> PPoly:
     return PPoly(c, np.concatenate([[0.0], np.cumsum(d)]))
 
 
+def _phases(profile) -> tuple[list[float], list[float], list[float], list[float]]:
+    """The phases of a Ruckig 1-DoF profile that last: durations, jerks, accelerations, velocities at their starts
+    (brake phases first), as plain floats: the ones :func:`profile_ppoly` keeps."""
+    phases = []
+    brake = getattr(profile, "brake", None)
+    if brake is not None and sum(brake.t) > 0:
+        phases += [(brake.t[k], brake.j[k], brake.a[k], brake.v[k]) for k in range(len(brake.t)) if brake.t[k] > 0]
+    phases += [(profile.t[k], profile.j[k], profile.a[k], profile.v[k]) for k in range(7) if profile.t[k] > 0]
+    return tuple(list(x) for x in zip(*phases)) if phases else ([], [], [], [])  # type: ignore[return-value]
+
+
+def profile_duration(profile) -> float:
+    """The end time of :func:`profile_ppoly` (its last breakpoint), without building the PPoly: the same sum."""
+    end = 0.0
+    for d in _phases(profile)[0]:
+        end += d  # as np.cumsum adds them
+    return end if end > 0 else 1e-12
+
+
+def profile_low_speed(profile) -> float:
+    """The lowest speed of :func:`profile_ppoly` over its pieces (their ends and interior extrema), in the
+    PPoly's own arithmetic, without building it."""
+    dt, jerks, accs, vels = _phases(profile)
+    if not dt:
+        return 0.0
+    low, x = math.inf, 0.0
+    for d, j, a, v in zip(dt, jerks, accs, vels):
+        h = (x + d) - x  # the PPoly's breakpoint spacing: differences of the running sum
+        x += d
+        jerk, acc = j / 6 * 6, a / 2 * 2
+        low = min(low, v, v + acc * h + jerk * h * h / 2)
+        if jerk != 0:
+            t = -acc / jerk
+            if 0 < t < h:
+                low = min(low, v + acc * t + jerk * (t * t) / 2)
+    return low
+
+
+def rest_to_rest_duration(length: float, v_max: float, a_max: float, j_max: float) -> float:
+    """The duration of 1-DoF :func:`rest_to_rest` from 0 to ``length`` (its PPoly's end), without the PPoly."""
+    otg, inp, traj = ruckig.Ruckig(1), ruckig.InputParameter(1), ruckig.Trajectory(1)
+    inp.current_position, inp.target_position = [0.0], [float(length)]
+    inp.current_velocity = inp.current_acceleration = inp.target_velocity = inp.target_acceleration = [0.0]
+    inp.max_velocity, inp.max_acceleration, inp.max_jerk = [float(v_max)], [float(a_max)], [float(j_max)]
+    inp.synchronization = ruckig.Synchronization.Phase
+    _calculate(otg, inp, traj)
+    end = profile_duration(traj.profiles[0][0])
+    return traj.duration if end < traj.duration - 1e-12 else end  # padded to the common duration, as there
+
+
+def _calculate(otg, inp, traj) -> None:
+    """``otg.calculate``, its failures as :class:`SolverError`."""
+    try:
+        result = otg.calculate(inp, traj)
+    except (ruckig.RuckigError, ValueError, RuntimeError) as e:  # ValueError: a result code Python does not know
+        raise SolverError(f"ruckig failed: {e}") from e
+    if result not in (ruckig.Result.Working, ruckig.Result.Finished):
+        raise SolverError(f"ruckig failed: {result}")
+
+
 def rest_to_rest(q0, q1, v_max, a_max, j_max, synchronization=ruckig.Synchronization.Phase) -> PPoly:
     """Time-optimal jerk-limited rest-to-rest motion from ``q0`` to ``q1`` (shape (n,)); an (n,)-valued PPoly."""
     return merge_ppolys(_rest_to_rest_joints(q0, q1, v_max, a_max, j_max, synchronization))
@@ -69,12 +130,7 @@ def _rest_to_rest_joints(q0, q1, v_max, a_max, j_max, synchronization=ruckig.Syn
     inp.max_jerk = np.broadcast_to(j_max, (n,)).tolist()
     inp.synchronization = synchronization
     traj = ruckig.Trajectory(n)
-    try:
-        result = otg.calculate(inp, traj)
-    except (ruckig.RuckigError, ValueError, RuntimeError) as e:  # ValueError: a result code Python does not know
-        raise SolverError(f"ruckig failed: {e}") from e
-    if result not in (ruckig.Result.Working, ruckig.Result.Finished):
-        raise SolverError(f"ruckig failed: {result}")
+    _calculate(otg, inp, traj)
     polys = [profile_ppoly(traj.profiles[0][k]) for k in range(n)]
     T = traj.duration
     out = []
@@ -150,17 +206,20 @@ class _BoundsTable:
 
 
 def best_path_bounds(path, limits: Limits) -> tuple[tuple[float, float, float], PPoly]:
-    """Search beta in (0, 1] for the shortest 1-DoF Ruckig motion along the path; returns bounds and s(t)."""
+    """Search beta in (0, 1] for the shortest 1-DoF Ruckig motion along the path; returns bounds and s(t).
+
+    The search compares durations only; s(t) is built once, for the share kept.
+    """
     bounds = _BoundsTable(path, limits)
-    best = None  # (bounds, s(t), its duration): merged into a PPoly once, for the share kept
+    best = None  # (bounds, duration)
     for beta in np.geomspace(1e-3, 1.0, 31):
         deadline.check()
         b = bounds(beta)
         if min(b) <= 0 or not np.all(np.isfinite(b)):
             continue
-        (s_t,) = _rest_to_rest_joints([0.0], [path.length], b[0], b[1], b[2])
-        if best is None or s_t.x[-1] < best[2]:
-            best = (b, s_t, s_t.x[-1])
+        T = rest_to_rest_duration(path.length, *b)
+        if best is None or T < best[1]:
+            best = (b, T)
     if best is None:
         raise InfeasibleError("ruckig: no uniform path-parameter limits satisfy the joint limits along the path")
     # Refine beta locally around the best coarse value.
@@ -169,11 +228,14 @@ def best_path_bounds(path, limits: Limits) -> tuple[tuple[float, float, float], 
         b = bounds(beta)
         if min(b) <= 0:
             continue
-        (s_t,) = _rest_to_rest_joints([0.0], [path.length], b[0], b[1], b[2])
-        if s_t.x[-1] < best[2]:
-            best = (b, s_t, s_t.x[-1])
-    merged = merge_ppolys([best[1]])
-    return best[0], PPoly(merged.c[:, :, 0], merged.x)
+        T = rest_to_rest_duration(path.length, *b)
+        if T < best[1]:
+            best = (b, T)
+    b = best[0]
+    (s_t,) = _rest_to_rest_joints([0.0], [path.length], b[0], b[1], b[2])
+    merged = merge_ppolys([s_t])
+    return b, PPoly(merged.c[:, :, 0], merged.x)
 
 
-__all__ = ["UNLIMITED_JERK", "best_path_bounds", "bounds_table", "path_bounds", "profile_ppoly", "rest_to_rest"]
+__all__ = ["UNLIMITED_JERK", "best_path_bounds", "bounds_table", "path_bounds", "profile_duration", "profile_low_speed",
+           "profile_ppoly", "rest_to_rest", "rest_to_rest_duration"]

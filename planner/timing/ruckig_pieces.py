@@ -24,7 +24,7 @@ from planner import deadline
 from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.ppoly import PPoly
-from planner.timing.ruckig_motion import profile_ppoly
+from planner.timing.ruckig_motion import profile_duration, profile_low_speed, profile_ppoly
 
 N_POINTS = 4001  # grid on which the path's derivatives bound the limits
 RATIO = 0.8      # a piece ends where its speed scale leaves [RATIO, 1/RATIO] of its running extremes
@@ -163,6 +163,12 @@ def junction_speeds(lengths: np.ndarray, bounds: np.ndarray) -> np.ndarray:
 def state_to_state(p0: float, v0: float, p1: float, v1: float, bounds) -> tuple[PPoly, float]:
     """Ruckig's time-optimal 1-DoF motion (p0, v0, 0) -> (p1, v1, 0) under ``bounds`` (v, a, j);
     the cubic PPoly s(t) and its lowest speed."""
+    profile = _state_profile(p0, v0, p1, v1, bounds)
+    return profile_ppoly(profile), profile_low_speed(profile)
+
+
+def _state_profile(p0: float, v0: float, p1: float, v1: float, bounds):
+    """The Ruckig profile of :func:`state_to_state`."""
     otg, inp, traj = ruckig.Ruckig(1), ruckig.InputParameter(1), ruckig.Trajectory(1)
     inp.current_position, inp.current_velocity, inp.current_acceleration = [p0], [v0], [0.0]
     inp.target_position, inp.target_velocity, inp.target_acceleration = [p1], [v1], [0.0]
@@ -173,15 +179,7 @@ def state_to_state(p0: float, v0: float, p1: float, v1: float, bounds) -> tuple[
         raise SolverError(f"ruckig failed: {e}") from e
     if result not in (ruckig.Result.Working, ruckig.Result.Finished):
         raise SolverError(f"ruckig failed: {result}")
-    p = profile_ppoly(traj.profiles[0][0])
-    jerk, acc, vel = p.c[0] * 6, p.c[1] * 2, p.c[2]
-    h = np.diff(p.x)
-    ends = vel + acc * h + jerk * h * h / 2
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t_star = np.where(jerk != 0, -acc / jerk, -1.0)
-    inside = (t_star > 0) & (t_star < h)
-    v_star = np.where(inside, vel + acc * t_star + jerk * t_star**2 / 2, np.inf)
-    return p, float(min(vel.min(), ends.min(), v_star.min()))
+    return traj.profiles[0][0]
 
 
 def chain(pieces: list[PPoly]) -> PPoly:
@@ -194,7 +192,11 @@ def chain(pieces: list[PPoly]) -> PPoly:
     return PPoly(np.hstack(c), np.array(x))
 
 
-def _plan_pieces(s, ends, tables: list[_PieceTable], beta: float) -> PPoly | None:
+def _plan_pieces(s, ends, tables: list[_PieceTable], beta: float) -> tuple[float, list] | None:
+    """The duration of the pieces' chain at share ``beta`` and their Ruckig profiles, or None.
+
+    Only durations and lowest speeds are read from the profiles here; the caller builds s(t) by
+    :func:`chain` of the profiles it keeps (its end is the same sum of the same piece ends)."""
     bounds = np.array([table(beta) for table in tables])
     if np.any(bounds <= 0) or not np.all(np.isfinite(bounds)):
         return None
@@ -203,12 +205,15 @@ def _plan_pieces(s, ends, tables: list[_PieceTable], beta: float) -> PPoly | Non
     for _ in range(8):
         parts, bad = [], []
         for i in range(len(lengths)):
-            p, v_low = state_to_state(s[ends[i]], v[i], s[ends[i + 1]], v[i + 1], bounds[i])
-            parts.append(p)
-            if v_low < -1e-9 * max(1.0, v.max()):  # would run backwards out of its piece
+            profile = _state_profile(s[ends[i]], v[i], s[ends[i + 1]], v[i + 1], bounds[i])
+            parts.append(profile)
+            if profile_low_speed(profile) < -1e-9 * max(1.0, v.max()):  # would run backwards out of its piece
                 bad.append(i)
         if not bad:
-            return chain(parts)
+            duration = 0.0
+            for profile in parts:
+                duration += profile_duration(profile)  # as chain() adds the pieces' ends
+            return duration, parts
         for i in bad:  # slow the faster end of a piece whose change does not fit
             k = i if v[i] > v[i + 1] else i + 1
             v[k] *= 0.8
@@ -229,9 +234,9 @@ def piecewise_s_of_t(path, limits: Limits, j_max: np.ndarray) -> tuple[PPoly, di
     best, best_beta = None, None
     for beta in BETAS:
         deadline.check()
-        s_t = _plan_pieces(s, ends, tables, float(beta))
-        if s_t is not None and (best is None or s_t.x[-1] < best.x[-1]):
-            best, best_beta = s_t, float(beta)
+        plan = _plan_pieces(s, ends, tables, float(beta))
+        if plan is not None and (best is None or plan[0] < best[0]):
+            best, best_beta = plan, float(beta)
     if best is None:
         raise InfeasibleError("ruckig: no piecewise path-parameter limits satisfy the joint limits along the path")
-    return best, {"pieces": len(ends) - 1, "beta": best_beta}
+    return chain([profile_ppoly(p) for p in best[1]]), {"pieces": len(ends) - 1, "beta": best_beta}
