@@ -3,9 +3,9 @@
 A forked worker starts with the parent's memory: every module the parent has imported is free
 to it, every module it imports later it pays for itself. The parent of a batch has imported the
 problem files' stack (the robots are loaded to validate the problems), but the modules that solve
-and verify are imported on first use, so each worker paid for them again (about 0.85 s of CPU a
-worker, mostly scipy.linalg and scipy.spatial, measured on this project's 25 problems). Importing
-them once here, before the fork, pays that once.
+and verify are imported on first use, so each worker paid for them again: about 0.8 s of CPU a
+worker, mostly scipy.sparse, scipy.sparse.linalg and scipy.spatial (measured on this project's 25
+problems). Importing them once here, before the fork, pays that once.
 
 Only a ``fork`` start method profits; under ``spawn`` or ``forkserver`` this is skipped.
 """
@@ -22,9 +22,9 @@ SOLVE_STACK = (
     "planner.outputs",
     "planner.robot.ik_path",
     "planner.timing.jerk_task",
-    "scipy.linalg",         # planner.ppoly
-    "scipy.spatial",        # planner.checks.path
-    "scipy.sparse.linalg",  # planner.timing.jerk_profile
+    "scipy.sparse",         # planner.timing.jerk_scp and planner.timing.qp, inside functions
+    "scipy.sparse.linalg",  # planner.timing.jerk_profile, inside a function
+    "scipy.spatial",        # planner.robot.workspace, inside a function
 )
 
 

@@ -80,7 +80,7 @@ def test_forked_workers_inherit_the_solve_stack(tmp_path):
         from concurrent.futures import ProcessPoolExecutor
 
         def loaded():
-            return [m for m in ("planner.solve", "scipy.spatial", "scipy.linalg") if m in sys.modules]
+            return [m for m in ("planner.solve", "scipy.spatial", "scipy.sparse") if m in sys.modules]
 
         if __name__ == "__main__":
             if sys.argv[1] == "spawn":
@@ -92,7 +92,7 @@ def test_forked_workers_inherit_the_solve_stack(tmp_path):
                 print(before, loaded(), pool.submit(loaded).result())
     """))
     fork = subprocess.run([sys.executable, str(script), "fork"], capture_output=True, text=True, check=True)
-    every = "['planner.solve', 'scipy.spatial', 'scipy.linalg']"
+    every = "['planner.solve', 'scipy.spatial', 'scipy.sparse']"
     assert fork.stdout.strip() == f"[] {every} {every}"
     spawn = subprocess.run([sys.executable, str(script), "spawn"], capture_output=True, text=True, check=True)
     assert spawn.stdout.strip() == "[] [] []"
