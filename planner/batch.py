@@ -177,10 +177,6 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
     own = executor is None
     close = lambda: None  # noqa: E731
     if own and (scheduler or (workers > 1 and len(todo) > 1)):  # else a pool's start-up would cost more than it gives
-        if not scheduler:  # a forked worker inherits what the parent imported (planner.prefork)
-            from planner.prefork import import_solve_stack
-
-            import_solve_stack()
         executor, close = make_executor(workers, scheduler)
     if executor is not None:  # the longest first, so that the short ones fill the end (planner.schedule)
         todo = longest_first(todo, out, {str(p): n for n, p in names.items()})

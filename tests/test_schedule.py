@@ -1,12 +1,8 @@
-"""The batch's hand-out order (longest first, from a previous run's result.json) and the parent's
-imports before its pool forks."""
+"""The batch's hand-out order: longest first, from a previous run's result.json."""
 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
-import textwrap
 import threading
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -70,29 +66,3 @@ def test_a_pool_receives_the_longest_problem_first(tmp_path, write_problem, monk
         result = run_batch([src], out, workers=1, plots=False, executor=pool)
     assert order == ["c", "b", "d", "a"]
     assert [r.problem for r in result.rows] == ["a", "b", "c", "d"]  # the rows keep the files' order
-
-
-def test_forked_workers_inherit_the_solve_stack(tmp_path):
-    """After import_solve_stack, a forked pool worker finds the solve stack imported; under spawn it is skipped."""
-    script = tmp_path / "probe.py"
-    script.write_text(textwrap.dedent("""
-        import multiprocessing, sys
-        from concurrent.futures import ProcessPoolExecutor
-
-        def loaded():
-            return [m for m in ("planner.solve", "scipy.spatial", "scipy.sparse") if m in sys.modules]
-
-        if __name__ == "__main__":
-            if sys.argv[1] == "spawn":
-                multiprocessing.set_start_method("spawn")
-            from planner.prefork import import_solve_stack
-            before = loaded()
-            import_solve_stack()
-            with ProcessPoolExecutor(1) as pool:
-                print(before, loaded(), pool.submit(loaded).result())
-    """))
-    fork = subprocess.run([sys.executable, str(script), "fork"], capture_output=True, text=True, check=True)
-    every = "['planner.solve', 'scipy.spatial', 'scipy.sparse']"
-    assert fork.stdout.strip() == f"[] {every} {every}"
-    spawn = subprocess.run([sys.executable, str(script), "spawn"], capture_output=True, text=True, check=True)
-    assert spawn.stdout.strip() == "[] [] []"
