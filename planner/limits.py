@@ -3,8 +3,22 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from typing import Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+
+class LimitedModel(Protocol):
+    """What :meth:`Limits.from_robot` reads of a robot model (a serial arm, the planar 3-RRR robot)."""
+
+    n_joints: int
+    q_min: np.ndarray
+    q_max: np.ndarray
+    v_max: np.ndarray
+    a_max: np.ndarray
+    j_max: np.ndarray | None
+    tau_max: np.ndarray | None
 
 
 @dataclass(frozen=True)
@@ -56,17 +70,21 @@ class Limits:
     task: TaskLimits | None = None
 
     @classmethod
-    def from_robot(cls, robot, task: TaskLimits | None = None, **overrides) -> Limits:
+    def from_robot(cls, robot: LimitedModel, task: TaskLimits | None = None, **overrides: ArrayLike | None) -> Limits:
         """The model's limits, with scalar or per-joint ``overrides`` (velocity, acceleration, jerk, torque)
         and the task-space limits ``task`` (None unless one of them is set)."""
         n = robot.n_joints
-        base = dict(v_max=robot.v_max, a_max=robot.a_max, j_max=robot.j_max, tau_max=robot.tau_max)
         names = {"velocity": "v_max", "acceleration": "a_max", "jerk": "j_max", "torque": "tau_max"}
-        for key, value in overrides.items():
-            if value is not None:
-                base[names.get(key, key)] = np.broadcast_to(np.asarray(value, float), (n,)).copy()
+        given = {names.get(key, key): np.broadcast_to(np.asarray(value, float), (n,)).copy()
+                 for key, value in overrides.items() if value is not None}
+        unknown = sorted(set(given) - set(names.values()))
+        if unknown:
+            raise TypeError(f"Limits.from_robot: unknown override(s) {', '.join(unknown)}; "
+                            f"expected {', '.join(names)} (or {', '.join(names.values())})")
         task = task if task is not None and task.active else None
-        return cls(q_min=robot.q_min.copy(), q_max=robot.q_max.copy(), task=task, **base)
+        return cls(q_min=robot.q_min.copy(), q_max=robot.q_max.copy(), v_max=given.get("v_max", robot.v_max),
+                   a_max=given.get("a_max", robot.a_max), j_max=given.get("j_max", robot.j_max),
+                   tau_max=given.get("tau_max", robot.tau_max), task=task)
 
     def scaled(self, factor: float) -> Limits:
         """Kinematic limits scaled: v by factor, a by factor^2, j by factor^3 (time scaling)."""

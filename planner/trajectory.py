@@ -17,8 +17,12 @@ import numpy as np
 from planner.ppoly import PPoly
 
 
-class _Path(Protocol):
-    """What a segment needs of a geometric path (:class:`~planner.paths.base.GeometricPath`)."""
+class PathLike(Protocol):
+    """What a timing law needs of a geometric path q(s): its length and ``eval(s, order)``.
+
+    :class:`~planner.paths.base.GeometricPath` is one; so are the windows and spliced paths the
+    online executors time. ``eval`` returns the ``order``-th derivative at every s, shape (N, n).
+    """
 
     @property
     def length(self) -> float: ...
@@ -55,7 +59,7 @@ class PathSegment:
         s_of_t: ``PPoly`` s(t), t from 0 to ``duration`` in [s], s from 0 to ``path.length``.
     """
 
-    path: _Path
+    path: PathLike
     s_of_t: PPoly
 
     @property
@@ -145,6 +149,10 @@ class Trajectory:
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
+
+
+Segment = JointPolySegment | PathSegment
+"""One segment of a :class:`Trajectory`: a joint-space polynomial or a timed geometric path."""
 
 
 def concatenate(trajectories: list[Trajectory]) -> Trajectory:

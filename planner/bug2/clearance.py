@@ -13,10 +13,14 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from planner.paths.base import SplinePath
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 ARM_TOL = 1e-9      # [m] a link this close to a pillar still counts as clear
 TOOL_TOL = 1e-6     # [m] the tool may come this much inside its margin (IK and spline error)
@@ -36,7 +40,7 @@ def segment_circle_clearance(A: np.ndarray, B: np.ndarray, center: np.ndarray, r
     return np.linalg.norm(closest - center, axis=-1) - radius
 
 
-def link_names(robot) -> list[str]:
+def link_names(robot: SerialRobot) -> list[str]:
     """Names of the capsules between chain points: the base column, then link 1..n."""
     return ["base"] + [f"link {i + 1}" for i in range(robot.n_joints)]
 
@@ -72,7 +76,8 @@ class ArmClearance:
                 "s": self.s, "tool_m": self.tool_m, "holds": self.holds}
 
 
-def arm_clearance(robot, segments: Sequence[SplinePath], piece_s: np.ndarray, pillars, margin: float) -> ArmClearance:
+def arm_clearance(robot: SerialRobot, segments: Sequence[SplinePath], piece_s: np.ndarray,
+                  pillars: Sequence[tuple[np.ndarray, float]], margin: float) -> ArmClearance:
     """Whole-arm and tool clearance at every IK sample of ``segments`` (spline knots).
 
     Args:
@@ -99,12 +104,12 @@ def arm_clearance(robot, segments: Sequence[SplinePath], piece_s: np.ndarray, pi
     return ArmClearance(arm, name, o_min, pts[k_min, -1].copy(), float(s[k_min]), tool_min, margin)
 
 
-def _link_label(robot, link: str) -> str:
+def _link_label(robot: SerialRobot, link: str) -> str:
     desc = _LYNXMOTION_LINKS.get(link) if robot.name == "lynxmotion" else None
     return f"{desc} ({link})" if desc else link
 
 
-def describe(robot, c: ArmClearance) -> str:
+def describe(robot: SerialRobot, c: ArmClearance) -> str:
     """One clause for messages: which link comes how close to which pillar, and where the tool is."""
     if not np.isfinite(c.arm_m):
         return "no pillars"
@@ -119,7 +124,7 @@ def describe(robot, c: ArmClearance) -> str:
     return text
 
 
-def thick_tool_hint(robot, margin: float) -> str:
+def thick_tool_hint(robot: SerialRobot, margin: float) -> str:
     """Why no detour can do, when so: the capsules at the tool are thicker than the tool's margin ("" if not)."""
     pts = robot.chain_points(np.zeros((1, robot.n_joints)))[0]
     radii = np.concatenate([[robot.radii[0]], robot.radii])  # base column, then link 1..n (link_names)

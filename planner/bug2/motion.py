@@ -18,16 +18,21 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.bug2.clearance import ArmClearance, arm_clearance, describe, thick_tool_hint
-from planner.bug2.geometry import Arc, Bug2Path, Circle
+from planner.bug2.geometry import Arc, Bug2Path, Circle, Line
 from planner.bug2.plan import TURNS, plan_both, plan_bug2
 from planner.errors import InfeasibleError, PathError, PlannerError
 from planner.paths.base import SplinePath
 from planner.paths.cartesian import Arc3, Curve, Line3, joint_path
 from planner.paths.motion import Motion, ik_waypoints
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 REST_TOL = 1e-6      # [m] m1 and m2 must be reached this closely
 _REF_DS = 5e-4       # [m] spacing of the reference polyline
@@ -46,7 +51,8 @@ class _Candidate:
     clearance: ArmClearance
 
 
-def bug2_motion(robot, start, goal, circles: Sequence[Circle], clearance: float = 0.02, turn: str = "auto",
+def bug2_motion(robot: SerialRobot, start: ArrayLike, goal: ArrayLike, circles: Sequence[Circle],
+                clearance: float = 0.02, turn: str = "auto",
                 pitch: float | None = None, roll: float = 0.0, ds: float = 0.002) -> Motion:
     """The arm's Bug2 task: rest-to-rest joint paths along the tool's Bug2 path, the arm kept clear.
 
@@ -153,7 +159,7 @@ def _take_turn(robot, plans, z: float, pillars, clearance: float, turn: str, pit
     return chosen, notes, built
 
 
-def lift(prim, z: float):
+def lift(prim: Line | Arc, z: float) -> Line3 | Arc3:
     """A planar Bug2 primitive as a Cartesian one at height ``z``."""
     if isinstance(prim, Arc):
         return Arc3(np.array([*prim.center, z]), np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0]),

@@ -317,7 +317,7 @@ class SerialRobot(ArmIK):
         return self.call_mapped(fun, q.T, _columns(pl, len(q))).T
 
     def path_torque_coefficients(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike,
-                                 payload: float | Payload | None = None):
+                                 payload: float | Payload | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """a, b, c of tau = a s_ddot + b s_dot^2 + c along a path, from q(s), q'(s), q''(s).
 
         Args:

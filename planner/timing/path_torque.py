@@ -10,22 +10,36 @@ searches for a time scaling that cannot exist. Used by ``toppra``, ``topp_jerk``
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.errors import InfeasibleError
 from planner.robot.chain import Payload
 
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
+    from planner.trajectory import PathLike
 
-def torque_coefficients(robot, path, s: np.ndarray, payload: float | Payload):
+
+def torque_coefficients(robot: SerialRobot, path: PathLike, s: np.ndarray,
+                        payload: float | Payload) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """a(s), b(s), c(s) of tau = a s_ddot + b s_dot^2 + c on the grid ``s``; each shape (N, n)."""
-    return robot.path_torque_coefficients(*(path.eval(s, k) for k in range(3)), payload)
+    q, dq, ddq = (path.eval(s, k) for k in range(3))
+    return robot.path_torque_coefficients(q, dq, ddq, payload)
 
 
-def static_torque_check(robot, path, tau_max, payload, segment: int, s=None, g=None) -> None:
+def static_torque_check(robot: SerialRobot, path: PathLike, tau_max: np.ndarray | None,
+                        payload: float | Payload | None, segment: int, s: ArrayLike | None = None,
+                        g: np.ndarray | None = None) -> None:
     """Raise InfeasibleError where gravity alone exceeds a torque bound along the path.
 
-    Checked at ``s`` (default 501 points) with gravity torques ``g`` there when already known.
+    Checked at ``s`` (default 501 points) with gravity torques ``g`` there when already known;
+    nothing to check without torque bounds (``tau_max`` None).
     """
+    if tau_max is None:
+        return
     s = np.linspace(0.0, path.length, 501) if s is None else np.asarray(s, float)
     if g is None:
         g = robot.gravity_torque(path.eval(s), payload)

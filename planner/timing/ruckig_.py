@@ -26,12 +26,12 @@ from __future__ import annotations
 
 from planner.errors import InfeasibleError
 from planner.paths.base import JointLine
-from planner.timing.base import PlanContext, Planner
+from planner.timing.base import PlanContext, Planner, PlanResult
 from planner.timing.ruckig_segment import meet_task_limits, ruckig_segment, scale_for_torque, torque_ratio
-from planner.trajectory import JointPolySegment, Trajectory
+from planner.trajectory import JointPolySegment, PathLike, Segment, Trajectory
 
 
-def planned(ctx: PlanContext):
+def planned(ctx: PlanContext) -> PlanResult:
     """The ``ruckig`` planner's result on ``ctx``: the one it returned already, else a new plan."""
     kept = ctx.__dict__.get("_ruckig_result")
     return kept if kept is not None else Ruckig().plan(ctx)
@@ -44,13 +44,13 @@ class Ruckig(Planner):
     follows_path = True
     claims_jerk = True
 
-    def plan(self, ctx: PlanContext):
+    def plan(self, ctx: PlanContext) -> PlanResult:
         """:meth:`Planner.plan`, the result also kept on ``ctx`` for :func:`planned` (ruckig_online reports it)."""
         res = super().plan(ctx)
         object.__setattr__(ctx, "_ruckig_result", res)  # PlanContext is frozen; this is a cache, not state
         return res
 
-    def _plan(self, ctx: PlanContext):
+    def _plan(self, ctx: PlanContext) -> tuple[Trajectory, str, dict]:
         lim = ctx.limits
         notes = [] if lim.j_max is not None else ["no jerk limit given: jerk unbounded (1e7 rad/s^3)"]
         segs: list = []
@@ -81,6 +81,6 @@ class Ruckig(Planner):
             "motion along the joint lines" if lines else "path-parameter motion with uniform limits"
         return Trajectory(tuple(segs), jerk_defined=True), "; ".join([kind] + notes), extras
 
-    def _scale_for_torque(self, path, ctx: PlanContext, segment: int):
+    def _scale_for_torque(self, path: PathLike, ctx: PlanContext, segment: int) -> tuple[Segment, float]:
         """:func:`~planner.timing.ruckig_segment.scale_for_torque` (``topp_jerk``'s fallback calls it here)."""
         return scale_for_torque(path, ctx, segment)

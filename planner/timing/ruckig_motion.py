@@ -12,20 +12,23 @@ lines), the piecewise s(t) and the online controller.
 from __future__ import annotations
 
 import weakref
+from collections.abc import Callable
 
 import numpy as np
 import ruckig
+from numpy.typing import ArrayLike
 
 from planner import deadline
 from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.ppoly import PPoly
 from planner.timing.base import merge_ppolys
+from planner.trajectory import PathLike
 
 UNLIMITED_JERK = 1e7  # [rad/s^3] stands in for "no jerk limit"
 
 
-def profile_ppoly(profile) -> PPoly:
+def profile_ppoly(profile: ruckig.Profile) -> PPoly:
     """A Ruckig 1-DoF profile (brake phases, then seven phases of constant jerk) as a cubic PPoly."""
     durations, jerks, p, v, a = [], [], [], [], []
     brake = getattr(profile, "brake", None)
@@ -46,8 +49,15 @@ def profile_ppoly(profile) -> PPoly:
     return PPoly(c, np.concatenate([[0.0], np.cumsum(d)]))
 
 
-def rest_to_rest(q0, q1, v_max, a_max, j_max, synchronization=ruckig.Synchronization.Phase) -> PPoly:
-    """Time-optimal jerk-limited rest-to-rest motion from ``q0`` to ``q1`` (shape (n,)); an (n,)-valued PPoly."""
+def rest_to_rest(q0: ArrayLike, q1: ArrayLike, v_max: ArrayLike, a_max: ArrayLike, j_max: ArrayLike,
+                 synchronization: ruckig.Synchronization = ruckig.Synchronization.Phase) -> PPoly:
+    """Time-optimal jerk-limited rest-to-rest motion from ``q0`` to ``q1``; an (n,)-valued PPoly.
+
+    Args:
+        q0, q1: Start and end positions in [rad]. Shape (n,).
+        v_max, a_max, j_max: Limits in [rad/s], [rad/s^2], [rad/s^3]; scalars or shape (n,).
+        synchronization: Ruckig's synchronisation of the joints (phase by default).
+    """
     return merge_ppolys(_rest_to_rest_joints(q0, q1, v_max, a_max, j_max, synchronization))
 
 
@@ -89,7 +99,7 @@ def _rest_to_rest_joints(q0, q1, v_max, a_max, j_max, synchronization=ruckig.Syn
 _DERIVATIVES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def _abs_derivatives(path, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _abs_derivatives(path: PathLike, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Absolute first, second and third path derivatives on n points, once per path (searches reuse them)."""
     cached = _DERIVATIVES.get(path)
     if cached is None or cached[0] != n:
@@ -99,7 +109,7 @@ def _abs_derivatives(path, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return cached[1]
 
 
-def path_bounds(path, limits: Limits, beta: float, n: int = 2001) -> tuple[float, float, float]:
+def path_bounds(path: PathLike, limits: Limits, beta: float, n: int = 2001) -> tuple[float, float, float]:
     """Uniform (s_dot, s_ddot, s_dddot) bounds holding the joint limits along ``path`` for share beta.
 
     s_dot_max = beta * min v/|q'|; s_ddot_max = min (a - |q''| s_dot^2)/|q'|;
@@ -108,7 +118,7 @@ def path_bounds(path, limits: Limits, beta: float, n: int = 2001) -> tuple[float
     return _BoundsTable(path, limits, n)(beta)
 
 
-def bounds_table(path, limits: Limits, n: int = 2001):
+def bounds_table(path: PathLike, limits: Limits, n: int = 2001) -> Callable[[float], tuple[float, float, float]]:
     """:func:`path_bounds` of ``path`` and ``limits`` as a function of beta, for searches over many shares."""
     return _BoundsTable(path, limits, n)
 
@@ -122,7 +132,7 @@ class _BoundsTable:
 
     TINY = 1e-12
 
-    def __init__(self, path, limits: Limits, n: int = 2001):
+    def __init__(self, path: PathLike, limits: Limits, n: int = 2001):
         d1, d2, d3 = _abs_derivatives(path, n)
         j = limits.j_max if limits.j_max is not None else np.full_like(limits.v_max, UNLIMITED_JERK)
         shape = d1.shape
@@ -149,7 +159,7 @@ class _BoundsTable:
         return sd, sdd, sddd
 
 
-def best_path_bounds(path, limits: Limits) -> tuple[tuple[float, float, float], PPoly]:
+def best_path_bounds(path: PathLike, limits: Limits) -> tuple[tuple[float, float, float], PPoly]:
     """Search beta in (0, 1] for the shortest 1-DoF Ruckig motion along the path; returns bounds and s(t)."""
     bounds = _BoundsTable(path, limits)
     best = None  # (bounds, s(t), its duration): merged into a PPoly once, for the share kept

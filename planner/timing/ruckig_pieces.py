@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import weakref
+from collections.abc import Sequence
 
 import numpy as np
 import ruckig
@@ -25,6 +26,7 @@ from planner.errors import InfeasibleError, SolverError
 from planner.limits import Limits
 from planner.ppoly import PPoly
 from planner.timing.ruckig_motion import profile_ppoly
+from planner.trajectory import PathLike
 
 N_POINTS = 4001  # grid on which the path's derivatives bound the limits
 RATIO = 0.8      # a piece ends where its speed scale leaves [RATIO, 1/RATIO] of its running extremes
@@ -36,7 +38,7 @@ FIT = 1e-5       # share of a piece's length left over by its speed change (Ruck
 _DERIVATIVES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def path_derivatives(path, n: int = N_POINTS) -> tuple[np.ndarray, ...]:
+def path_derivatives(path: PathLike, n: int = N_POINTS) -> tuple[np.ndarray, ...]:
     """s on a uniform grid and |q'|, |q''|, |q'''| there; shapes (n,) and (n, dof).
 
     Once per path and grid: the torque search plans the same path under many scaled limits.
@@ -71,7 +73,7 @@ def _cuts(w: np.ndarray) -> list[int]:
     return cuts
 
 
-def speed_scale(d1, d2, d3, limits: Limits, j_max: np.ndarray) -> np.ndarray:
+def speed_scale(d1: np.ndarray, d2: np.ndarray, d3: np.ndarray, limits: Limits, j_max: np.ndarray) -> np.ndarray:
     """w(s): the path speed at which velocity, centripetal acceleration or jerk alone use a joint's whole limit."""
     with np.errstate(divide="ignore"):
         w = np.minimum.reduce([limits.v_max / d1, np.sqrt(limits.a_max / d2), np.cbrt(j_max / d3)])
@@ -108,7 +110,8 @@ class _PieceTable:
         return sd, sdd, sddd
 
 
-def piece_bounds(d1, d2, d3, limits: Limits, j_max: np.ndarray, beta: float) -> tuple[float, float, float]:
+def piece_bounds(d1: np.ndarray, d2: np.ndarray, d3: np.ndarray, limits: Limits, j_max: np.ndarray,
+                 beta: float) -> tuple[float, float, float]:
     """Uniform (s_dot, s_ddot, s_dddot) bounds on the points of one piece, s_dot a share ``beta`` < 1 of the
     piece's lowest speed scale.
 
@@ -160,7 +163,8 @@ def junction_speeds(lengths: np.ndarray, bounds: np.ndarray) -> np.ndarray:
     return v
 
 
-def state_to_state(p0: float, v0: float, p1: float, v1: float, bounds) -> tuple[PPoly, float]:
+def state_to_state(p0: float, v0: float, p1: float, v1: float,
+                   bounds: Sequence[float] | np.ndarray) -> tuple[PPoly, float]:
     """Ruckig's time-optimal 1-DoF motion (p0, v0, 0) -> (p1, v1, 0) under ``bounds`` (v, a, j);
     the cubic PPoly s(t) and its lowest speed."""
     otg, inp, traj = ruckig.Ruckig(1), ruckig.InputParameter(1), ruckig.Trajectory(1)
@@ -215,7 +219,7 @@ def _plan_pieces(s, ends, tables: list[_PieceTable], beta: float) -> PPoly | Non
     return None
 
 
-def piecewise_s_of_t(path, limits: Limits, j_max: np.ndarray) -> tuple[PPoly, dict]:
+def piecewise_s_of_t(path: PathLike, limits: Limits, j_max: np.ndarray) -> tuple[PPoly, dict]:
     """Shortest s(t) over the velocity shares ``BETAS``, with pieces cut by :func:`cut_pieces`.
 
     Raises:

@@ -11,6 +11,7 @@ segment uniformly in time (:func:`meet_task_limits`).
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,7 +25,10 @@ from planner.timing.path_torque import static_torque_check
 from planner.timing.ruckig_motion import UNLIMITED_JERK, best_path_bounds, rest_to_rest
 from planner.timing.ruckig_pieces import piecewise_s_of_t
 from planner.timing.task_space import segment_time_scale, slow_segment, static_tilt_check
-from planner.trajectory import JointPolySegment, PathSegment
+from planner.trajectory import JointPolySegment, PathLike, PathSegment, Segment
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 LINE_TOL = 1e-9  # [rad] per unit of line length: a joint motion further off its line is not phase-synchronised
 
@@ -36,12 +40,16 @@ def off_line(poly: PPoly, line: JointLine, n: int = 401) -> float:
     return float(np.max(np.linalg.norm(d - np.outer(d @ line.direction, line.direction), axis=1)))
 
 
-def ruckig_segment(path, limits: Limits):
+def ruckig_segment(path: PathLike, limits: Limits) -> tuple[Segment, object]:
     """One segment: Ruckig in joint space on a joint line (phase-synchronised), in s on any other path.
 
     Where Ruckig cannot phase-synchronise a joint line (per-joint limits whose ratios differ from the
     line's direction) it falls back to time synchronisation, which leaves the line; the segment is then
     the exact 1-DoF jerk-limited motion along the line of ``topp_jerk`` (a PathSegment; bounds "line").
+
+    Returns:
+        The segment and what bounded it: None (joint space), "line", the uniform (s_dot, s_ddot,
+        s_dddot) bounds, or the piecewise s(t)'s detail dict.
     """
     if isinstance(path, JointLine):
         j = limits.j_max if limits.j_max is not None else np.full_like(limits.v_max, UNLIMITED_JERK)
@@ -58,7 +66,7 @@ def ruckig_segment(path, limits: Limits):
     return PathSegment(path, s_t), bounds
 
 
-def _pieces_segment(path, limits: Limits):
+def _pieces_segment(path: PathLike, limits: Limits):
     """s(t) along the path cut into pieces with their own limits (:mod:`planner.timing.ruckig_pieces`), or None."""
     j = limits.j_max if limits.j_max is not None else np.full_like(limits.v_max, UNLIMITED_JERK)
     try:
@@ -67,20 +75,22 @@ def _pieces_segment(path, limits: Limits):
         return None
 
 
-def torque_ratio(segment, robot, limits: Limits, payload: float | Payload, rate: float = 2000.0) -> float:
+def torque_ratio(segment: Segment, robot: SerialRobot, limits: Limits, payload: float | Payload,
+                 rate: float = 2000.0) -> float:
     """Peak |tau| / tau_max of a segment sampled at ``rate`` [Hz]."""
     t = np.linspace(0.0, segment.duration, min(20001, max(2, int(segment.duration * rate) + 1)))
     q, qd, qdd, _ = segment.evaluate(t)
     return float(np.max(np.abs(robot.inverse_dynamics(q, qd, qdd, payload)) / limits.tau_max))
 
 
-def meet_task_limits(seg, robot, lim: Limits, segment: int):
+def meet_task_limits(seg: Segment, robot: SerialRobot, lim: Limits, segment: int) -> tuple[Segment, str]:
     """The segment slowed uniformly in time until it holds the task-space limits, and a note saying by how much
     ("" when it already holds them). Raises InfeasibleError where the tilt fails at rest."""
     if lim.task is None:
         return seg, ""
-    path = getattr(seg, "path", None)
-    if path is None:  # a joint line: the same path as a JointLine
+    if isinstance(seg, PathSegment):
+        path = seg.path
+    else:  # a joint line: the same path as a JointLine
         q0, q1 = seg.poly(seg.poly.x[0]), seg.poly(seg.poly.x[-1])
         path = JointLine(np.asarray(q0, float), np.asarray(q1, float))
     static_tilt_check(robot, path, lim.task, segment)
@@ -91,7 +101,7 @@ def meet_task_limits(seg, robot, lim: Limits, segment: int):
                                   "limits (Ruckig knows none)")
 
 
-def scale_for_torque(path, ctx: PlanContext, segment: int):
+def scale_for_torque(path: PathLike, ctx: PlanContext, segment: int) -> tuple[Segment, float]:
     """The segment with its kinematic limits time-scaled by kappa (bisection) until it meets the torque
     bounds, and kappa: (segment, kappa). Raises InfeasibleError where gravity alone is too much or no kappa does."""
     lim = ctx.limits

@@ -29,10 +29,12 @@ from numpy.typing import ArrayLike
 
 from planner.errors import InfeasibleError
 from planner.limits import TaskLimits
+from planner.ppoly import PPoly
+from planner.trajectory import JointPolySegment, PathSegment
 
 if TYPE_CHECKING:
-    from planner.paths.base import GeometricPath
     from planner.robot.serial import SerialRobot
+    from planner.trajectory import PathLike, Segment
 
 POLYGON = 32  # sides of the inner polygon of each cone: conservatism 1 - cos(pi / 32) = 0.48%
 
@@ -86,7 +88,7 @@ def tool_coefficients(robot: SerialRobot, q: ArrayLike, dq: ArrayLike, ddq: Arra
     return ToolCoefficients(out[:, :3], out[:, 3:6], out[:, 6:9], out[:, 9:12])
 
 
-def path_coefficients(robot: SerialRobot, path: GeometricPath, s: ArrayLike, axis: ArrayLike) -> ToolCoefficients:
+def path_coefficients(robot: SerialRobot, path: PathLike, s: ArrayLike, axis: ArrayLike) -> ToolCoefficients:
     """p(s), p_s, p_ss and c(s) along ``path`` at path positions ``s`` (N,)."""
     s = np.atleast_1d(np.asarray(s, float))
     q, dq, ddq = (path.eval(s, k) for k in range(3))
@@ -250,10 +252,8 @@ def time_scale(lim: TaskLimits, v: np.ndarray, a: np.ndarray, c: np.ndarray, gra
     return k
 
 
-def slow_segment(seg, k: float):
+def slow_segment(seg: Segment, k: float) -> Segment:
     """A trajectory segment run k times slower: q(t / k) (v / k, a / k^2, j / k^3)."""
-    from planner.ppoly import PPoly
-    from planner.trajectory import JointPolySegment, PathSegment
 
     def scaled(poly: PPoly) -> PPoly:
         deg = poly.c.shape[0] - 1
@@ -267,10 +267,11 @@ def slow_segment(seg, k: float):
     raise TypeError(f"cannot time-scale a {type(seg).__name__}")
 
 
-def segment_time_scale(seg, robot: SerialRobot, lim: TaskLimits, rate: float = 4000.0, safety: float = 1e-4) -> float:
+def segment_time_scale(seg: Segment, robot: SerialRobot, lim: TaskLimits, rate: float = 4000.0,
+                       safety: float = 1e-4) -> float:
     """The uniform time scaling k >= 1 (times 1 + ``safety`` when > 1) after which a segment holds the task-space
     limits, from samples at ``rate`` [Hz] and at every breakpoint of its polynomial."""
-    poly = getattr(seg, "s_of_t", None) or seg.poly
+    poly = seg.s_of_t if isinstance(seg, PathSegment) else seg.poly
     t = np.unique(np.concatenate([np.linspace(0.0, seg.duration, max(2, int(seg.duration * rate) + 1)),
                                   np.clip(poly.x - poly.x[0], 0.0, seg.duration)]))
     q, qd, qdd, _ = seg.evaluate(t)
@@ -285,7 +286,7 @@ def task_limit_names(lim: TaskLimits) -> str:
     return ", ".join(words for key, words in names.items() if getattr(lim, key) is not None)
 
 
-def static_tilt_check(robot: SerialRobot, path: GeometricPath, lim: TaskLimits | None, segment: int,
+def static_tilt_check(robot: SerialRobot, path: PathLike, lim: TaskLimits | None, segment: int,
                       s: ArrayLike | None = None) -> None:
     """Raise InfeasibleError where the container is tilted past the limit at rest (e = -g) along the path.
 
