@@ -10,15 +10,28 @@ from numpy.typing import ArrayLike
 
 
 class LimitedModel(Protocol):
-    """What :meth:`Limits.from_robot` reads of a robot model (a serial arm, the planar 3-RRR robot)."""
+    """What :meth:`Limits.from_robot` reads of a serial arm's model (``a_max`` None for a bare URDF)."""
 
-    n_joints: int
-    q_min: np.ndarray
-    q_max: np.ndarray
-    v_max: np.ndarray
-    a_max: np.ndarray
-    j_max: np.ndarray | None
-    tau_max: np.ndarray | None
+    @property
+    def n_joints(self) -> int: ...
+
+    @property
+    def q_min(self) -> np.ndarray: ...
+
+    @property
+    def q_max(self) -> np.ndarray: ...
+
+    @property
+    def v_max(self) -> np.ndarray: ...
+
+    @property
+    def a_max(self) -> np.ndarray | None: ...
+
+    @property
+    def j_max(self) -> np.ndarray | None: ...
+
+    @property
+    def tau_max(self) -> np.ndarray | None: ...
 
 
 @dataclass(frozen=True)
@@ -72,7 +85,12 @@ class Limits:
     @classmethod
     def from_robot(cls, robot: LimitedModel, task: TaskLimits | None = None, **overrides: ArrayLike | None) -> Limits:
         """The model's limits, with scalar or per-joint ``overrides`` (velocity, acceleration, jerk, torque)
-        and the task-space limits ``task`` (None unless one of them is set)."""
+        and the task-space limits ``task`` (None unless one of them is set).
+
+        Raises:
+            TypeError: an override of another name.
+            ValueError: no acceleration limits, neither the model's (a bare URDF has none) nor given.
+        """
         n = robot.n_joints
         names = {"velocity": "v_max", "acceleration": "a_max", "jerk": "j_max", "torque": "tau_max"}
         given = {names.get(key, key): np.broadcast_to(np.asarray(value, float), (n,)).copy()
@@ -81,9 +99,12 @@ class Limits:
         if unknown:
             raise TypeError(f"Limits.from_robot: unknown override(s) {', '.join(unknown)}; "
                             f"expected {', '.join(names)} (or {', '.join(names.values())})")
+        a_max = given.get("a_max", robot.a_max)
+        if a_max is None:
+            raise ValueError("Limits.from_robot: the model has no acceleration limits (a bare URDF): give them")
         task = task if task is not None and task.active else None
         return cls(q_min=robot.q_min.copy(), q_max=robot.q_max.copy(), v_max=given.get("v_max", robot.v_max),
-                   a_max=given.get("a_max", robot.a_max), j_max=given.get("j_max", robot.j_max),
+                   a_max=a_max, j_max=given.get("j_max", robot.j_max),
                    tau_max=given.get("tau_max", robot.tau_max), task=task)
 
     def scaled(self, factor: float) -> Limits:

@@ -2,10 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from planner.bench.table import Row, one
 from planner.verify import RATIO_TOL
+
+if TYPE_CHECKING:
+    from planner.bench.quality import CaseResult
 
 GAP_TARGET_PCT = 0.3  # the duration gap to the optimum our toppra is counted against
 
@@ -93,7 +99,7 @@ def aggregate(rows: list[Row], kind: str, cases: list[str], peer: str) -> list[R
     return out
 
 
-def verify_cost(results) -> Row | None:
+def verify_cost(results: Iterable[CaseResult]) -> Row | None:
     """Median verifier wall time per second of trajectory over every verification of the run."""
     per_s = [ms / res.reports[m].duration_s for res in results for m, ms in res.verify_ms.items()
              if res.reports[m].duration_s > 0]

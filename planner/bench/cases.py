@@ -85,7 +85,7 @@ def random_waypoints(rng: np.random.Generator, n_joints: int = 5, k: int = 5, sp
     return np.array(Q)
 
 
-def random_case(index: int, seed: int = 2024, robot=None) -> Case:
+def random_case(index: int, seed: int = 2024, robot: SerialRobot | None = None) -> Case:
     """Random free path number ``index`` (reproducible from ``seed``), velocity and acceleration bounds only."""
     from planner.paths.motion import free_motion
     from planner.robot import load_robot

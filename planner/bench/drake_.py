@@ -12,14 +12,23 @@ Imported only where Drake is installed.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+if TYPE_CHECKING:
+    from pydrake.multibody.plant import MultibodyPlant
+    from pydrake.multibody.tree import Frame
 
-def drake_plant(robot):
-    """A finalised MultibodyPlant of the arm's kinematics and its tool frame."""
+    from planner.limits import Limits
+    from planner.paths.base import SplinePath
+    from planner.robot.serial import SerialRobot
+    from planner.trajectory import PathSegment
+
+
+def drake_plant(robot: SerialRobot) -> tuple[MultibodyPlant, Frame]:
+    """A finalised MultibodyPlant of the arm's kinematics and its tool frame (revolute joints only)."""
     from pydrake.math import RigidTransform, RotationMatrix
     from pydrake.multibody.plant import MultibodyPlant
     from pydrake.multibody.tree import FixedOffsetFrame, RevoluteJoint, SpatialInertia, UnitInertia
@@ -30,13 +39,13 @@ def drake_plant(robot):
     for i, joint in enumerate(chain.joints):
         if joint.prismatic:
             raise ValueError("the Drake comparison handles revolute joints only")
-        body = plant.AddRigidBody(f"body{i + 1}", SpatialInertia(1.0, np.zeros(3), UnitInertia(1.0, 1.0, 1.0)))
-        X = RigidTransform(RotationMatrix(joint.origin[:3, :3]), joint.origin[:3, 3])
+        body = plant.AddRigidBody(f"body{i + 1}", SpatialInertia(1.0, _eigen(np.zeros(3)), UnitInertia(1.0, 1.0, 1.0)))
+        X = RigidTransform(RotationMatrix(joint.origin[:3, :3]), _eigen(joint.origin[:3, 3]))
         frame = plant.AddFrame(FixedOffsetFrame(f"origin{i + 1}", parent, X))
-        plant.AddJoint(RevoluteJoint(f"joint{i + 1}", frame, body.body_frame(), np.asarray(joint.axis, float)))
+        plant.AddJoint(RevoluteJoint(f"joint{i + 1}", frame, body.body_frame(), _eigen(joint.axis)))
         parent = body.body_frame()
     T = chain.tool
-    tool = plant.AddFrame(FixedOffsetFrame("tool", parent, RigidTransform(RotationMatrix(T[:3, :3]), T[:3, 3])))
+    tool = plant.AddFrame(FixedOffsetFrame("tool", parent, RigidTransform(RotationMatrix(T[:3, :3]), _eigen(T[:3, 3]))))
     plant.Finalize()
     return plant, tool
 
@@ -47,9 +56,12 @@ def _eigen(x: ArrayLike) -> Any:
     return np.asarray(x, float)
 
 
-def drake_segment(robot, path, limits, gridpoints: np.ndarray, box: tuple[np.ndarray, np.ndarray], cache=None):
+def drake_segment(robot: SerialRobot, path: SplinePath, limits: Limits, gridpoints: np.ndarray,
+                  box: tuple[np.ndarray, np.ndarray],
+                  cache: tuple[MultibodyPlant, Frame] | None = None) -> PathSegment | None:
     """Drake's Toppra along one spline path under joint velocity and acceleration limits and the tool
-    frame's acceleration box ``(lower, upper)`` (each (6,), [alpha; a] in the world frame).
+    frame's acceleration box ``(lower, upper)`` (each (6,), [alpha; a] in the world frame), on the path
+    positions ``gridpoints`` (N,); ``cache`` is :func:`drake_plant`'s answer for the robot, where known.
 
     Returns:
         A :class:`~planner.trajectory.PathSegment`, or None when Drake finds no solution.
@@ -65,8 +77,8 @@ def drake_segment(robot, path, limits, gridpoints: np.ndarray, box: tuple[np.nda
     q_path = PiecewisePolynomial.CubicHermite(knots, path.eval(knots, 0).T, path.eval(knots, 1).T)
     interp = ToppraDiscretization.kInterpolation
     toppra = Toppra(q_path, plant, _eigen(gridpoints))
-    toppra.AddJointVelocityLimit(-limits.v_max, limits.v_max)
-    toppra.AddJointAccelerationLimit(-limits.a_max, limits.a_max, interp)
+    toppra.AddJointVelocityLimit(_eigen(-limits.v_max), _eigen(limits.v_max))
+    toppra.AddJointAccelerationLimit(_eigen(-limits.a_max), _eigen(limits.a_max), interp)
     toppra.AddFrameAccelerationLimit(tool, _eigen(box[0]), _eigen(box[1]), interp)
     s_t = toppra.SolvePathParameterization()
     if s_t is None:

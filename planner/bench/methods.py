@@ -20,12 +20,20 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 from functools import cache
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from planner.robot.chain import Payload
 from planner.timing import PLANNERS, get_planner
 from planner.trajectory import JointPolySegment, Trajectory
+
+if TYPE_CHECKING:
+    import pinocchio
+
+    from planner.bench.cases import Case
+    from planner.paths.base import GeometricPath
+    from planner.robot.serial import SerialRobot
 
 OURS = ("toppra", "ruckig", "topp_jerk")
 BASELINES = ("lspb", "cubic", "spline")
@@ -65,7 +73,7 @@ class Run:
         return float(np.median(self.solve_ms)) if self.solve_ms else float("nan")
 
 
-def methods_for(case, diagnostics: bool = True) -> list[str]:
+def methods_for(case: Case, diagnostics: bool = True) -> list[str]:
     """Every method that applies to ``case``: ours, toppra's README form (b) or (c), the baselines.
 
     With ``diagnostics`` the README form's variant with the two defaults changed is added last.
@@ -76,7 +84,7 @@ def methods_for(case, diagnostics: bool = True) -> list[str]:
     return ours + [readme] + [m for m in BASELINES if m in PLANNERS] + extra
 
 
-def run_method(method: str, case, repeats: int = 1, budget_s: float = float("inf")) -> Run:
+def run_method(method: str, case: Case, repeats: int = 1, budget_s: float = float("inf")) -> Run:
     """Run ``method`` on ``case`` up to ``repeats`` times; the trajectory of the first run, every wall time.
 
     After two runs, repeating stops once the runs took ``budget_s`` [s] in all (slow methods).
@@ -104,14 +112,15 @@ def _repeat(once, first, ms_of, repeats: int, budget_s: float) -> list[float]:
     return times
 
 
-def knots(path) -> tuple[np.ndarray, np.ndarray]:
+def knots(path: GeometricPath) -> tuple[np.ndarray, np.ndarray]:
     """Path positions (m,) and joint positions (m, n) that toppra's SplineInterpolator interpolates."""
-    if hasattr(path, "s_knots"):
-        return np.asarray(path.s_knots, float), np.asarray(path.q_knots, float)
+    s_knots, q_knots = getattr(path, "s_knots", None), getattr(path, "q_knots", None)  # spline and exact paths
+    if s_knots is not None and q_knots is not None:
+        return np.asarray(s_knots, float), np.asarray(q_knots, float)
     return np.array([0.0, path.length]), path.eval(np.array([0.0, path.length]))
 
 
-def toppra_readme(case, torque: bool = False, fixed: bool = False) -> tuple[Trajectory | None, float, str]:
+def toppra_readme(case: Case, torque: bool = False, fixed: bool = False) -> tuple[Trajectory | None, float, str]:
     """toppra as its README shows, per segment rest to rest; (trajectory or None, wall time [ms], message).
 
     ``fixed`` changes two defaults: ``parametrizer="ParametrizeConstAccel"`` and Interpolation
@@ -122,6 +131,9 @@ def toppra_readme(case, torque: bool = False, fixed: bool = False) -> tuple[Traj
     import toppra.constraint as constraint
 
     lim = case.limits
+    tau_max = lim.tau_max
+    if torque and tau_max is None:
+        raise ValueError(f"toppra_readme: case {case.name!r} has no torque bounds for the torque form")
     inv_dyn = _pinocchio_rnea(case.robot.source, tuple(Payload.of(case.payload).vector())) if torque else None
     t0 = time.perf_counter()
     segs = []
@@ -132,10 +144,10 @@ def toppra_readme(case, torque: bool = False, fixed: bool = False) -> tuple[Traj
         tpath = toppra.SplineInterpolator(ss, qq)
         cons = [constraint.JointVelocityConstraint(np.column_stack([-lim.v_max, lim.v_max])),
                 constraint.JointAccelerationConstraint(np.column_stack([-lim.a_max, lim.a_max]))]
-        if torque:
+        if tau_max is not None and torque:
             scheme = constraint.DiscretizationType.Interpolation if fixed else constraint.DiscretizationType.Collocation
-            cons.append(constraint.JointTorqueConstraint(inv_dyn, np.column_stack([-lim.tau_max, lim.tau_max]),
-                                                         np.zeros(len(lim.tau_max)), discretization_scheme=scheme))
+            cons.append(constraint.JointTorqueConstraint(inv_dyn, np.column_stack([-tau_max, tau_max]),
+                                                         np.zeros(len(tau_max)), discretization_scheme=scheme))
         try:
             if fixed:
                 out = algo.TOPPRA(cons, tpath, parametrizer="ParametrizeConstAccel").compute_trajectory()
@@ -183,7 +195,7 @@ def _pinocchio_rnea(model_file: str, payload: tuple[float, ...]):
                                        np.asarray(qdd, float))
 
 
-def pinocchio_model(robot, payload):
+def pinocchio_model(robot: SerialRobot, payload: float | Payload | tuple[float, ...]) -> pinocchio.Model:
     """A Pinocchio model of ``robot`` from its own source, as a Pinocchio user would build it.
 
     A URDF model: ``pin.buildModelFromUrdf``, joints off the chain locked at the model's values. A DH

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -19,6 +20,9 @@ from planner.bench.methods import README, README_TORQUE, Run, methods_for, run_m
 from planner.bench.optimum import Optimum, converged_duration
 from planner.bench.table import Row, ratio
 from planner.verify import Report, verify
+
+if TYPE_CHECKING:
+    from planner.robot.serial import SerialRobot
 
 OURS = "toppra"
 
@@ -66,7 +70,7 @@ def one_pass_ms(case: Case) -> float:
 
 
 def random_pair(index: int, repeats: int, n_max: int, budget_s: float = 1.0,
-                robot=None) -> tuple[CaseResult, CaseResult | None]:
+                robot: SerialRobot | None = None) -> tuple[CaseResult, CaseResult | None]:
     """Random case ``index`` and its torque twin (bounds from our unconstrained toppra's peak torque)."""
     base = run_case(random_case(index, robot=robot), repeats, n_max, budget_s)
     rep = base.reports.get(OURS)

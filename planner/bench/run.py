@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -68,7 +69,7 @@ class _Clock:
         self._name, self._t = name, now
 
 
-def measure(settings: Settings, say=_say) -> tuple[list[Row], dict]:
+def measure(settings: Settings, say: Callable[[str], None] = _say) -> tuple[list[Row], dict]:
     """Run every section; the rows and the header (machine, versions, settings, wall time)."""
     from planner.robot import load_robot
 

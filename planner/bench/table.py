@@ -47,7 +47,7 @@ def _num(x: float) -> str:
     return "" if math.isnan(x) else repr(round(x, 10))
 
 
-def pick(rows: list[Row], **match) -> list[Row]:
+def pick(rows: list[Row], **match: object) -> list[Row]:
     """The rows whose fields equal every keyword given (a callable value is used as a predicate)."""
     out = []
     for r in rows:
@@ -56,7 +56,7 @@ def pick(rows: list[Row], **match) -> list[Row]:
     return out
 
 
-def one(rows: list[Row], **match) -> Row | None:
+def one(rows: list[Row], **match: object) -> Row | None:
     """The first row matching, or None."""
     found = pick(rows, **match)
     return found[0] if found else None

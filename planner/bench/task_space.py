@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -33,7 +34,7 @@ def _timed(plan, repeats: int):
     return res, float(np.median(times))
 
 
-def task_space_rows(repeats: int = 3, problems_dir=None) -> list[Row]:
+def task_space_rows(repeats: int = 3, problems_dir: Path | None = None) -> list[Row]:
     """The section's rows for every problem of ``PROBLEMS`` that exists in ``problems_dir``."""
     import planner
     from planner.bench.cases import PROBLEMS_DIR

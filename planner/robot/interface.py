@@ -26,7 +26,8 @@ class SerialArm(Protocol):
         n_joints: Number of actuated joints n.
         joint_types: One of "revolute", "continuous", "prismatic" per joint. Length n.
         q_min, q_max: Joint position limits in [rad] (prismatic: [m]). Shape (n,).
-        v_max, a_max: Velocity and acceleration limits in [rad/s], [rad/s^2]. Shape (n,).
+        v_max, a_max: Velocity and acceleration limits in [rad/s], [rad/s^2]. Shape (n,); ``a_max`` is
+            None for a bare URDF, whose acceleration limits the problem must give.
         j_max: Jerk limits in [rad/s^3], shape (n,), or None.
         tau_max: Torque (prismatic: force) limits in [N m] ([N]), shape (n,), or None.
         home: Rest posture and default IK seed in [rad]. Shape (n,).
@@ -42,7 +43,7 @@ class SerialArm(Protocol):
     q_min: np.ndarray
     q_max: np.ndarray
     v_max: np.ndarray
-    a_max: np.ndarray
+    a_max: np.ndarray | None
     j_max: np.ndarray | None
     tau_max: np.ndarray | None
     home: np.ndarray

@@ -144,7 +144,10 @@ class SerialRobot(ArmIK):
         self.n_joints = n
         self.joint_types = tuple(j.kind for j in self.chain.joints)
         self.q_min, self.q_max = data.q_min, data.q_max
-        self.v_max, self.a_max, self.j_max, self.tau_max = data.v_max, data.a_max, data.j_max, data.tau_max
+        if data.v_max is None:  # the compilers always give one (ArmData)
+            raise ValueError(f"robot {data.name!r}: no velocity limits")
+        self.v_max: np.ndarray = data.v_max
+        self.a_max, self.j_max, self.tau_max = data.a_max, data.j_max, data.tau_max
         self.home = data.home
         self.payload = data.payload
         self.gravity = data.gravity
