@@ -54,6 +54,7 @@ from planner.paths.cartesian import Curve, joint_path
 from planner.paths.motion import Motion
 from planner.timing.online import OnlineController, hermite_ppoly
 from planner.timing.ruckig_motion import UNLIMITED_JERK, bounds_table, path_bounds
+from planner.trajectory import PathLike
 
 RHO_MAX = 0.05     # [m] largest fillet radius
 RHO_MIN = 2e-3     # [m] smallest fillet radius tried
@@ -76,7 +77,7 @@ class _Window:
         return self.path.eval(np.asarray(s, float) + self.s0, order)
 
 
-def cruise_speed(path, limits: Limits, s0: float, s1: float) -> float:
+def cruise_speed(path: PathLike, limits: Limits, s0: float, s1: float) -> float:
     """Largest constant s_dot on [s0, s1] with |q'| s_dot <= v, |q''| s_dot^2 <= a, |q'''| s_dot^3 <= j.
 
     Sampled every 0.25 mm at most, finer than the 2 mm IK knots on which a spline's q''' is constant.
@@ -101,7 +102,7 @@ def _s_limits(sd: float, sdd: float, sddd: float) -> Limits:
     return Limits(q_min=one(-1e9), q_max=one(1e9), v_max=one(sd), a_max=one(sdd), j_max=one(sddd))
 
 
-def line_bounds(path, limits: Limits, stop_within: float) -> tuple[float, float, float]:
+def line_bounds(path: PathLike, limits: Limits, stop_within: float) -> tuple[float, float, float]:
     """Uniform path bounds along a line, the speed capped so that a stop takes at most ``stop_within`` [m].
 
     The largest share beta of the velocity bound (on a geometric grid) whose bounds are positive and

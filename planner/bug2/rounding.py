@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.bug2.geometry import Arc, Bug2Path, Line
 
@@ -139,7 +140,7 @@ class SmoothedCurve:
         out[after] = self.path.goal + (s[after, None] - self.length) * self._t1
         return out
 
-    def point(self, s) -> np.ndarray:
+    def point(self, s: ArrayLike) -> np.ndarray:
         """Smoothed planar points at parameters ``s`` [m]. Shape (N, 2)."""
         s = np.atleast_1d(np.asarray(s, float))
         grid = (s[:, None] + self._tau[None]).ravel()

@@ -20,12 +20,15 @@ from typing import TYPE_CHECKING, cast
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.paths.base import GeometricPath, SplinePath
 from planner.ppoly import PPoly
 
 if TYPE_CHECKING:  # cartesian imports this module
     from planner.paths.cartesian import Curve
+    from planner.paths.tool import ToolTask
+    from planner.robot.serial import SerialRobot
 
 _MIN_SIGMA = 1e-3    # smallest singular value of K accepted along the path
 _RESIDUAL = 1e-9     # task residual accepted after the Newton step ([m] / [rad])
@@ -133,15 +136,15 @@ class ExactPath(GeometricPath):
     def _pad(self, r: np.ndarray) -> np.ndarray:
         return r if self.Z is None else np.hstack([r, np.zeros((len(r), self.Z.shape[1]))])
 
-    def all_orders(self, s, top: int = 3) -> list[np.ndarray]:
+    def all_orders(self, s: ArrayLike, top: int = 3) -> list[np.ndarray]:
         """[q, q', ..., q^(top)] at ``s`` in [path units] (top >= 1), each (N, n)."""
-        s = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
+        x = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
         last_s, last = self._last
-        if last_s is not None and last_s.shape == s.shape and len(last) > top and np.array_equal(last_s, s):
+        if last_s is not None and last_s.shape == x.shape and len(last) > top and np.array_equal(last_s, x):
             return last
         fk, r2, r3 = self.funs
-        Y = self.targets(s)
-        g = self.spline.eval(s)
+        Y = self.targets(x)
+        g = self.spline.eval(x)
         F, K = fk(g)
         F, K = self._square(F, K, g)
         Ki = np.linalg.inv(K)  # K at the spline point: K(q) - K(g) = O(|q - g|), about 1e-10 at most
@@ -155,20 +158,20 @@ class ExactPath(GeometricPath):
             out.append(solve(Y[2] - self._pad(r2(q, out[1])[0])))
         if top >= 3:
             out.append(solve(Y[3] - self._pad(r3(q, out[1], out[2])[0])))
-        self._last[:] = [s.copy(), out]
+        self._last[:] = [x.copy(), out]
         return out
 
-    def eval(self, s, order: int = 0) -> np.ndarray:
+    def eval(self, s: ArrayLike, order: int = 0) -> np.ndarray:
         return self.all_orders(s, max(order, 2))[order].copy()
 
-    def residual(self, s) -> float:
+    def residual(self, s: ArrayLike) -> float:
         """Largest task residual |F(q(s)) - y(s)| at ``s`` after the Newton step."""
-        s = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
-        q = self.all_orders(s, 1)[0]
+        x = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
+        q = self.all_orders(x, 1)[0]
         F = self.funs[0](q)[0]
         if self.Z is not None:
             F = np.hstack([F, q @ self.Z])
-        return float(np.max(np.abs(F - self.targets(s)[0])))
+        return float(np.max(np.abs(F - self.targets(x)[0])))
 
     def __getstate__(self):
         return {"spline": self.spline, "funs": self.funs, "targets": self.targets, "Z": self.Z}
@@ -218,7 +221,7 @@ class HermitePath(GeometricPath):
     def dof(self) -> int:
         return self.q_knots.shape[1]
 
-    def eval(self, s, order: int = 0) -> np.ndarray:
+    def eval(self, s: ArrayLike, order: int = 0) -> np.ndarray:
         s = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
         return self.poly(s, order)
 
@@ -280,8 +283,8 @@ def _numeric_funs(robot, mode: str, tail: np.ndarray) -> tuple[tuple, np.ndarray
     return _cache(robot)[key]
 
 
-def exact_path(robot, curve, spline: SplinePath, pitch0: float | None = None, pitch1: float | None = None,
-               roll: float = 0.0, tool=None) -> ExactPath | None:
+def exact_path(robot: SerialRobot, curve: Curve, spline: SplinePath, pitch0: float | None = None,
+               pitch1: float | None = None, roll: float = 0.0, tool: ToolTask | None = None) -> ExactPath | None:
     """The exact-derivative path of ``curve`` through the IK samples ``spline``, or None where it does not apply.
 
     Args:
@@ -309,9 +312,9 @@ def exact_path(robot, curve, spline: SplinePath, pitch0: float | None = None, pi
         targets = _Targets(curve, np.eye(3), np.array([pitch0, roll]), np.array([slope, 0.0]))
         path = ExactPath(spline, _lynx_funs(robot), targets)
     else:
-        mode = "position" if tool is None else tool.mode
-        if mode == "pose" and tool.held_rotation is None:
+        if tool is not None and tool.mode == "pose" and tool.held_rotation is None:
             return None  # a slerped orientation: y(s) is not linear in the rotation
+        mode = "position" if tool is None else tool.mode
         from planner.robot.ik_numeric import TaskSpace
 
         rot = None if tool is None else tool.held_rotation
@@ -324,7 +327,7 @@ def exact_path(robot, curve, spline: SplinePath, pitch0: float | None = None, pi
         Z = None
         if m < n:
             mid = len(s_k) // 2
-            p_mid = curve.derivatives(s_k[[mid]])[0, 0]
+            p_mid = derivatives(s_k[[mid]])[0, 0]
             J = np.asarray(task.jacobian(spline.q_knots[mid], np.concatenate([p_mid, tail])))
             Z = np.linalg.svd(J)[2][m:].T  # (n, n - m)
         funs, P = _numeric_funs(robot, mode, tail)

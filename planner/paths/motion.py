@@ -17,6 +17,7 @@ from planner.paths.blend import blend_polyline
 from planner.paths.cartesian import Curve, Line3, joint_path
 
 if TYPE_CHECKING:
+    from planner.paths.tool import ToolTask
     from planner.robot.serial import SerialRobot
 
 _REST_TOL = 1e-6  # [m] a resting waypoint must be reached this closely
@@ -61,7 +62,7 @@ class Motion:
 
 
 def ik_waypoints(robot: SerialRobot, points: np.ndarray, pitch: float | None, q_start: np.ndarray | None = None,
-                 tool=None) -> tuple[np.ndarray, list[float | None], list[str]]:
+                 tool: ToolTask | None = None) -> tuple[np.ndarray, list[float | None], list[str]]:
     """IK at every waypoint with branch continuity (the branch nearest the previous one).
 
     Args:
@@ -155,7 +156,7 @@ def free_motion(robot: SerialRobot, joint_waypoints: np.ndarray, cart_waypoints:
 
 
 def line_motion(robot: SerialRobot, points: np.ndarray, pitch: float | None, stop_at_waypoints: bool = True,
-                blend_tolerance: float | None = None, ds: float = 0.002, tool=None,
+                blend_tolerance: float | None = None, ds: float = 0.002, tool: ToolTask | None = None,
                 q_start: np.ndarray | None = None) -> Motion:
     """Straight Cartesian lines through ``points`` (k, 3), resting at each or with blended corners.
 

@@ -10,6 +10,7 @@ arms with fewer are position-only; the Lynxmotion keeps its tool pitch (no ToolT
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, cast
 
@@ -18,6 +19,7 @@ import numpy as np
 from planner.robot.so3 import rotation_angle, rpy_to_matrix, slerp
 
 if TYPE_CHECKING:
+    from planner.paths.cartesian import Curve
     from planner.robot.serial import SerialRobot
 
 
@@ -54,13 +56,13 @@ class ToolTask:
         """The orientation at waypoint i (3, 3), or None."""
         return None if self.rotations is None else self.rotations[i]
 
-    def subset(self, keep) -> ToolTask:
+    def subset(self, keep: Iterable[int]) -> ToolTask:
         """The task at the waypoints ``keep`` (indices)."""
         keep = list(keep)
         R = None if self.rotations is None else self.rotations[keep]
         return ToolTask(self.points[keep], R, self.axis, self.why)
 
-    def along(self, curve, s: np.ndarray) -> np.ndarray | None:
+    def along(self, curve: Curve, s: np.ndarray) -> np.ndarray | None:
         """Orientations at arc lengths ``s`` [m] of ``curve`` (lines through ``points``, perhaps blended).
 
         Along each line the waypoint orientations are slerped by the fraction of the waypoint segment
@@ -109,11 +111,12 @@ class ToolTask:
         return R
 
 
-def tool_task_for(task, robot: SerialRobot, points: np.ndarray, q_start: np.ndarray) -> ToolTask | None:
+def tool_task_for(task: object, robot: SerialRobot, points: np.ndarray, q_start: np.ndarray) -> ToolTask | None:
     """The tool task of a ``line`` or Cartesian ``free`` task (see the module docstring).
 
     Args:
-        task: The problem's :class:`~planner.problem.Task`.
+        task: The problem's task (``line`` or ``free``); its ``tool_orientation`` and ``tool_axis`` are read
+            where it has them.
         robot: The serial arm.
         points: The task's waypoints, rows of 3 or 6 numbers ([x, y, z] in [m], then roll, pitch, yaw in [rad]).
         q_start: The start configuration in [rad] (``task.start_configuration`` or the model's home).

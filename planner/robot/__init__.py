@@ -5,9 +5,14 @@ from __future__ import annotations
 import os
 from functools import cache
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from planner.errors import ModelFileError, UnknownNameError
 from planner.yamlio import load_yaml, validate
+
+if TYPE_CHECKING:
+    from planner.robot.parallel import Parallel3RRR
+    from planner.robot.serial import SerialRobot
 
 MODELS_DIR = Path(os.environ.get("PLANNER_MODELS", Path(__file__).resolve().parents[2] / "models"))
 
@@ -48,7 +53,7 @@ def load_robot(name_or_path: str | os.PathLike, relative_to: Path | None = None)
 
 
 @cache
-def _load(path: Path):
+def _load(path: Path) -> SerialRobot | Parallel3RRR:
     from planner.robot.spec import Parallel3RRRSpec, SerialSpec, UrdfModelSpec
 
     if path.suffix.lower() == ".urdf":

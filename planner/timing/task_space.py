@@ -208,7 +208,7 @@ def essential_rows(a_u: np.ndarray, a_x: np.ndarray, c: np.ndarray, u_max: np.nd
     return keep
 
 
-def path_rows(robot: SerialRobot, path: GeometricPath, s: np.ndarray, lim: TaskLimits, scale: float = 1.0,
+def path_rows(robot: SerialRobot, path: PathLike, s: np.ndarray, lim: TaskLimits, scale: float = 1.0,
               m: int = POLYGON) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray | None]:
     """The rows of :func:`cone_rows` along ``path`` at the path positions ``s``, and the tool speed's
     bound on x there (capped at 1e8; None without a tool-speed limit)."""
