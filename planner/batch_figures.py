@@ -11,13 +11,18 @@ from __future__ import annotations
 
 import shutil
 from collections.abc import Callable
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from planner.outputs import commit_folder
 
+if TYPE_CHECKING:
+    from planner.plot.jobs import FigureJob
 
-def draw_figure(job) -> str | None:
+
+def draw_figure(job: FigureJob) -> str | None:
     """Draw one figure (in a worker); None, or what went wrong, as text (never raises)."""
     try:
         job.draw()
@@ -71,12 +76,16 @@ class ProblemFigures:
         return self.outcome
 
 
-def task_key(task) -> str | tuple[str, str]:
-    """A batch task's identity across a pool rebuild: its problem file, or (problem file, figure file)."""
+def task_key(task: str | tuple[ProblemFigures, Any]) -> str | tuple[str, str]:
+    """A batch task's identity across a pool rebuild: its problem file, or (problem file, figure file).
+
+    ``task`` is a problem file or (its figures, a :class:`~planner.plot.jobs.FigureJob`); the job is typed Any
+    until the batch's queue says FigureJob (it holds ``object`` today).
+    """
     return task if isinstance(task, str) else (task[0].path, str(task[1].path))
 
 
-def warm_idle(executor, idle: int) -> None:
+def warm_idle(executor: Executor, idle: int) -> None:
     """Have ``idle`` workers that no problem will occupy get ready to draw (:func:`warm_up`)."""
     for _ in range(idle):
         executor.submit(warm_up)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Iterator
 from contextlib import contextmanager
 
 _local = threading.local()
@@ -20,7 +21,7 @@ class Timeout(BaseException):
 
 
 @contextmanager
-def deadline(seconds: float | None):
+def deadline(seconds: float | None) -> Iterator[None]:
     """Within the block, :func:`check` raises :class:`Timeout` after ``seconds`` (None: never)."""
     previous = getattr(_local, "at", None)
     _local.at = None if seconds is None else time.monotonic() + float(seconds)

@@ -9,20 +9,29 @@ apply is the task kind's business (:meth:`~planner.tasks.base.TaskKind.findings`
 
 from __future__ import annotations
 
+import os
+from typing import TYPE_CHECKING
+
 from planner.errors import ProblemFileError
 from planner.robot.interface import SerialArm
 from planner.tasks import kind_of
 from planner.tasks.findings import Finding
 
+if TYPE_CHECKING:  # problem.py imports this module
+    from planner.problem import Problem
 
-def findings(problem, robot) -> list[Finding]:
-    """Every geometric reason the (serial-arm) problem cannot solve, cheapest first; [] if none."""
+
+def findings(problem: Problem, robot: object) -> list[Finding]:
+    """Every geometric reason the (serial-arm) problem cannot solve, cheapest first; [] if none.
+
+    ``robot`` is the problem's loaded robot: a serial arm is checked, any other robot has no findings.
+    """
     if not isinstance(robot, SerialArm):
         return []
     return kind_of(problem.task).findings(problem.task, robot)
 
 
-def check(problem, robot, path, lines: dict) -> Finding | None:
+def check(problem: Problem, robot: object, path: str | os.PathLike, lines: dict) -> Finding | None:
     """Raise the first finding whose outcome the problem does not expect, as a file error.
 
     Returns:

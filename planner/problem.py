@@ -7,6 +7,8 @@ Every error names the file, the line and the field, e.g.
 from __future__ import annotations
 
 import difflib
+import os
+from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any, Literal
 
@@ -20,6 +22,7 @@ from planner.setup import base_setup, limits_for, task_limits_for
 from planner.tasks import KINDS, TASK_KINDS, TaskSpec, kind_of
 from planner.tasks.base import Setup, TaskKind
 from planner.tasks.fields import Count, Finite, Frozen, NonNeg, PerJoint, Positive, Tilt, Vec2
+from planner.tasks.findings import Finding
 from planner.yamlio import load_yaml, validate
 
 
@@ -42,6 +45,9 @@ def _some_planner(x: Any) -> Any:
     return x
 
 if TYPE_CHECKING:  # the union is built at run time from the kinds the registry finds
+    from planner.robot.parallel import Parallel3RRR
+    from planner.robot.serial import SerialRobot
+
     Task = Any
 else:
     Task = TaskSpec
@@ -130,7 +136,7 @@ class Problem(Frozen):
     expected: Expected = Expected(status="feasible")  # omitted: the problem is expected to be feasible
     options: Options = Options()  # per-planner back-end options, e.g. {toppra: {grid: 800}}
     _source: str = PrivateAttr(default="")
-    _foreseen: Any = PrivateAttr(default=None)  # the expected outcome validate already sees (precheck.Finding)
+    _foreseen: Finding | None = PrivateAttr(default=None)  # the expected outcome validate already sees
 
     @property
     def source(self) -> str:
@@ -138,12 +144,12 @@ class Problem(Frozen):
         return self._source
 
     @property
-    def foreseen(self):
+    def foreseen(self) -> Finding | None:
         """The :class:`~planner.precheck.Finding` that makes this problem end in its expected (unreachable,
         infeasible) outcome, known without solving; or None."""
         return self._foreseen
 
-    def robot_model(self):
+    def robot_model(self) -> SerialRobot | Parallel3RRR:
         """The robot (models/NAME.yaml or a path relative to the problem file)."""
         from planner.robot import load_robot
 
@@ -162,7 +168,8 @@ class Problem(Frozen):
         out["robot_file"] = getattr(setup.robot, "source", "")
         if setup.limits is not None:
             out["limits"] = setup.limits.to_dict()
-            payload = setup.payload
+        payload = setup.payload  # None, like the limits, for a robot without them (the 3-RRR)
+        if payload is not None:
             out["payload"] = payload if isinstance(payload, (int, float)) else Payload.of(payload).to_dict()
         return out
 
@@ -247,7 +254,7 @@ def _check_against_robot(problem: Problem, kind: TaskKind, robot: Any, path: Pat
     kind.check_robot(problem.task, robot, _task_error(path, lines))
 
 
-def problem_paths(paths) -> list[Path]:
+def problem_paths(paths: Iterable[str | os.PathLike]) -> list[Path]:
     """Problem files among ``paths`` (files, or folders searched for ``*.yaml``/``*.yml``), sorted."""
     out: list[Path] = []
     for p in map(Path, paths):

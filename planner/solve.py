@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 from planner import deadline
 from planner.paths.motion import Motion
-from planner.problem import Problem
+from planner.problem import Expected, Problem
 from planner.setup import base_setup, build_setup, with_input
 from planner.status import Status, failure
 from planner.tasks import TRAJECTORY_TASKS, get_kind, kind_of
@@ -74,7 +75,7 @@ class SolveResult:
         """The task's geometry (trajectory tasks whose geometry was built), else None."""
         return None if self.setup is None else self.setup.motion
 
-    def met_expected(self, expected) -> tuple[bool, str]:
+    def met_expected(self, expected: Expected | None) -> tuple[bool, str]:
         """Whether the result matches a problem's ``expected`` block, and why not."""
         if expected is None:  # a Problem always has one (default: feasible); None asks for nothing
             return True, ""
@@ -101,18 +102,29 @@ class SolveResult:
         return min(d) if d else None
 
 
-def default_planners(problem: Problem, robot=None) -> list[str]:
-    """Every planner that applies to the task, baselines first."""
+def default_planners(problem: Problem, robot: object = None) -> list[str]:
+    """Every planner that applies to the task, baselines first (``robot`` is not read: the task decides)."""
     return kind_of(problem.task).default_planners(problem.task, list(PLANNERS))
 
 
-def build_motion(problem: Problem, robot):
-    """The task's geometry (:class:`~planner.paths.motion.Motion`): the :class:`~planner.tasks.base.Setup`'s input."""
-    return build_setup(problem, robot).input
+def build_motion(problem: Problem, robot: object) -> Motion:
+    """The task's geometry (:class:`~planner.paths.motion.Motion`): the :class:`~planner.tasks.base.Setup`'s input.
+
+    Args:
+        problem: A loaded problem with a trajectory task.
+        robot: The problem's robot, loaded (:meth:`~planner.problem.Problem.robot_model`).
+
+    Raises:
+        TypeError: an analysis task (workspace, dynamics), which has no motion.
+    """
+    motion = build_setup(problem, robot).input
+    if not isinstance(motion, Motion):
+        raise TypeError(f"a {problem.task.kind} task is an analysis: it has no motion")
+    return motion
 
 
 def solve(problem: Problem, planners: list[str] | None = None, dt: float = 1e-3,
-          out_dir=None) -> SolveResult:
+          out_dir: Path | None = None) -> SolveResult:
     """Solve one problem with every planner and verify each trajectory.
 
     Args:

@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.ppoly import PPoly
 
@@ -104,19 +105,19 @@ class Trajectory:
         """Start time of every segment and the end time, in [s]. Shape (len(segments) + 1,)."""
         return np.concatenate([[0.0], np.cumsum([seg.duration for seg in self.segments])])
 
-    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """q, q_dot, q_ddot, q_dddot at times ``t`` in [s]; each of shape (N, n)."""
-        t = np.atleast_1d(np.asarray(t, float))
+        times = np.atleast_1d(np.asarray(t, float))
         bounds = self.boundaries()
-        idx = np.clip(np.searchsorted(bounds, t, side="right") - 1, 0, len(self.segments) - 1)
+        idx = np.clip(np.searchsorted(bounds, times, side="right") - 1, 0, len(self.segments) - 1)
         out: list[np.ndarray] | None = None
         for k, seg in enumerate(self.segments):
             mask = idx == k
             if not mask.any():
                 continue
-            vals = seg.evaluate(t[mask] - bounds[k])
+            vals = seg.evaluate(times[mask] - bounds[k])
             if out is None:
-                out = [np.empty((len(t), v.shape[1])) for v in vals]
+                out = [np.empty((len(times), v.shape[1])) for v in vals]
             for o, v in zip(out, vals):
                 o[mask] = v
         if out is None:

@@ -34,7 +34,8 @@ def _mapped_columns(robot, fun: ca.Function, q: np.ndarray) -> np.ndarray:
     return robot.call_mapped(flat, q.T).T
 
 
-def tool_motion(robot: SerialRobot, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, axis: np.ndarray):
+def tool_motion(robot: SerialRobot, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
+                axis: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Tool velocity [m/s], acceleration [m/s^2] and the container axis in the base frame, each (N, 3)."""
     n = robot.n_joints
 

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from typing import TextIO
 
 from planner.checks.csv_io import TrajectoryFileError, read_trajectory_csv
 from planner.errors import PlannerError
@@ -35,7 +36,7 @@ def _ratio(name: str, value: float | None, judged: bool = True) -> str:
 
 
 def run_verify(csv_path: str | Path, problem_path: str | Path, judge_jerk: bool = False,
-               judge_path: bool = False, out=None, err=None) -> int:
+               judge_path: bool = False, out: TextIO | None = None, err: TextIO | None = None) -> int:
     """Verify a trajectory CSV against a problem; print the ratios and each violation; the exit code.
 
     ``out`` and ``err`` default to the standard streams."""

@@ -10,12 +10,16 @@ frame is ``tool`` in frame n.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from planner.robot.interface import JointType
+
+if TYPE_CHECKING:
+    from planner.robot.spec import PayloadSpec
 
 
 def rot_x(a: float) -> np.ndarray:
@@ -109,7 +113,7 @@ class Payload:
     inertia: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
 
     @classmethod
-    def of(cls, value) -> Payload:
+    def of(cls, value: float | Payload | PayloadSpec | Mapping[str, Any]) -> Payload:
         """A Payload from a mass in [kg] (a point mass at the tool point), a Payload, or a file's mapping."""
         if isinstance(value, Payload):
             return value

@@ -10,12 +10,17 @@ know which.
 from __future__ import annotations
 
 from functools import cached_property
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from planner.errors import UnreachableError
 from planner.robot.so3 import rpy_to_matrix
+
+if TYPE_CHECKING:  # loaded on first use: the numeric IK builds CasADi Functions
+    from planner.robot.ik_lynxmotion import LynxmotionIK
+    from planner.robot.ik_numeric import NumericIK, TaskSpace
 
 
 def as_rotation(orientation: ArrayLike | None) -> np.ndarray | None:
@@ -43,21 +48,27 @@ class ArmIK:
         """Whether the arm's own IK takes a tool pitch and roll (the analytic Lynxmotion IK)."""
         return self._ik_kind == "lynxmotion"
 
+    def _new_numeric_ik(self) -> NumericIK:  # pragma: no cover - interface
+        """A numeric IK of this arm (the arm class builds it: it needs the whole arm)."""
+        raise NotImplementedError
+
+    def _new_analytic_ik(self) -> LynxmotionIK:  # pragma: no cover - interface
+        """The analytic Lynxmotion IK of this arm (the arm class builds it)."""
+        raise NotImplementedError
+
     @cached_property
-    def numeric_ik(self):
+    def numeric_ik(self) -> NumericIK:
         """The numeric IK (:class:`~planner.robot.ik_numeric.NumericIK`), available on every arm."""
-        from planner.robot.ik_numeric import NumericIK
-
-        return NumericIK(self)
+        return self._new_numeric_ik()
 
     @cached_property
-    def ik_solver(self):
-        """The arm's own IK: analytic (Lynxmotion) or :attr:`numeric_ik`."""
-        if self.ik_orients:
-            from planner.robot.ik_lynxmotion import LynxmotionIK
+    def _analytic_ik(self) -> LynxmotionIK:
+        return self._new_analytic_ik()
 
-            return LynxmotionIK(self)
-        return self.numeric_ik
+    @property
+    def ik_solver(self) -> LynxmotionIK | NumericIK:
+        """The arm's own IK: analytic (Lynxmotion) or :attr:`numeric_ik`."""
+        return self._analytic_ik if self.ik_orients else self.numeric_ik
 
     def _seed(self, seed, near) -> np.ndarray | None:
         chosen = seed if seed is not None else near
@@ -95,10 +106,10 @@ class ArmIK:
             if pitch is not None or roll != 0.0:
                 raise ValueError("give a tool orientation or axis, or the Lynxmotion's pitch and roll, not both")
             if self.ik_orients and R is not None:
-                return self.ik_solver.solve_rotation(position, R, seed)
+                return self._analytic_ik.solve_rotation(position, R, seed)
             return self.numeric_ik.solve(position, R, axis, self.home if seed is None else seed)
         if self.ik_orients:
-            return self.ik_solver.solve(position, pitch, roll, seed)
+            return self._analytic_ik.solve(position, pitch, roll, seed)
         if pitch is not None or roll != 0.0:
             raise ValueError(f"robot {self.name!r} has numeric IK: a tool pitch or roll does not apply; give an "
                              "orientation ([roll, pitch, yaw] or a rotation matrix) or an axis")
@@ -151,7 +162,7 @@ class ArmIK:
             cache[mode] = PathIK(self.numeric_ik, mode)
         return cache[mode]
 
-    def ik_task(self, mode: str):
+    def ik_task(self, mode: str) -> TaskSpace:
         """The task error and its Jacobian J_task for ``mode`` ("position", "axis", "pose"):
         a :class:`~planner.robot.ik_numeric.TaskSpace` (``jacobian(q, target)``, shape (m, n))."""
         return self.numeric_ik.task(mode)
@@ -184,7 +195,7 @@ class ArmIK:
         at the first point, or None if no pair reaches them all (or the IK has no pitch)."""
         if not self.ik_orients:
             return None
-        return self.ik_solver.choose_common_pitch(np.asarray(points, float))
+        return self._analytic_ik.choose_common_pitch(np.asarray(points, float))
 
 
 __all__ = ["ArmIK", "as_rotation"]

@@ -9,8 +9,10 @@ evaluate whole grids (columns are samples).
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -21,7 +23,11 @@ from planner.robot.grid import GridMemo, call_dense
 from planner.robot.ik_api import ArmIK
 from planner.robot.newton_euler import N_PAYLOAD as N_PAYLOAD  # re-exported: its home was here
 from planner.robot.newton_euler import clean_small, dynamics_functions
-from planner.robot.spec import SerialSpec
+from planner.robot.spec import PayloadSpec, SerialSpec, ToolPose
+
+if TYPE_CHECKING:
+    from planner.robot.ik_lynxmotion import LynxmotionIK
+    from planner.robot.ik_numeric import NumericIK
 
 BUCKET = 64   # mapped calls take a multiple of this many samples (the rest padded)
 CHUNK = 1024  # samples per mapped call beyond which long inputs are split
@@ -55,14 +61,14 @@ class ArmData:
     tool_link: str | None = None
 
 
-def tool_pose_of(tool) -> np.ndarray:
+def tool_pose_of(tool: Sequence[float] | ToolPose) -> np.ndarray:
     """A file's ``tool``: a point [x, y, z] or a pose {xyz, rpy}, as a transform. Shape (4, 4)."""
-    if isinstance(tool, (list, tuple)):
-        return transform(p=np.asarray(tool, float))
-    return xyz_rpy(tool.xyz, tool.rpy)
+    if isinstance(tool, ToolPose):
+        return xyz_rpy(tool.xyz, tool.rpy)
+    return transform(p=np.asarray(tool, float))
 
 
-def payload_of(value) -> float | Payload:
+def payload_of(value: float | PayloadSpec | Mapping[str, Any]) -> float | Payload:
     """A file's ``payload``: a mass stays a float; a mapping becomes a :class:`Payload`."""
     return float(value) if isinstance(value, (int, float)) else Payload.of(value)
 
@@ -160,6 +166,16 @@ class SerialRobot(ArmIK):
         self.base_point = self.chain.joints[0].origin[:3, 3].copy()
         self.reach = self.chain.reach(self.q_min, self.q_max)
         self._build()
+
+    def _new_numeric_ik(self) -> NumericIK:
+        from planner.robot.ik_numeric import NumericIK
+
+        return NumericIK(self)
+
+    def _new_analytic_ik(self) -> LynxmotionIK:
+        from planner.robot.ik_lynxmotion import LynxmotionIK
+
+        return LynxmotionIK(self)
 
     def __repr__(self) -> str:
         return f"SerialRobot({self.name!r}, n_joints={self.n_joints})"

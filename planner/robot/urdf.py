@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections import defaultdict
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,6 +21,9 @@ from planner.errors import ModelFileError
 from planner.robot.chain import Body, Chain, Joint, _axis_angle, transform
 from planner.robot.serial import ArmData, payload_of, tool_pose_of
 from planner.robot.spec import UrdfModelSpec
+
+if TYPE_CHECKING:  # loaded where a URDF is read
+    import yourdfpy
 
 CONTINUOUS_RANGE = np.pi  # a continuous joint's position limits are [-pi, pi]: every angle once
 
@@ -56,7 +60,7 @@ def check_urdf(path: Path) -> None:
                                      (el if el is not None else joint).sourceline)
 
 
-def read_urdf(path: Path):
+def read_urdf(path: Path) -> yourdfpy.Robot:
     """The yourdfpy robot description of ``path`` (no meshes, no scene graph)."""
     import yourdfpy
 
@@ -92,18 +96,20 @@ def _body(link) -> Body:
     return Body(float(inertial.mass), np.zeros(3), inertia).moved(T)
 
 
-def leaves(robot) -> list[str]:
+def leaves(robot: yourdfpy.Robot) -> list[str]:
     """Links without child joints, in file order."""
     parents = {j.parent for j in robot.joints}
     return [link.name for link in robot.links if link.name not in parents]
 
 
-def root_link(robot) -> str:
+def root_link(robot: yourdfpy.Robot) -> str:
+    """The link no joint has as its child (the first, in file order)."""
     children = {j.child for j in robot.joints}
     return next(link.name for link in robot.links if link.name not in children)
 
 
-def compile_chain(robot, base: str, tool_link: str, locked: dict[str, float], tool: np.ndarray, where: _Where):
+def compile_chain(robot: yourdfpy.Robot, base: str, tool_link: str, locked: dict[str, float], tool: np.ndarray,
+                  where: _Where) -> tuple[Chain, list[yourdfpy.Joint]]:
     """The chain from ``base`` to ``tool_link`` and its URDF joints.
 
     Args:

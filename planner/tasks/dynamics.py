@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -42,7 +43,7 @@ class Dynamics(TaskKind):
         vec = lambda v: np.broadcast_to(np.asarray(0.0 if v is None else v, float), (n,)).copy()  # noqa: E731
         return vec(t.q), vec(t.qd), vec(t.qdd)
 
-    def run(self, setup: Setup, out_dir=None) -> tuple[str, str, dict]:
+    def run(self, setup: Setup, out_dir: Path | None = None) -> tuple[str, str, dict]:
         return dynamics(setup)
 
 

@@ -6,10 +6,15 @@ outcome solving would end in; :mod:`planner.precheck` turns them into file error
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from planner.errors import UnreachableError
+
+if TYPE_CHECKING:
+    from planner.robot.interface import SerialArm
+    from planner.robot.serial import SerialRobot
 
 _TURN_TOL = 1e-6  # [rad] a turn within this of pi is a reversal (as the blend builder judges it)
 
@@ -31,7 +36,7 @@ class Finding:
     message: str
 
 
-def reach(robot, P: np.ndarray) -> list[Finding]:
+def reach(robot: SerialRobot, P: np.ndarray) -> list[Finding]:
     """The first waypoint beyond the arm's reach, by the robot's own orientation-independent check."""
     try:
         robot.check_reach(P)
@@ -41,7 +46,8 @@ def reach(robot, P: np.ndarray) -> list[Finding]:
     return []
 
 
-def joint_limits(robot, Q: np.ndarray) -> list[Finding]:
+def joint_limits(robot: SerialArm, Q: np.ndarray) -> list[Finding]:
+    """Every joint waypoint (rows of ``Q`` in [rad]) outside the arm's joint limits."""
     out = []
     for i, q in enumerate(Q):
         if len(q) != robot.n_joints:  # reported by the loader's length check

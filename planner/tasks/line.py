@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import replace
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from pydantic import model_validator
@@ -41,11 +41,11 @@ class Line(ToolKind):
                  "sharp corner without stopping and the velocity would jump there; set blend_tolerance or "
                  "stop_at_waypoints: true")
 
-    def findings(self, task, robot) -> list:
+    def findings(self, task: LineTask, robot: Any) -> list:
         """Waypoints beyond reach; a blended path that reverses."""
         found = super().findings(task, robot)
         if not task.stop_at_waypoints:
-            found += findings.reversals(np.array([w[:3] for w in task.waypoints], float))
+            found += findings.reversals(np.array([w[:3] for w in task.waypoints or []], float))
         return found
 
     def build(self, setup: Setup) -> Motion:

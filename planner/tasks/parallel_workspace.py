@@ -7,6 +7,7 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 from pydantic import Field
 
 from planner.errors import UnreachableError
@@ -27,7 +28,7 @@ def _mode_record(robot: Parallel3RRR, x: float, y: float, a: float, signs, theta
 
 
 def run_parallel_workspace(robot: Parallel3RRR, orientation: float, grid: int, out_dir: Path | None,
-                           center=None) -> dict:
+                           center: ArrayLike | None = None) -> dict:
     """Workspace, area convergence and the working modes at one pose, as a JSON-ready dict.
 
     Args:
