@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from planner.deferred import deferred
 from planner.errors import ModelFileError
 from planner.robot.chain import Body, Chain, Joint, _axis_angle, transform
 from planner.robot.serial import ArmData, payload_of, tool_pose_of
@@ -62,7 +63,8 @@ def check_urdf(path: Path) -> None:
 
 def read_urdf(path: Path) -> yourdfpy.Robot:
     """The yourdfpy robot description of ``path`` (no meshes, no scene graph)."""
-    import yourdfpy
+    with deferred("trimesh", shallow=("trimesh",)):  # meshes are not read: trimesh's package is not needed
+        import yourdfpy
 
     check_urdf(path)
     try:
