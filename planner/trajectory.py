@@ -13,12 +13,17 @@ from dataclasses import dataclass, field
 from typing import Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.ppoly import PPoly
 
 
-class _Path(Protocol):
-    """What a segment needs of a geometric path (:class:`~planner.paths.base.GeometricPath`)."""
+class PathLike(Protocol):
+    """What a timing law needs of a geometric path q(s): its length and ``eval(s, order)``.
+
+    :class:`~planner.paths.base.GeometricPath` is one; so are the windows and spliced paths the
+    online executors time. ``eval`` returns the ``order``-th derivative at every s, shape (N, n).
+    """
 
     @property
     def length(self) -> float: ...
@@ -55,7 +60,7 @@ class PathSegment:
         s_of_t: ``PPoly`` s(t), t from 0 to ``duration`` in [s], s from 0 to ``path.length``.
     """
 
-    path: _Path
+    path: PathLike
     s_of_t: PPoly
 
     @property
@@ -100,19 +105,19 @@ class Trajectory:
         """Start time of every segment and the end time, in [s]. Shape (len(segments) + 1,)."""
         return np.concatenate([[0.0], np.cumsum([seg.duration for seg in self.segments])])
 
-    def evaluate(self, t) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def evaluate(self, t: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """q, q_dot, q_ddot, q_dddot at times ``t`` in [s]; each of shape (N, n)."""
-        t = np.atleast_1d(np.asarray(t, float))
+        times = np.atleast_1d(np.asarray(t, float))
         bounds = self.boundaries()
-        idx = np.clip(np.searchsorted(bounds, t, side="right") - 1, 0, len(self.segments) - 1)
+        idx = np.clip(np.searchsorted(bounds, times, side="right") - 1, 0, len(self.segments) - 1)
         out: list[np.ndarray] | None = None
         for k, seg in enumerate(self.segments):
             mask = idx == k
             if not mask.any():
                 continue
-            vals = seg.evaluate(t[mask] - bounds[k])
+            vals = seg.evaluate(times[mask] - bounds[k])
             if out is None:
-                out = [np.empty((len(t), v.shape[1])) for v in vals]
+                out = [np.empty((len(times), v.shape[1])) for v in vals]
             for o, v in zip(out, vals):
                 o[mask] = v
         if out is None:
@@ -145,6 +150,10 @@ class Trajectory:
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
+
+
+Segment = JointPolySegment | PathSegment
+"""One segment of a :class:`Trajectory`: a joint-space polynomial or a timed geometric path."""
 
 
 def concatenate(trajectories: list[Trajectory]) -> Trajectory:
