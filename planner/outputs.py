@@ -17,12 +17,18 @@ import os
 import secrets
 import shutil
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from planner import deadline
 from planner.rows import SummaryRow
 from planner.setup import base_setup
+
+if TYPE_CHECKING:
+    from planner.problem import Problem
+    from planner.robot.serial import SerialRobot
+    from planner.solve import SolveResult
 
 RESULT_FILE = "result.json"
 SAMPLE_DT = 1e-3  # [s] the trajectory CSVs' and figures' sampling step (the verifier's default rate)
@@ -192,7 +198,7 @@ def read_trajectory_csv(path: Path) -> tuple[list[str], np.ndarray]:
     return header.split(","), data
 
 
-def key_configurations_csv(keys: dict, robot) -> str:
+def key_configurations_csv(keys: dict, robot: SerialRobot) -> str:
     """Named configurations (Bug2's m1, hit, bypass, leave, m2 points) with their tool points by FK."""
     n = robot.n_joints
     lines = [",".join(["name"] + [f"q{j + 1}" for j in range(n)] + ["x", "y", "z"])]
@@ -216,8 +222,8 @@ def _jsonable(x):
     return str(x)
 
 
-def write_problem_outputs(problem, result, rows: list[SummaryRow], out_dir: Path, plots: bool = True,
-                          planners: list[str] | None = None, compress: bool = False,
+def write_problem_outputs(problem: Problem, result: SolveResult, rows: list[SummaryRow], out_dir: Path,
+                          plots: bool = True, planners: list[str] | None = None, compress: bool = False,
                           folder: Path | None = None, figures: list | None = None) -> Path:
     """Write everything for one solved problem; returns its folder.
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 from math import factorial
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 
 class PPoly:
@@ -63,7 +64,7 @@ class PPoly:
         return tables[nu]
 
 
-def cubic_spline(x, y, bc_type: str = "not-a-knot") -> PPoly:
+def cubic_spline(x: ArrayLike, y: ArrayLike, bc_type: str = "not-a-knot") -> PPoly:
     """The C2 cubic spline through ``y[i]`` at ``x[i]``, as ``scipy.interpolate.CubicSpline(x, y, axis=0)``.
 
     Args:

@@ -16,11 +16,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "planner"
 
 # Files being changed elsewhere while their annotations were added: to be emptied.
-ALLOWED_FILES = (
-    "timing/toppra_.py", "timing/toppra_reach.py", "timing/toppra_task.py", "timing/topp_jerk.py",
-    "timing/jerk_*.py", "report.py", "batch.py", "checks/path.py", "verify.py", "ppoly.py",
-    "paths/cartesian.py", "robot/ik_lynxmotion.py", "outputs.py", "plot/*",
-)
+ALLOWED_FILES = ("timing/topp_jerk.py", "timing/jerk_*.py", "plot/*")
 
 # Single annotations that wait on a file above, with why.
 ALLOWED_MISSING = {

@@ -22,6 +22,7 @@ from planner.paths.base import SplinePath
 from planner.paths.exact import exact_path
 
 if TYPE_CHECKING:
+    from planner.paths.tool import ToolTask
     from planner.robot.serial import SerialRobot
 
 _SINGULAR = 1e-3  # smallest singular value of the task Jacobian treated as singular [m/rad]
@@ -149,7 +150,7 @@ class Curve:
 
 
 def joint_path(robot: SerialRobot, curve: Curve, pitch0: float | None, pitch1: float | None, q_start: np.ndarray,
-               segment: int, ds: float = 0.002, roll: float = 0.0, tool=None,
+               segment: int, ds: float = 0.002, roll: float = 0.0, tool: ToolTask | None = None,
                q_rest: ArrayLike | None = None) -> SplinePath:
     """Joint path following ``curve`` by IK with branch continuity.
 

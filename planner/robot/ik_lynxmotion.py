@@ -132,7 +132,8 @@ class LynxmotionIK:
     def _within(self, q):
         return np.all((q >= self.q_min - 1e-12) & (q <= self.q_max + 1e-12), axis=-1)
 
-    def solve(self, position: ArrayLike, pitch, roll, near: ArrayLike | None):
+    def solve(self, position: ArrayLike, pitch: float | None, roll: float,
+              near: ArrayLike | None) -> list[np.ndarray]:
         position = np.asarray(position, float)
         dist = float(np.linalg.norm(position - self.base))
         why = self.out_of_reach(position)
@@ -162,7 +163,8 @@ class LynxmotionIK:
             )
         return [sols[b].copy() for b in range(4) if ok[b]]
 
-    def branch_names(self, position: ArrayLike, pitch, roll=0.0, near: ArrayLike | None = None) -> list[str]:
+    def branch_names(self, position: ArrayLike, pitch: float, roll: float = 0.0,
+                     near: ArrayLike | None = None) -> list[str]:
         """Names (see ``BRANCHES``) of the branches :meth:`solve` returns, in its order."""
         sols = self._branches(np.asarray(position, float), float(pitch), float(roll), self._q1(position, near))
         real = ~np.isnan(sols[:, 0])

@@ -59,8 +59,9 @@ def grid_for(path: GeometricPath, n_min: int = 100) -> np.ndarray:
 
 
 def parameterize(path: GeometricPath, limits: Limits, robot: SerialRobot | None = None,
-                 payload: float | Payload = 0.0, gridpoints=None, segment: int = 1,
-                 margin: float = MARGIN, coefficients=None, polygon: int | None = None) -> tuple[PPoly, dict]:
+                 payload: float | Payload = 0.0, gridpoints: np.ndarray | None = None, segment: int = 1,
+                 margin: float = MARGIN, coefficients: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+                 polygon: int | None = None) -> tuple[PPoly, dict]:
     """Time-optimal s(t) along ``path`` at rest at both ends.
 
     Args:
@@ -153,8 +154,8 @@ def solve_segment(path: GeometricPath, limits: Limits, robot: SerialRobot, paylo
     return seg, ex
 
 
-def interval_ratios(path, grid: np.ndarray, sd: np.ndarray, limits: Limits, robot, payload: float | Payload,
-                    per_interval: int = 3) -> np.ndarray:
+def interval_ratios(path: GeometricPath, grid: np.ndarray, sd: np.ndarray, limits: Limits, robot: SerialRobot,
+                    payload: float | Payload, per_interval: int = 3) -> np.ndarray:
     """Peak limit ratio of every grid interval at ``per_interval`` interior points (evenly spaced). Shape (N,).
 
     The grid points themselves need no check: the Interpolation constraints hold there for the

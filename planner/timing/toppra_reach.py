@@ -18,12 +18,16 @@ otherwise, for the caller to fall back on toppra itself.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 
 _TINY = 1e-12  # |A| below this (relative to the row's size) makes a row a bound on x alone
 
 
-def stage_rows(constraints, path, grid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def stage_rows(constraints: Sequence[Any], path: Any,
+               grid: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Every constraint's rows A u + B x + C <= 0 per grid point, and the upper bound on x.
 
     Args:
