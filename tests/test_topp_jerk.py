@@ -241,14 +241,13 @@ def test_working_set_gives_the_full_qps_solution():
     diag, off = rng.uniform(0.5, 1.0, n), rng.uniform(-0.2, 0.2, n - 1)
     q = rng.normal(size=n) * 5  # the unconstrained optimum lies far outside: many rows bind
     P = jerk_scp._upper_band(diag, off)
-    assert np.allclose(P.toarray(), np.triu(np.diag(diag) + np.diag(off, 1) + np.diag(off, -1)))
-    none = np.zeros((0, n))
+    assert np.allclose(P.scipy().toarray(), np.triu(np.diag(diag) + np.diag(off, 1) + np.diag(off, -1)))
     import scipy.sparse as sp
 
-    qp = (P, q, sp.csc_matrix(none), np.zeros(0))
+    qp = (P, q, sp.csc_matrix(np.zeros((0, n))), np.zeros(0))
     lb, ub = np.full(n, -np.inf), np.full(n, np.inf)
     x = jerk_scp._working_set("piqp", qp, rows, lb, ub, np.zeros(n), 0.05)
-    ref = solve_qp("osqp", *qp, rows.matrix(n).tocsc(), rows.lo, rows.up, lb, ub, np.zeros(n))
+    ref = solve_qp("osqp", P.scipy(), q, qp[2], qp[3], rows.matrix(n).tocsc(), rows.lo, rows.up, lb, ub, np.zeros(n))
     assert np.min(rows.slack(x)) > -1e-7
     assert np.sum(rows.slack(ref) < 1e-4) > 5  # the test binds rows
     assert np.allclose(x, ref, atol=1e-3 * np.abs(ref).max())

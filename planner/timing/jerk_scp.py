@@ -25,7 +25,7 @@ from planner import deadline
 from planner.errors import SolverError
 from planner.limits import Limits
 from planner.timing.jerk_profile import MARGIN, ConstraintRows, JerkProfile
-from planner.timing.qp import solve_qp
+from planner.timing.qp import Csc, solve_qp
 
 MAX_ITER = 40
 REL_TOL = 2e-4       # stop when an iteration improves the duration by less than this share
@@ -147,14 +147,20 @@ def _solve_qp(prof: JerkProfile, v_lin: np.ndarray, v_k: np.ndarray, floor: floa
         inner = np.arange(1, N)
         lb[inner] = np.minimum(1.0 / rho, ub[inner])
         ub[inner] = np.minimum(ub[inner], rho)
-    qp = (_upper_band(diag, off), q, eq.matrix(prof.nv).tocsc(), eq.lo)
+    qp = (_upper_band(diag, off), q, _csc(eq, prof.nv), eq.lo)
     try:
         return _working_set(prof.qp_solver, qp, rows, lb, ub, vs, slack) * dv
     except SolverError as e:
         if prof.qp_solver == "osqp" or "INFEASIBLE" in str(e).upper():  # OSQP would not do better
             raise
         # OSQP stands in for a numerical failure
-        return solve_qp("osqp", *qp, rows.matrix(prof.nv).tocsc(), rows.lo, rows.up, lb, ub, vs) * dv
+        return solve_qp("osqp", *qp, _csc(rows, prof.nv), rows.lo, rows.up, lb, ub, vs) * dv
+
+
+def _csc(rows: ConstraintRows, nv: int) -> Csc:
+    """The rows as a (rows, nv) sparse matrix, explicit zeros kept (each row's four columns are distinct)."""
+    n, k = rows.cols.shape
+    return Csc.from_coo((n, nv), np.repeat(np.arange(n), k), rows.cols.ravel(), rows.vals.ravel())
 
 
 def _scaled(rows: ConstraintRows, dv: np.ndarray) -> ConstraintRows:
@@ -164,17 +170,12 @@ def _scaled(rows: ConstraintRows, dv: np.ndarray) -> ConstraintRows:
     return ConstraintRows(rows.cols, vals / rn[:, None], rows.lo / rn, rows.up / rn)
 
 
-def _upper_band(diag: np.ndarray, off: np.ndarray):
-    """The upper triangle of the symmetric matrix with ``diag`` and, from (0, 1) on, ``off`` beside it, in
-    scipy's CSC form. Shapes (n,), (m,) with m < n."""
-    import scipy.sparse as sp
-
+def _upper_band(diag: np.ndarray, off: np.ndarray) -> Csc:
+    """The upper triangle of the symmetric matrix with ``diag`` and, from (0, 1) on, ``off`` beside it.
+    Shapes (n,), (m,) with m < n."""
     n, m = len(diag), len(off)
-    per = np.ones(n, int)
-    per[1 : m + 1] = 2
-    rows = np.concatenate([[0], np.column_stack([np.arange(m), np.arange(1, m + 1)]).ravel(), np.arange(m + 1, n)])
-    vals = np.concatenate([[diag[0]], np.column_stack([off, diag[1 : m + 1]]).ravel(), diag[m + 1:]])
-    return sp.csc_matrix((vals, rows, np.concatenate([[0], np.cumsum(per)])), shape=(n, n))
+    i, j = np.arange(n), np.arange(m)
+    return Csc.from_coo((n, n), np.concatenate([i, j]), np.concatenate([i, j + 1]), np.concatenate([diag, off]))
 
 
 def _working_set(solver: str, qp: tuple[Any, np.ndarray, Any, np.ndarray], rows: ConstraintRows, lb: np.ndarray,
@@ -186,12 +187,12 @@ def _working_set(solver: str, qp: tuple[Any, np.ndarray, Any, np.ndarray], rows:
     live = rows.slack(v) < slack
     for _ in range(WORKING_ROUNDS):
         part = rows.take(live)
-        x = solve_qp(solver, *qp, part.matrix(nv).tocsc(), part.lo, part.up, lb, ub, v)
+        x = solve_qp(solver, *qp, _csc(part, nv), part.lo, part.up, lb, ub, v)
         gap = rows.slack(x)
         if not np.any(~live & (gap < -VIOLATED)):
             return x
         live |= gap < NEAR_SLACK
-    return solve_qp(solver, *qp, rows.matrix(nv).tocsc(), rows.lo, rows.up, lb, ub, v)
+    return solve_qp(solver, *qp, _csc(rows, nv), rows.lo, rows.up, lb, ub, v)
 
 
 def _restore(prof: JerkProfile, v: np.ndarray, tol: float) -> np.ndarray:

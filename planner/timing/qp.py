@@ -4,14 +4,14 @@ PIQP (Schwan et al., "PIQP: A Proximal Interior-Point Quadratic Programming Solv
 through CasADi's ``conic`` interface, which releases the GIL while it solves (PIQP's own Python
 module does not: in a dask worker's threads it stalls the other problems); OSQP (Stellato et al.,
 Math. Prog. Comp. 2020) through qpsolvers.
-One adapter, as qpsolvers keeps one per solver. ``scipy.sparse`` (PIQP's matrix type) is imported on
-first use, here and in the other ``topp_jerk`` modules.
+One adapter, as qpsolvers keeps one per solver. Matrices come as scipy sparse or as ``Csc`` arrays built
+in numpy (``topp_jerk``'s, which skip scipy's sparse arithmetic); ``scipy.sparse`` is imported on first use.
 """
 
 from __future__ import annotations
 
 import warnings
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -20,16 +20,55 @@ from planner.errors import SolverError
 SOLVERS = ("piqp", "osqp")
 
 
+class Csc(NamedTuple):
+    """A sparse matrix in compressed-column form (scipy's CSC layout, rows increasing in each column).
+
+    Built in numpy from triplets, so that a QP reaches CasADi without scipy's sparse arithmetic
+    (most of a small QP's cost when it goes through scipy, as ``topp_jerk``'s do).
+    """
+
+    shape: tuple[int, int]
+    indptr: np.ndarray
+    indices: np.ndarray
+    data: np.ndarray
+
+    @staticmethod
+    def from_coo(shape: tuple[int, int], rows: np.ndarray, cols: np.ndarray, vals: np.ndarray) -> Csc:
+        """The matrix with ``vals[k]`` at (``rows[k]``, ``cols[k]``); no (row, column) twice, explicit zeros kept."""
+        rows, cols = np.asarray(rows, np.int64), np.asarray(cols, np.int64)
+        order = np.lexsort((rows, cols))
+        indptr = np.zeros(shape[1] + 1, np.int64)
+        np.cumsum(np.bincount(cols, minlength=shape[1]), out=indptr[1:])
+        return Csc(shape, indptr, rows[order], np.asarray(vals, float)[order])
+
+    def coo(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Rows, columns and values of the stored entries."""
+        return self.indices, np.repeat(np.arange(self.shape[1]), np.diff(self.indptr)), self.data
+
+    def scipy(self) -> Any:
+        import scipy.sparse as sp
+
+        return sp.csc_matrix((self.data, self.indices, self.indptr), shape=self.shape)
+
+
+def _coo(M: Any) -> tuple[tuple[int, int], np.ndarray, np.ndarray, np.ndarray]:
+    """Shape, rows, columns and values of a ``Csc`` or scipy sparse matrix (explicit zeros kept)."""
+    if isinstance(M, Csc):
+        return (M.shape, *M.coo())
+    C = M.tocoo()
+    return C.shape, C.row, C.col, C.data
+
+
 def solve_qp(solver: str, P: Any, q: np.ndarray, A: Any, b: np.ndarray, G: Any, h_lo: np.ndarray,
              h_up: np.ndarray, lb: np.ndarray, ub: np.ndarray, x0: np.ndarray) -> np.ndarray:
     """min 1/2 v'Pv + q'v s.t. A v = b, h_lo <= G v <= h_up, lb <= v <= ub (PIQP's own form).
 
     Args:
         solver: "piqp" (interior point) or "osqp" (ADMM, through qpsolvers).
-        P: The upper triangle of the symmetric cost matrix, scipy sparse CSC. Shape (n, n).
+        P: The upper triangle of the symmetric cost matrix, a ``Csc`` or scipy sparse matrix. Shape (n, n).
         q: Linear cost. Shape (n,).
-        A, b: Equality rows (scipy sparse CSC) and their values. Shapes (me, n), (me,).
-        G, h_lo, h_up: Inequality rows (scipy sparse CSC) and their bounds (+-inf where absent).
+        A, b: Equality rows (``Csc`` or scipy sparse) and their values. Shapes (me, n), (me,).
+        G, h_lo, h_up: Inequality rows (``Csc`` or scipy sparse) and their bounds (+-inf where absent).
             Shapes (mi, n), (mi,), (mi,).
         lb, ub: Variable bounds (+-inf where absent). Shape (n,).
         x0: Initial guess (OSQP only; an interior-point method starts its own way). Shape (n,).
@@ -40,20 +79,25 @@ def solve_qp(solver: str, P: Any, q: np.ndarray, A: Any, b: np.ndarray, G: Any, 
     if solver == "piqp":
         return _piqp(P, q, A, b, G, h_lo, h_up, lb, ub)
     if solver == "osqp":
+        P, A, G = (M.scipy() if isinstance(M, Csc) else M for M in (P, A, G))
         return _osqp(P, q, A, b, G, h_lo, h_up, lb, ub, x0)
     raise SolverError(f"QP solver '{solver}' does not exist. Available: {', '.join(SOLVERS)}")
 
 
 def _piqp(P, q, A, b, G, h_lo, h_up, lb, ub) -> np.ndarray:
     import casadi as ca
-    import scipy.sparse as sp
 
-    H = _dm((P + P.T - sp.diags(P.diagonal())).tocsc())
-    M = _dm(sp.vstack([A, G], format="csc"))
+    (n, _), r, c, v = _coo(P)
+    off = r != c  # the lower triangle mirrors the upper one
+    H = Csc.from_coo((n, n), np.concatenate([r, c[off]]), np.concatenate([c, r[off]]), np.concatenate([v, v[off]]))
+    (me, _), ra, ca_, va = _coo(A)
+    (mi, _), rg, cg, vg = _coo(G)
+    M = Csc.from_coo((me + mi, n), np.concatenate([ra, rg + me]), np.concatenate([ca_, cg]), np.concatenate([va, vg]))
+    Hd, Md = _dm(H), _dm(M)
     try:
-        S = ca.conic("topp_jerk_qp", "piqp", {"h": H.sparsity(), "a": M.sparsity()},
+        S = ca.conic("topp_jerk_qp", "piqp", {"h": Hd.sparsity(), "a": Md.sparsity()},
                      {"error_on_fail": False, "verbose": False})
-        r = S(h=H, g=q, a=M, lba=np.concatenate([b, h_lo]), uba=np.concatenate([b, h_up]), lbx=lb, ubx=ub)
+        r = S(h=Hd, g=q, a=Md, lba=np.concatenate([b, h_lo]), uba=np.concatenate([b, h_up]), lbx=lb, ubx=ub)
     except RuntimeError as e:
         raise SolverError(f"QP solver PIQP failed: {e}") from e
     x = np.array(r["x"]).ravel()
@@ -62,12 +106,12 @@ def _piqp(P, q, A, b, G, h_lo, h_up, lb, ub) -> np.ndarray:
     return x
 
 
-def _dm(M):
-    """A scipy CSC matrix as a CasADi DM with the same sparsity (explicit zeros kept)."""
+def _dm(M: Csc):
+    """A ``Csc`` matrix as a CasADi DM with the same sparsity (explicit zeros kept)."""
     import casadi as ca
 
-    M.sort_indices()
-    return ca.DM(ca.Sparsity(M.shape[0], M.shape[1], M.indptr.tolist(), M.indices.tolist()), M.data.tolist())
+    sp = ca.Sparsity(M.shape[0], M.shape[1], M.indptr.tolist(), M.indices.tolist())
+    return ca.DM(sp, M.data.tolist())
 
 
 def _osqp(P, q, A, b, G, h_lo, h_up, lb, ub, x0) -> np.ndarray:
