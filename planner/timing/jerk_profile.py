@@ -34,9 +34,9 @@ import numpy as np
 from planner.errors import SolverError
 from planner.limits import Limits
 from planner.robot.chain import Payload
-from planner.timing.path_torque import torque_coefficients
 
 MARGIN = 5e-4        # relative margin on every limit inside the QPs
+END_TAU = np.linspace(0.0, 1.0, 33)  # samples of each end jerk phase, in its time over its duration [1]
 
 
 class ConstraintRows:
@@ -96,7 +96,23 @@ class JerkProfile:
         frac = np.concatenate([np.ones(N - 1), np.full(N - 2, 0.5)])
         self.p_cols, self.p_x, self.p_y, _ = self._point(iv, frac)
         s_pts = s[iv] + frac * h[iv]
-        d1, d2 = (path.eval(s_pts, o) for o in (1, 2))
+        # jerk points: start, middle and end of each interior interval, just inside it (the path's
+        # third derivative jumps at spline knots); then the two end phases' samples (``_end_bound``)
+        ivj, fj = np.tile(inner, 3), np.repeat([1e-6, 0.5, 1 - 1e-6], len(inner))
+        s_j = s[ivj] + fj * h[ivj]
+        s_end = (h[0] * END_TAU**3, s[-1] - h[-1] * END_TAU**3)
+        # the path and, under torque bounds, its torque coefficients, each evaluated once on every point
+        parts = [s_pts, s_j, *s_end]
+        at = np.cumsum([len(u) for u in parts])[:-1]
+        d = [np.split(path.eval(np.concatenate(parts), o), at) for o in range(0 if self.tau_max is not None else 1, 4)]
+        if self.tau_max is not None:
+            q = d.pop(0)
+            with_tau = [0, 2, 3]  # s_pts and the end phases
+            abc = robot.path_torque_coefficients(*(np.concatenate([u[i] for i in with_tau]) for u in (q, d[0], d[1])),
+                                                 payload)
+            cut = np.cumsum([len(parts[i]) for i in with_tau])[:-1]
+            tau_pts, tau_end0, tau_end1 = (tuple(x) for x in zip(*(np.split(c, cut) for c in abc)))
+        d1, d2 = d[0][0], d[1][0]
         tiny = 1e-9
         rows = []
         with np.errstate(divide="ignore"):
@@ -109,7 +125,7 @@ class JerkProfile:
             vals = (d2[:, j, None] * self.p_x + 0.5 * d1[:, j, None] * self.p_y) / self.a_max[j]
             rows.append(ConstraintRows(self.p_cols, vals, -one, one))
         if self.tau_max is not None:
-            a, b, c = torque_coefficients(robot, path, s_pts, payload)
+            a, b, c = tau_pts
             for j in range(a.shape[1]):
                 vals = (b[:, j, None] * self.p_x + 0.5 * a[:, j, None] * self.p_y) / self.tau_max[j]
                 rows.append(ConstraintRows(self.p_cols, vals, (-self.tau_max[j] - c[:, j]) / self.tau_max[j],
@@ -122,12 +138,8 @@ class JerkProfile:
         self.lin = ConstraintRows.stack(rows)
         self.lin = ConstraintRows(*(getattr(self.lin, k)[np.abs(self.lin.vals).max(axis=1) > 0]
                            for k in ("cols", "vals", "lo", "up")))
-        # jerk points: start, middle and end of each interior interval, just inside it (the path's
-        # third derivative jumps at spline knots)
-        ivj, fj = np.tile(inner, 3), np.repeat([1e-6, 0.5, 1 - 1e-6], len(inner))
         self.j_cols, self.j_x, self.j_y, self.j_z = self._point(ivj, fj)
-        s_j = s[ivj] + fj * h[ivj]
-        self.j1, self.j2, self.j3 = (path.eval(s_j, o) for o in (1, 2, 3))
+        self.j1, self.j2, self.j3 = (u[1] for u in d)
         self.jerk_joints = np.flatnonzero(
             (np.abs(self.j1).max(0) + np.abs(self.j2).max(0) + np.abs(self.j3).max(0)) > tiny)
         # equalities: the end jerk phases and the trapezoid rule of each interior quadratic
@@ -140,8 +152,10 @@ class JerkProfile:
         self.lb = np.concatenate([np.zeros(N + 1), np.full(N + 1, -np.inf)])
         self.ub = np.full(self.nv, np.inf)
         self.lb[[0, N, N + 1, 2 * N + 1]] = self.ub[[0, N, N + 1, 2 * N + 1]] = 0.0
-        self.ub[1] = self._end_bound(path, robot, payload, True)
-        self.ub[N - 1] = self._end_bound(path, robot, payload, False)
+        for e, start in ((2, True), (3, False)):
+            torque = None if self.tau_max is None else (tau_end0 if start else tau_end1)
+            self.ub[1 if start else N - 1] = self._end_bound(path, robot, start, s_end[e - 2],
+                                                              tuple(u[e] for u in d), torque)
 
     def _cols(self, i: np.ndarray) -> np.ndarray:
         """The unknowns of intervals i: x_i, x_{i+1}, y_i, y_{i+1}. Shape (len(i), 4)."""
@@ -159,23 +173,26 @@ class JerkProfile:
         az = np.column_stack([zero, zero, -1 / h, 1 / h])
         return self._cols(i), ax, ay, az
 
-    def _end_bound(self, path, robot, payload: float | Payload, start: bool) -> float:
+    def _end_bound(self, path, robot, start: bool, s: np.ndarray, d123: tuple[np.ndarray, ...],
+                   torque: tuple[np.ndarray, ...] | None) -> float:
         """Largest x at the inner end of the jerk phase s = J t^3 / 6 from (or to) rest that keeps
         every limit on it. With tau = t / t_1: s_dot = sqrt(x) tau^2, s_ddot = +-(2/3) (x / h) tau,
-        s_dddot = (2/9) x^1.5 / h^2, so v^2 and a scale with x, the jerk with x^1.5."""
+        s_dddot = (2/9) x^1.5 / h^2, so v^2 and a scale with x, the jerk with x^1.5.
+
+        ``s``: the phase's samples at ``END_TAU``; ``d123``: q', q'', q''' there, each shape (33, n);
+        ``torque``: a, b, c of ``torque_coefficients`` there (None without torque bounds)."""
         h = self.h[0] if start else self.h[-1]
         sign = 1.0 if start else -1.0
-        tau = np.linspace(0.0, 1.0, 33)[:, None]
-        s = h * tau[:, 0] ** 3 if start else self.s[-1] - h * tau[:, 0] ** 3
-        d1, d2, d3 = (path.eval(s, o) for o in (1, 2, 3))
+        tau = END_TAU[:, None]
+        d1, d2, d3 = d123
         bounds = []
         with np.errstate(divide="ignore", invalid="ignore"):
             bounds.append(self.v_max**2 / (d1**2 * tau**4))
             bounds.append(self.a_max / np.abs(d2 * tau**4 + sign * d1 * (2 / 3) * tau / h))
             jerk = np.abs(d1 * (2 / 9) / h**2 + sign * 2 * d2 * tau**3 / h + d3 * tau**6)
             bounds.append((self.j_max / jerk) ** (2 / 3))
-            if self.tau_max is not None:
-                a, b, c = torque_coefficients(robot, path, s, payload)
+            if self.tau_max is not None and torque is not None:
+                a, b, c = torque
                 k = sign * a * (2 / 3) * tau / h + b * tau**4
                 bounds.append(np.where(k > 0, (self.tau_max - c) / k, (self.tau_max + c) / -k))
         x1 = float(np.nanmin(np.where(np.concatenate(bounds) > 0, np.concatenate(bounds), np.nan)))
