@@ -251,3 +251,26 @@ def test_working_set_gives_the_full_qps_solution():
     assert np.min(rows.slack(x)) > -1e-7
     assert np.sum(rows.slack(ref) < 1e-4) > 5  # the test binds rows
     assert np.allclose(x, ref, atol=1e-3 * np.abs(ref).max())
+
+
+def test_csc_matrices_match_scipy():
+    """qp.Csc built from rows, from triplets and stacked holds the same matrix as scipy's own constructors."""
+    import scipy.sparse as sp
+
+    from planner.timing.qp import Csc
+
+    rng = np.random.default_rng(5)
+    m, n = 40, 12
+    cols = np.array([rng.choice(n, 4, replace=False) for _ in range(m)])
+    vals = rng.normal(size=(m, 4))
+    ref = sp.csr_matrix((vals.ravel(), cols.ravel(), np.arange(0, 4 * m + 1, 4)), shape=(m, n)).toarray()
+    a = Csc.from_rows(cols, vals, n)
+    assert np.array_equal(a.scipy().toarray(), ref)
+    assert all(np.all(np.diff(a.indices[a.indptr[j]:a.indptr[j + 1]]) > 0) for j in range(n))  # rows sorted
+    r, c = np.nonzero(ref)
+    perm = rng.permutation(len(r))
+    b = Csc.from_coo((m, n), r[perm], c[perm], ref[r, c][perm])
+    assert np.array_equal(b.indptr, a.indptr) and np.array_equal(b.indices, a.indices)
+    stacked = b.vstack(a)
+    assert np.array_equal(stacked.scipy().toarray(), np.vstack([ref, ref]))
+    assert np.array_equal(stacked.indptr, sp.vstack([b.scipy(), a.scipy()], format="csc").indptr)

@@ -159,8 +159,7 @@ def _solve_qp(prof: JerkProfile, v_lin: np.ndarray, v_k: np.ndarray, floor: floa
 
 def _csc(rows: ConstraintRows, nv: int) -> Csc:
     """The rows as a (rows, nv) sparse matrix, explicit zeros kept (each row's four columns are distinct)."""
-    n, k = rows.cols.shape
-    return Csc.from_coo((n, nv), np.repeat(np.arange(n), k), rows.cols.ravel(), rows.vals.ravel())
+    return Csc.from_rows(rows.cols, rows.vals, nv)
 
 
 def _scaled(rows: ConstraintRows, dv: np.ndarray) -> ConstraintRows:

@@ -10,6 +10,7 @@ in numpy (``topp_jerk``'s, which skip scipy's sparse arithmetic); ``scipy.sparse
 
 from __future__ import annotations
 
+import threading
 import warnings
 from typing import Any, NamedTuple
 
@@ -36,10 +37,36 @@ class Csc(NamedTuple):
     def from_coo(shape: tuple[int, int], rows: np.ndarray, cols: np.ndarray, vals: np.ndarray) -> Csc:
         """The matrix with ``vals[k]`` at (``rows[k]``, ``cols[k]``); no (row, column) twice, explicit zeros kept."""
         rows, cols = np.asarray(rows, np.int64), np.asarray(cols, np.int64)
-        order = np.lexsort((rows, cols))
+        return Csc._sorted(shape, rows, cols, np.asarray(vals, float), np.lexsort((rows, cols)))
+
+    @staticmethod
+    def from_rows(cols: np.ndarray, vals: np.ndarray, n_cols: int) -> Csc:
+        """The (m, ``n_cols``) matrix whose row r holds ``vals[r, k]`` in column ``cols[r, k]`` (distinct in a row).
+        Shapes (m, k)."""
+        m, k = cols.shape
+        c = cols.ravel().astype(np.int64)
+        order = np.argsort(c, kind="stable")  # row-major entries: rows stay increasing within each column
+        return Csc._sorted((m, n_cols), np.repeat(np.arange(m), k), c, vals.ravel(), order)
+
+    @staticmethod
+    def _sorted(shape, rows, cols, vals, order) -> Csc:
         indptr = np.zeros(shape[1] + 1, np.int64)
         np.cumsum(np.bincount(cols, minlength=shape[1]), out=indptr[1:])
-        return Csc(shape, indptr, rows[order], np.asarray(vals, float)[order])
+        return Csc(shape, indptr, rows[order], vals[order])
+
+    def vstack(self, below: Csc) -> Csc:
+        """This matrix with ``below``'s rows under it (the same number of columns)."""
+        n_top, n = self.shape
+        na, nb = np.diff(self.indptr), np.diff(below.indptr)
+        indptr = np.zeros(n + 1, np.int64)
+        np.cumsum(na + nb, out=indptr[1:])
+        ca, cb = np.repeat(np.arange(n), na), np.repeat(np.arange(n), nb)
+        pa = indptr[ca] + np.arange(len(ca)) - self.indptr[ca]
+        pb = indptr[cb] + na[cb] + np.arange(len(cb)) - below.indptr[cb]
+        indices, data = np.empty(indptr[-1], np.int64), np.empty(indptr[-1])
+        indices[pa], indices[pb] = self.indices, below.indices + n_top
+        data[pa], data[pb] = self.data, below.data
+        return Csc((n_top + below.shape[0], n), indptr, indices, data)
 
     def coo(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Rows, columns and values of the stored entries."""
@@ -49,6 +76,15 @@ class Csc(NamedTuple):
         import scipy.sparse as sp
 
         return sp.csc_matrix((self.data, self.indices, self.indptr), shape=self.shape)
+
+
+def _csc(M: Any) -> Csc:
+    """A ``Csc`` or scipy sparse matrix as a ``Csc`` (explicit zeros kept)."""
+    if isinstance(M, Csc):
+        return M
+    C = M.tocsc()
+    C.sort_indices()
+    return Csc(C.shape, C.indptr.astype(np.int64), C.indices.astype(np.int64), C.data.astype(float))
 
 
 def _coo(M: Any) -> tuple[tuple[int, int], np.ndarray, np.ndarray, np.ndarray]:
@@ -85,33 +121,51 @@ def solve_qp(solver: str, P: Any, q: np.ndarray, A: Any, b: np.ndarray, G: Any, 
 
 
 def _piqp(P, q, A, b, G, h_lo, h_up, lb, ub) -> np.ndarray:
+    """PIQP through CasADi's ``conic``, the values handed over as numpy buffers (``casadi.FunctionBuffer``:
+    no element-by-element conversion to ``DM``; the solve releases the GIL either way)."""
     import casadi as ca
 
     (n, _), r, c, v = _coo(P)
     off = r != c  # the lower triangle mirrors the upper one
     H = Csc.from_coo((n, n), np.concatenate([r, c[off]]), np.concatenate([c, r[off]]), np.concatenate([v, v[off]]))
-    (me, _), ra, ca_, va = _coo(A)
-    (mi, _), rg, cg, vg = _coo(G)
-    M = Csc.from_coo((me + mi, n), np.concatenate([ra, rg + me]), np.concatenate([ca_, cg]), np.concatenate([va, vg]))
-    Hd, Md = _dm(H), _dm(M)
+    M = _csc(A).vstack(_csc(G))
+    args = [H.data, q, M.data, np.concatenate([b, h_lo]), np.concatenate([b, h_up]), lb, ub]
+    x = np.empty(n)
     try:
-        S = ca.conic("topp_jerk_qp", "piqp", {"h": Hd.sparsity(), "a": Md.sparsity()},
+        S = ca.conic("topp_jerk_qp", "piqp", {"h": _sparsity(H), "a": _sparsity(M)},
                      {"error_on_fail": False, "verbose": False})
-        r = S(h=Hd, g=q, a=Md, lba=np.concatenate([b, h_lo]), uba=np.concatenate([b, h_up]), lbx=lb, ubx=ub)
+        buffer, evaluate = S.buffer()  # one per call: a buffer holds work vectors, not to be shared by threads
+        flat = [np.ascontiguousarray(a, float) for a in args]  # kept alive until the call returns
+        for i, a in enumerate(flat):
+            buffer.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]  # SWIG takes (buffer, size) as one
+        buffer.set_res(0, memoryview(x))  # type: ignore[call-arg, arg-type]
+        evaluate()
+        stats = buffer.stats()
     except RuntimeError as e:
         raise SolverError(f"QP solver PIQP failed: {e}") from e
-    x = np.array(r["x"]).ravel()
-    if not S.stats().get("success", False) or not np.all(np.isfinite(x)):
-        raise SolverError(f"QP solver PIQP returned {S.stats().get('return_status')}")
+    if not stats.get("success", False) or not np.all(np.isfinite(x)):
+        raise SolverError(f"QP solver PIQP returned {stats.get('return_status')}")
     return x
 
 
-def _dm(M: Csc):
-    """A ``Csc`` matrix as a CasADi DM with the same sparsity (explicit zeros kept)."""
+_SPARSITY: dict[tuple, Any] = {}  # the last few CasADi sparsity patterns (a profile's cost matrix recurs)
+_SPARSITY_LOCK = threading.Lock()
+
+
+def _sparsity(M: Csc):
+    """The CasADi Sparsity of a ``Csc`` matrix, explicit zeros kept; the last 16 are reused."""
     import casadi as ca
 
+    key = (M.shape, M.indptr.tobytes(), M.indices.tobytes())
+    with _SPARSITY_LOCK:
+        if key in _SPARSITY:
+            return _SPARSITY[key]
     sp = ca.Sparsity(M.shape[0], M.shape[1], M.indptr.tolist(), M.indices.tolist())
-    return ca.DM(sp, M.data.tolist())
+    with _SPARSITY_LOCK:
+        _SPARSITY[key] = sp
+        while len(_SPARSITY) > 16:
+            _SPARSITY.pop(next(iter(_SPARSITY)))
+    return sp
 
 
 def _osqp(P, q, A, b, G, h_lo, h_up, lb, ub, x0) -> np.ndarray:
