@@ -28,7 +28,8 @@ from planner.timing.jerk_profile import MARGIN, ConstraintRows, JerkProfile
 from planner.timing.qp import Csc, solve_qp
 
 MAX_ITER = 40
-REL_TOL = 2e-4       # stop when an iteration improves the duration by less than this share
+REL_TOL = 2e-3       # stop when an iteration improves the duration by less than this share (the next gains
+                     # < 1e-5 on the M problems: the iteration converges superlinearly near the optimum)
 START_RATIO = 10.0   # trust region of the first QP: x within [x0 / 10, 10 x0] of the guess
 WORKING_SLACK = (0.3, 0.05)  # rows in the working set: scaled slack below this (first QP, later QPs)
 NEAR_SLACK = 0.02    # rows added to the working set: scaled slack below this at the QP's solution
