@@ -274,3 +274,20 @@ def test_csc_matrices_match_scipy():
     stacked = b.vstack(a)
     assert np.array_equal(stacked.scipy().toarray(), np.vstack([ref, ref]))
     assert np.array_equal(stacked.indptr, sp.vstack([b.scipy(), a.scipy()], format="csc").indptr)
+
+
+def test_project_is_the_orthogonal_projection_onto_the_equalities(arm, motions):
+    """JerkProfile.project returns v - A'(AA')^-1 A v (dense numpy least squares): the equalities hold, and the
+    change is orthogonal to their null space."""
+    from planner.timing.jerk_grid import jerk_grid
+    from planner.timing.jerk_profile import MARGIN, JerkProfile
+
+    motion, lim = motions["m_line"]
+    path = motion.segments[1]
+    prof = JerkProfile(path, lim, arm, PAYLOAD, jerk_grid(path, lim, 20), MARGIN)
+    A = prof.eq.matrix(prof.nv).toarray()
+    v = np.random.default_rng(3).normal(size=prof.nv)
+    ref = v - A.T @ np.linalg.solve(A @ A.T, A @ v)
+    out = prof.project(v)
+    assert np.allclose(out, ref, rtol=0, atol=1e-12 * np.abs(v).max())
+    assert np.abs(A @ out).max() < 1e-12 * np.abs(A).max() * np.abs(v).max()

@@ -80,7 +80,7 @@ class JerkProfile:
     def __init__(self, path, limits: Limits, robot, payload: float | Payload, s: np.ndarray, margin: float,
                  qp_solver: str = "piqp"):
         self.qp_solver = qp_solver
-        self._lu: Any = None  # scipy's sparse LU of the equalities' normal matrix, for ``project``
+        self._lu: Any = None  # the equalities' normal matrix A A', factored, for ``project``
         self.s, self.h = s, np.diff(s)
         N = self.N = len(s) - 1
         if N < 4:
@@ -258,14 +258,17 @@ class JerkProfile:
         return np.abs(np.sqrt(x)[:, None] * L) / self.j_max
 
     def project(self, v: np.ndarray) -> np.ndarray:
-        """The nearest profile satisfying the equalities exactly (QP solutions hold them to ~1e-9)."""
+        """The nearest profile satisfying the equalities exactly (QP solutions hold them to ~1e-9):
+        v - A' (A A')^-1 A v, with A A' tridiagonal (neighbouring intervals share two unknowns, x and y at
+        their common grid point), factored once as L D L'."""
         eq = self.eq
-        if self._lu is None:  # A A' is tridiagonal (neighbouring intervals share two unknowns): factored once
-            import scipy.sparse.linalg as spla
-
-            A = eq.matrix(self.nv)
-            self._lu = spla.splu((A @ A.T).tocsc())
-        w = self._lu.solve(eq @ v)
+        if self._lu is None:
+            if not np.array_equal(eq.cols[:-1, [1, 3]], eq.cols[1:, [0, 2]]):
+                raise ValueError("project: equality rows that do not chain interval by interval")
+            diag = np.einsum("rk,rk->r", eq.vals, eq.vals)
+            off = eq.vals[:-1, 1] * eq.vals[1:, 0] + eq.vals[:-1, 3] * eq.vals[1:, 2]
+            self._lu = _ldl_tridiagonal(diag, off)
+        w = _solve_ldl(*self._lu, eq @ v)
         return v - np.bincount(eq.cols.ravel(), (eq.vals * w[:, None]).ravel(), self.nv)
 
     def worst(self, v: np.ndarray) -> float:
@@ -277,3 +280,27 @@ class JerkProfile:
         bnd = max(v[1] / self.ub[1], v[N - 1] / self.ub[N - 1])
         neg = -min(0.0, float(v[: N + 1].min())) / max(1e-300, float(v[: N + 1].max()))
         return float(max(lin, jer, bnd, 1.0 + neg))
+
+
+def _ldl_tridiagonal(diag: np.ndarray, off: np.ndarray) -> tuple[list[float], list[float], list[float]]:
+    """L D L' of the symmetric positive definite tridiagonal matrix with ``diag`` and ``off`` beside it:
+    the sub-diagonal of the unit lower L, the pivots D, and ``off``. Shapes (n,), (n - 1,)."""
+    dg, of = diag.tolist(), off.tolist()  # plain floats: a sweep over ~100 rows, cheaper than numpy
+    d, lo = [dg[0]] * len(dg), [0.0] * len(dg)
+    for i in range(1, len(dg)):
+        lo[i] = of[i - 1] / d[i - 1]
+        d[i] = dg[i] - lo[i] * of[i - 1]
+    return lo, d, of
+
+
+def _solve_ldl(lo: list[float], d: list[float], of: list[float], b: np.ndarray) -> np.ndarray:
+    """x with (L D L') x = b, from ``_ldl_tridiagonal``."""
+    y = b.tolist()
+    n = len(y)
+    for i in range(1, n):
+        y[i] -= lo[i] * y[i - 1]
+    y[n - 1] /= d[n - 1]
+    for i in range(n - 2, -1, -1):
+        y[i] = y[i] / d[i] - lo[i + 1] * y[i + 1]
+    return np.array(y)
+

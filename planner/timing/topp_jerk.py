@@ -173,14 +173,16 @@ def solve_segment(path, limits: Limits, robot, payload: float | Payload, segment
             if len(s2) - len(s) >= REFINE_SHARE * len(s):  # worth a second pass (blends, not lines)
                 prof, v, info = again(s2)
                 passes += 1
-        seg = PathSegment(path, s_of_t_quintic(prof, v))
+        s_t = s_of_t_quintic(prof, v)
+        seg = PathSegment(path, s_t)
         ratios = check_ratios(seg, limits, robot, payload)
         if slow_down_factor(ratios) > 1 + REPAIR_TOL:  # limits exceeded between constraint points
             s3 = repair_grid(prof, path, ratios["bad_s"])
             if len(s3) > prof.N + 1:
                 prof, v, info = again(s3)
                 passes += 1
-                seg = PathSegment(path, s_of_t_quintic(prof, v))
+                s_t = s_of_t_quintic(prof, v)
+                seg = PathSegment(path, s_t)
                 ratios = check_ratios(seg, limits, robot, payload)
     except (ValueError, ArithmeticError, RuntimeError, np.linalg.LinAlgError) as e:
         raise SolverError(f"segment {segment}: topp_jerk failed numerically: {e}") from e
@@ -189,7 +191,7 @@ def solve_segment(path, limits: Limits, robot, payload: float | Payload, segment
         if k <= 1.0 + CHECK_TOL:
             break
         slowed *= k * (1 + 1e-5)
-        seg = PathSegment(path, time_scaled(s_of_t_quintic(prof, v), slowed))
+        seg = PathSegment(path, time_scaled(s_t, slowed))
         if limits.task is None:  # v / k, a / k^2, j / k^3, tau - g / k^2 at the same samples: exact
             k = 1.0
             break
