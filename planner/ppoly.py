@@ -50,6 +50,30 @@ class PPoly:
             y += ci[:, j]
         return y.reshape(shape)
 
+    def derivatives(self, t, n: int) -> list[np.ndarray]:
+        """``[self(t, nu) for nu in range(n)]`` with one interval search and one gather of the coefficients
+        (the same products in the same order, so the same values)."""
+        t = np.asarray(t, float)
+        shape = t.shape + self.c.shape[2:]
+        k = self.c.shape[0]
+        flat = t.ravel()
+        i = np.searchsorted(self.x, flat, side="right") - 1
+        np.clip(i, 0, len(self.x) - 2, out=i)
+        dt = (flat - self.x[i]).reshape((-1,) + (1,) * (self.c.ndim - 2))
+        ci = self._table(0)[i]  # (N, k, ...)
+        out = []
+        for nu in range(n):
+            if nu >= k:
+                out.append(np.zeros(shape))
+                continue
+            scale = [float(factorial(p) // factorial(p - nu)) for p in range(k - 1, nu - 1, -1)]
+            y = ci[:, 0] * scale[0]
+            for j in range(1, k - nu):
+                y *= dt
+                y += ci[:, j] * scale[j]
+            out.append(y.reshape(shape))
+        return out
+
     def _table(self, nu: int) -> np.ndarray:
         """The ``nu``-th derivative's coefficients, interval-major (m, k - nu, ...), built once."""
         tables = self.__dict__.setdefault("_tables", {})

@@ -64,9 +64,11 @@ class PathSegment:
 
     def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, ...]:
         t = np.clip(t, self.s_of_t.x[0], self.s_of_t.x[-1])
-        s = np.clip(self.s_of_t(t), 0.0, self.path.length)
-        sd, sdd, sddd = (self.s_of_t(t, k)[:, None] for k in (1, 2, 3))
-        q, dq, ddq, dddq = (self.path.eval(s, k) for k in range(4))
+        s, sd, sdd, sddd = self.s_of_t.derivatives(t, 4)
+        s = np.clip(s, 0.0, self.path.length)
+        sd, sdd, sddd = sd[:, None], sdd[:, None], sddd[:, None]
+        upto = getattr(self.path, "eval_upto", None)  # one interval search for every order, where the path has it
+        q, dq, ddq, dddq = upto(s, 4) if upto else (self.path.eval(s, k) for k in range(4))
         qd = dq * sd
         qdd = ddq * sd**2 + dq * sdd
         qddd = dddq * sd**3 + 3 * ddq * sd * sdd + dq * sddd

@@ -42,3 +42,17 @@ def test_bad_inputs_are_refused():
         PPoly(np.ones((3, 2)), [0.0, 1.0])
     with pytest.raises(ValueError):
         cubic_spline([0.0, 1.0, 2.0], [0.0, 1.0, 0.0], "natural")
+
+
+def test_derivatives_equal_one_call_per_order():
+    """PPoly.derivatives gives bit for bit what one call per order gives, inside and beyond the breakpoints,
+    and zeros past the degree."""
+    rng = np.random.default_rng(8)
+    x = np.cumsum(np.r_[0.0, rng.uniform(0.1, 1.0, 12)])
+    for c in (rng.normal(size=(6, 12)), rng.normal(size=(4, 12, 3))):
+        p = PPoly(c, x)
+        t = np.sort(rng.uniform(x[0] - 0.5, x[-1] + 0.5, 300))
+        got = p.derivatives(t, c.shape[0] + 1)
+        for nu, y in enumerate(got):
+            assert np.array_equal(y, p(t, nu))
+        assert not got[-1].any()

@@ -32,6 +32,10 @@ class GeometricPath:
     def eval(self, s: ArrayLike, order: int = 0) -> np.ndarray:  # pragma: no cover - interface
         raise NotImplementedError
 
+    def eval_upto(self, s: ArrayLike, n: int) -> list[np.ndarray]:
+        """``[eval(s, k) for k in range(n)]``: q(s) and its first ``n - 1`` derivatives, each shape (N, dof)."""
+        return [self.eval(s, k) for k in range(n)]
+
     @property
     def start(self) -> np.ndarray:
         return self.eval(np.array([0.0]))[0]
@@ -101,6 +105,10 @@ class SplinePath(GeometricPath):
     def eval(self, s: ArrayLike, order: int = 0) -> np.ndarray:
         s = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
         return self._spline(s, order)
+
+    def eval_upto(self, s: ArrayLike, n: int) -> list[np.ndarray]:
+        s = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
+        return self._spline.derivatives(s, n)  # one interval search for every order
 
     def __getstate__(self):
         return {"s_knots": self.s_knots, "q_knots": self.q_knots, "exact": self.exact}
