@@ -104,9 +104,11 @@ class JerkProfile:
         # the path and, under torque bounds, its torque coefficients, each evaluated once on every point
         parts = [s_pts, s_j, *s_end]
         at = np.cumsum([len(u) for u in parts])[:-1]
-        d = [np.split(path.eval(np.concatenate(parts), o), at) for o in range(0 if self.tau_max is not None else 1, 4)]
+        s_all = np.concatenate(parts)
+        upto = getattr(path, "eval_upto", None)
+        d = [np.split(e, at) for e in (upto(s_all, 4) if upto else [path.eval(s_all, o) for o in range(4)])]
+        q = d.pop(0)
         if self.tau_max is not None:
-            q = d.pop(0)
             with_tau = [0, 2, 3]  # s_pts and the end phases
             abc = robot.path_torque_coefficients(*(np.concatenate([u[i] for i in with_tau]) for u in (q, d[0], d[1])),
                                                  payload)
@@ -237,13 +239,14 @@ class JerkProfile:
         sqrt(xb) / j: (w / j) L + 0.5 x / xb <= 1.5 and (w / j) L - 0.5 x / xb >= -1.5."""
         w, P = np.sqrt(xbar)[:, None], len(xbar)
         tang = 0.5 / xbar[:, None] * self.j_x
-        parts = []
-        for j in self.jerk_joints:
-            L = (self.j3[:, j, None] * self.j_x + 1.5 * self.j2[:, j, None] * self.j_y
-                 + 0.5 * self.j1[:, j, None] * self.j_z) * (w / self.j_max[j])
-            parts += [ConstraintRows(self.j_cols, L + tang, np.full(P, -np.inf), np.full(P, 1.5)),
-                      ConstraintRows(self.j_cols, L - tang, np.full(P, -1.5), np.full(P, np.inf))]
-        return ConstraintRows.stack(parts)
+        jj = self.jerk_joints
+        d1, d2, d3 = (d[:, jj].T[:, :, None] for d in (self.j1, self.j2, self.j3))  # (joints, P, 1)
+        L = (d3 * self.j_x + 1.5 * d2 * self.j_y + 0.5 * d1 * self.j_z) * (w / self.j_max[jj][:, None, None])
+        vals = np.stack([L + tang, L - tang], axis=1).reshape(-1, 4)  # per joint: the upper rows, the lower rows
+        n = 2 * len(jj)
+        lo = np.tile(np.concatenate([np.full(P, -np.inf), np.full(P, -1.5)]), len(jj))
+        up = np.tile(np.concatenate([np.full(P, 1.5), np.full(P, np.inf)]), len(jj))
+        return ConstraintRows(np.tile(self.j_cols, (n, 1)), vals, lo, up)
 
     def jerk_x(self, v: np.ndarray) -> np.ndarray:
         """x at the jerk points."""
