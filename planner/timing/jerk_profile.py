@@ -137,9 +137,8 @@ class JerkProfile:
 
             rows += task_rows(robot, path, s_pts, limits.task, k, self.p_cols, self.p_x, self.p_y,
                                joint_box(d1, d2, self.v_max, self.a_max))
-        self.lin = ConstraintRows.stack(rows)
-        self.lin = ConstraintRows(*(getattr(self.lin, k)[np.abs(self.lin.vals).max(axis=1) > 0]
-                           for k in ("cols", "vals", "lo", "up")))
+        lin = ConstraintRows.stack(rows)
+        self.lin = lin.take(np.abs(lin.vals).max(axis=1) > 0)
         self.j_cols, self.j_x, self.j_y, self.j_z = self._point(ivj, fj)
         self.j1, self.j2, self.j3 = (u[1] for u in d)
         self.jerk_joints = np.flatnonzero(
