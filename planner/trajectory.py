@@ -64,7 +64,8 @@ class PathSegment:
 
     def evaluate(self, t: np.ndarray) -> tuple[np.ndarray, ...]:
         t = np.clip(t, self.s_of_t.x[0], self.s_of_t.x[-1])
-        s, sd, sdd, sddd = self.s_of_t.derivatives(t, 4)
+        derivs = getattr(self.s_of_t, "derivatives", None)  # ours: one interval search; scipy's PPoly too
+        s, sd, sdd, sddd = derivs(t, 4) if derivs else (self.s_of_t(t, k) for k in range(4))
         s = np.clip(s, 0.0, self.path.length)
         sd, sdd, sddd = sd[:, None], sdd[:, None], sddd[:, None]
         upto = getattr(self.path, "eval_upto", None)  # one interval search for every order, where the path has it
