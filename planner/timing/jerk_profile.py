@@ -80,7 +80,7 @@ class JerkProfile:
     def __init__(self, path, limits: Limits, robot, payload: float | Payload, s: np.ndarray, margin: float,
                  qp_solver: str = "piqp"):
         self.qp_solver = qp_solver
-        self._lu: Any = None  # the equalities' normal matrix A A', factored, for ``project``
+        self._ldl: tuple[list[float], list[float], list[float]] | None = None  # A A' factored, for ``project``
         self.s, self.h = s, np.diff(s)
         N = self.N = len(s) - 1
         if N < 4:
@@ -264,13 +264,14 @@ class JerkProfile:
         v - A' (A A')^-1 A v, with A A' tridiagonal (neighbouring intervals share two unknowns, x and y at
         their common grid point), factored once as L D L'."""
         eq = self.eq
-        if self._lu is None:
+        if self._ldl is None:
             if not np.array_equal(eq.cols[:-1, [1, 3]], eq.cols[1:, [0, 2]]):
                 raise ValueError("project: equality rows that do not chain interval by interval")
             diag = np.einsum("rk,rk->r", eq.vals, eq.vals)
             off = eq.vals[:-1, 1] * eq.vals[1:, 0] + eq.vals[:-1, 3] * eq.vals[1:, 2]
-            self._lu = _ldl_tridiagonal(diag, off)
-        w = _solve_ldl(*self._lu, eq @ v)
+            self._ldl = _ldl_tridiagonal(diag, off)
+        lo, d, of = self._ldl
+        w = _solve_ldl(lo, d, of, eq @ v)
         return v - np.bincount(eq.cols.ravel(), (eq.vals * w[:, None]).ravel(), self.nv)
 
     def worst(self, v: np.ndarray) -> float:
