@@ -34,9 +34,9 @@ import numpy as np
 from planner.errors import SolverError
 from planner.limits import Limits
 from planner.robot.chain import Payload
-from planner.timing.path_torque import torque_coefficients
 
 MARGIN = 5e-4        # relative margin on every limit inside the QPs
+END_TAU = np.linspace(0.0, 1.0, 33)  # samples of each end jerk phase, in its time over its duration [1]
 
 
 class ConstraintRows:
@@ -80,7 +80,7 @@ class JerkProfile:
     def __init__(self, path, limits: Limits, robot, payload: float | Payload, s: np.ndarray, margin: float,
                  qp_solver: str = "piqp"):
         self.qp_solver = qp_solver
-        self._lu: Any = None  # scipy's sparse LU of the equalities' normal matrix, for ``project``
+        self._ldl: tuple[list[float], list[float], list[float]] | None = None  # A A' factored, for ``project``
         self.s, self.h = s, np.diff(s)
         N = self.N = len(s) - 1
         if N < 4:
@@ -96,7 +96,25 @@ class JerkProfile:
         frac = np.concatenate([np.ones(N - 1), np.full(N - 2, 0.5)])
         self.p_cols, self.p_x, self.p_y, _ = self._point(iv, frac)
         s_pts = s[iv] + frac * h[iv]
-        d1, d2 = (path.eval(s_pts, o) for o in (1, 2))
+        # jerk points: start, middle and end of each interior interval, just inside it (the path's
+        # third derivative jumps at spline knots); then the two end phases' samples (``_end_bound``)
+        ivj, fj = np.tile(inner, 3), np.repeat([1e-6, 0.5, 1 - 1e-6], len(inner))
+        s_j = s[ivj] + fj * h[ivj]
+        s_end = (h[0] * END_TAU**3, s[-1] - h[-1] * END_TAU**3)
+        # the path and, under torque bounds, its torque coefficients, each evaluated once on every point
+        parts = [s_pts, s_j, *s_end]
+        at = np.cumsum([len(u) for u in parts])[:-1]
+        s_all = np.concatenate(parts)
+        upto = getattr(path, "eval_upto", None)
+        d = [np.split(e, at) for e in (upto(s_all, 4) if upto else [path.eval(s_all, o) for o in range(4)])]
+        q = d.pop(0)
+        if self.tau_max is not None:
+            with_tau = [0, 2, 3]  # s_pts and the end phases
+            abc = robot.path_torque_coefficients(*(np.concatenate([u[i] for i in with_tau]) for u in (q, d[0], d[1])),
+                                                 payload)
+            cut = np.cumsum([len(parts[i]) for i in with_tau])[:-1]
+            tau_pts, tau_end0, tau_end1 = (tuple(x) for x in zip(*(np.split(c, cut) for c in abc)))
+        d1, d2 = d[0][0], d[1][0]
         tiny = 1e-9
         rows = []
         with np.errstate(divide="ignore"):
@@ -109,7 +127,7 @@ class JerkProfile:
             vals = (d2[:, j, None] * self.p_x + 0.5 * d1[:, j, None] * self.p_y) / self.a_max[j]
             rows.append(ConstraintRows(self.p_cols, vals, -one, one))
         if self.tau_max is not None:
-            a, b, c = torque_coefficients(robot, path, s_pts, payload)
+            a, b, c = tau_pts
             for j in range(a.shape[1]):
                 vals = (b[:, j, None] * self.p_x + 0.5 * a[:, j, None] * self.p_y) / self.tau_max[j]
                 rows.append(ConstraintRows(self.p_cols, vals, (-self.tau_max[j] - c[:, j]) / self.tau_max[j],
@@ -119,15 +137,10 @@ class JerkProfile:
 
             rows += task_rows(robot, path, s_pts, limits.task, k, self.p_cols, self.p_x, self.p_y,
                                joint_box(d1, d2, self.v_max, self.a_max))
-        self.lin = ConstraintRows.stack(rows)
-        self.lin = ConstraintRows(*(getattr(self.lin, k)[np.abs(self.lin.vals).max(axis=1) > 0]
-                           for k in ("cols", "vals", "lo", "up")))
-        # jerk points: start, middle and end of each interior interval, just inside it (the path's
-        # third derivative jumps at spline knots)
-        ivj, fj = np.tile(inner, 3), np.repeat([1e-6, 0.5, 1 - 1e-6], len(inner))
+        lin = ConstraintRows.stack(rows)
+        self.lin = lin.take(np.abs(lin.vals).max(axis=1) > 0)
         self.j_cols, self.j_x, self.j_y, self.j_z = self._point(ivj, fj)
-        s_j = s[ivj] + fj * h[ivj]
-        self.j1, self.j2, self.j3 = (path.eval(s_j, o) for o in (1, 2, 3))
+        self.j1, self.j2, self.j3 = (u[1] for u in d)
         self.jerk_joints = np.flatnonzero(
             (np.abs(self.j1).max(0) + np.abs(self.j2).max(0) + np.abs(self.j3).max(0)) > tiny)
         # equalities: the end jerk phases and the trapezoid rule of each interior quadratic
@@ -140,8 +153,10 @@ class JerkProfile:
         self.lb = np.concatenate([np.zeros(N + 1), np.full(N + 1, -np.inf)])
         self.ub = np.full(self.nv, np.inf)
         self.lb[[0, N, N + 1, 2 * N + 1]] = self.ub[[0, N, N + 1, 2 * N + 1]] = 0.0
-        self.ub[1] = self._end_bound(path, robot, payload, True)
-        self.ub[N - 1] = self._end_bound(path, robot, payload, False)
+        for e, start in ((2, True), (3, False)):
+            torque = None if self.tau_max is None else (tau_end0 if start else tau_end1)
+            self.ub[1 if start else N - 1] = self._end_bound(path, robot, start, s_end[e - 2],
+                                                              tuple(u[e] for u in d), torque)
 
     def _cols(self, i: np.ndarray) -> np.ndarray:
         """The unknowns of intervals i: x_i, x_{i+1}, y_i, y_{i+1}. Shape (len(i), 4)."""
@@ -159,23 +174,26 @@ class JerkProfile:
         az = np.column_stack([zero, zero, -1 / h, 1 / h])
         return self._cols(i), ax, ay, az
 
-    def _end_bound(self, path, robot, payload: float | Payload, start: bool) -> float:
+    def _end_bound(self, path, robot, start: bool, s: np.ndarray, d123: tuple[np.ndarray, ...],
+                   torque: tuple[np.ndarray, ...] | None) -> float:
         """Largest x at the inner end of the jerk phase s = J t^3 / 6 from (or to) rest that keeps
         every limit on it. With tau = t / t_1: s_dot = sqrt(x) tau^2, s_ddot = +-(2/3) (x / h) tau,
-        s_dddot = (2/9) x^1.5 / h^2, so v^2 and a scale with x, the jerk with x^1.5."""
+        s_dddot = (2/9) x^1.5 / h^2, so v^2 and a scale with x, the jerk with x^1.5.
+
+        ``s``: the phase's samples at ``END_TAU``; ``d123``: q', q'', q''' there, each shape (33, n);
+        ``torque``: a, b, c of ``torque_coefficients`` there (None without torque bounds)."""
         h = self.h[0] if start else self.h[-1]
         sign = 1.0 if start else -1.0
-        tau = np.linspace(0.0, 1.0, 33)[:, None]
-        s = h * tau[:, 0] ** 3 if start else self.s[-1] - h * tau[:, 0] ** 3
-        d1, d2, d3 = (path.eval(s, o) for o in (1, 2, 3))
+        tau = END_TAU[:, None]
+        d1, d2, d3 = d123
         bounds = []
         with np.errstate(divide="ignore", invalid="ignore"):
             bounds.append(self.v_max**2 / (d1**2 * tau**4))
             bounds.append(self.a_max / np.abs(d2 * tau**4 + sign * d1 * (2 / 3) * tau / h))
             jerk = np.abs(d1 * (2 / 9) / h**2 + sign * 2 * d2 * tau**3 / h + d3 * tau**6)
             bounds.append((self.j_max / jerk) ** (2 / 3))
-            if self.tau_max is not None:
-                a, b, c = torque_coefficients(robot, path, s, payload)
+            if self.tau_max is not None and torque is not None:
+                a, b, c = torque
                 k = sign * a * (2 / 3) * tau / h + b * tau**4
                 bounds.append(np.where(k > 0, (self.tau_max - c) / k, (self.tau_max + c) / -k))
         x1 = float(np.nanmin(np.where(np.concatenate(bounds) > 0, np.concatenate(bounds), np.nan)))
@@ -220,13 +238,14 @@ class JerkProfile:
         sqrt(xb) / j: (w / j) L + 0.5 x / xb <= 1.5 and (w / j) L - 0.5 x / xb >= -1.5."""
         w, P = np.sqrt(xbar)[:, None], len(xbar)
         tang = 0.5 / xbar[:, None] * self.j_x
-        parts = []
-        for j in self.jerk_joints:
-            L = (self.j3[:, j, None] * self.j_x + 1.5 * self.j2[:, j, None] * self.j_y
-                 + 0.5 * self.j1[:, j, None] * self.j_z) * (w / self.j_max[j])
-            parts += [ConstraintRows(self.j_cols, L + tang, np.full(P, -np.inf), np.full(P, 1.5)),
-                      ConstraintRows(self.j_cols, L - tang, np.full(P, -1.5), np.full(P, np.inf))]
-        return ConstraintRows.stack(parts)
+        jj = self.jerk_joints
+        d1, d2, d3 = (d[:, jj].T[:, :, None] for d in (self.j1, self.j2, self.j3))  # (joints, P, 1)
+        L = (d3 * self.j_x + 1.5 * d2 * self.j_y + 0.5 * d1 * self.j_z) * (w / self.j_max[jj][:, None, None])
+        vals = np.stack([L + tang, L - tang], axis=1).reshape(-1, 4)  # per joint: the upper rows, the lower rows
+        n = 2 * len(jj)
+        lo = np.tile(np.concatenate([np.full(P, -np.inf), np.full(P, -1.5)]), len(jj))
+        up = np.tile(np.concatenate([np.full(P, 1.5), np.full(P, np.inf)]), len(jj))
+        return ConstraintRows(np.tile(self.j_cols, (n, 1)), vals, lo, up)
 
     def jerk_x(self, v: np.ndarray) -> np.ndarray:
         """x at the jerk points."""
@@ -241,14 +260,18 @@ class JerkProfile:
         return np.abs(np.sqrt(x)[:, None] * L) / self.j_max
 
     def project(self, v: np.ndarray) -> np.ndarray:
-        """The nearest profile satisfying the equalities exactly (QP solutions hold them to ~1e-9)."""
+        """The nearest profile satisfying the equalities exactly (QP solutions hold them to ~1e-9):
+        v - A' (A A')^-1 A v, with A A' tridiagonal (neighbouring intervals share two unknowns, x and y at
+        their common grid point), factored once as L D L'."""
         eq = self.eq
-        if self._lu is None:  # A A' is tridiagonal (neighbouring intervals share two unknowns): factored once
-            import scipy.sparse.linalg as spla
-
-            A = eq.matrix(self.nv)
-            self._lu = spla.splu((A @ A.T).tocsc())
-        w = self._lu.solve(eq @ v)
+        if self._ldl is None:
+            if not np.array_equal(eq.cols[:-1, [1, 3]], eq.cols[1:, [0, 2]]):
+                raise ValueError("project: equality rows that do not chain interval by interval")
+            diag = np.einsum("rk,rk->r", eq.vals, eq.vals)
+            off = eq.vals[:-1, 1] * eq.vals[1:, 0] + eq.vals[:-1, 3] * eq.vals[1:, 2]
+            self._ldl = _ldl_tridiagonal(diag, off)
+        lo, d, of = self._ldl
+        w = _solve_ldl(lo, d, of, eq @ v)
         return v - np.bincount(eq.cols.ravel(), (eq.vals * w[:, None]).ravel(), self.nv)
 
     def worst(self, v: np.ndarray) -> float:
@@ -260,3 +283,27 @@ class JerkProfile:
         bnd = max(v[1] / self.ub[1], v[N - 1] / self.ub[N - 1])
         neg = -min(0.0, float(v[: N + 1].min())) / max(1e-300, float(v[: N + 1].max()))
         return float(max(lin, jer, bnd, 1.0 + neg))
+
+
+def _ldl_tridiagonal(diag: np.ndarray, off: np.ndarray) -> tuple[list[float], list[float], list[float]]:
+    """L D L' of the symmetric positive definite tridiagonal matrix with ``diag`` and ``off`` beside it:
+    the sub-diagonal of the unit lower L, the pivots D, and ``off``. Shapes (n,), (n - 1,)."""
+    dg, of = diag.tolist(), off.tolist()  # plain floats: a sweep over ~100 rows, cheaper than numpy
+    d, lo = [dg[0]] * len(dg), [0.0] * len(dg)
+    for i in range(1, len(dg)):
+        lo[i] = of[i - 1] / d[i - 1]
+        d[i] = dg[i] - lo[i] * of[i - 1]
+    return lo, d, of
+
+
+def _solve_ldl(lo: list[float], d: list[float], of: list[float], b: np.ndarray) -> np.ndarray:
+    """x with (L D L') x = b, from ``_ldl_tridiagonal``."""
+    y = b.tolist()
+    n = len(y)
+    for i in range(1, n):
+        y[i] -= lo[i] * y[i - 1]
+    y[n - 1] /= d[n - 1]
+    for i in range(n - 2, -1, -1):
+        y[i] = y[i] / d[i] - lo[i + 1] * y[i + 1]
+    return np.array(y)
+
