@@ -52,7 +52,7 @@ class PPoly:
             y += ci[:, j]
         return y.reshape(shape)
 
-    def derivatives(self, t, n: int) -> list[np.ndarray]:
+    def derivatives(self, t: ArrayLike, n: int) -> list[np.ndarray]:
         """``[self(t, nu) for nu in range(n)]`` with one interval search and one gather of the coefficients
         (the same products in the same order, so the same values)."""
         t = np.asarray(t, float)
