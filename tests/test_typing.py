@@ -16,7 +16,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "planner"
 
 # Files being changed elsewhere while their annotations were added: to be emptied.
-ALLOWED_FILES = ("timing/topp_jerk.py", "timing/jerk_*.py", "plot/*")
+ALLOWED_FILES = ("plot/*",)
 
 # Single annotations that wait on a file above, with why.
 ALLOWED_MISSING = {

@@ -12,13 +12,14 @@ import numpy as np
 from planner.limits import Limits
 
 if TYPE_CHECKING:
+    from planner.paths.base import GeometricPath
     from planner.timing.jerk_profile import JerkProfile
 
 N_GRID = 100         # uniform grid intervals per segment (denser spline knots are added)
 REFINE_RATIO = 1.1   # a second pass splits intervals across which s_dot changes by more than 10%
 
 
-def jerk_grid(path, limits: Limits, n: int = N_GRID) -> np.ndarray:
+def jerk_grid(path: GeometricPath, limits: Limits, n: int = N_GRID) -> np.ndarray:
     """Grid on [0, L]: the two end intervals as long as the 1-DoF jerk phases from and to rest at
     the local path-parameter limits (J = min j / |q'| for t = min(A / J, sqrt(V / J), (L / 2J)^(1/3)), the
     last for a move too short to reach A or V), ``n`` uniform
@@ -58,7 +59,7 @@ def refine_grid(prof: JerkProfile, v: np.ndarray, ratio: float = REFINE_RATIO) -
     return np.append(s[i] + f * h[i], s[-1])
 
 
-def repair_grid(prof: JerkProfile, path, bad_s: np.ndarray) -> np.ndarray:
+def repair_grid(prof: JerkProfile, path: GeometricPath, bad_s: np.ndarray) -> np.ndarray:
     """The grid with the inner intervals holding (or next to) a path position ``bad_s`` where the
     dense check found a limit exceeded split at the spline knots inside them, else halved."""
     N, s = prof.N, prof.s

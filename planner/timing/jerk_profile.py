@@ -210,7 +210,7 @@ class JerkProfile:
         with np.errstate(divide="ignore"):
             return float(3 * h[0] / r[1] + 3 * h[-1] / r[-2] + np.sum(2 * h[1:-1] / (r[1:-2] + r[2:-1])))
 
-    def time_model(self, x: np.ndarray, floor: float):
+    def time_model(self, x: np.ndarray, floor: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Gradient, Hessian diagonal and Hessian (i, i+1) band of the duration in x (x floored).
 
         Shapes (N+1,), (N+1,), (N,).

@@ -17,7 +17,7 @@ from their bounds, and the interior-point cost grows with the rows.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -26,6 +26,9 @@ from planner.errors import SolverError
 from planner.limits import Limits
 from planner.timing.jerk_profile import MARGIN, ConstraintRows, JerkProfile
 from planner.timing.qp import Csc, solve_qp
+
+if TYPE_CHECKING:
+    from planner.paths.base import GeometricPath
 
 MAX_ITER = 40
 REL_TOL = 2e-3       # stop when an iteration improves the duration by less than this share (the next gains
@@ -37,7 +40,7 @@ VIOLATED = 1e-8      # a row left out counts as violated beyond this (scaled; PI
 WORKING_ROUNDS = 4
 
 
-def start_profile(prof: JerkProfile, path, limits: Limits, x_toppra: np.ndarray) -> np.ndarray:
+def start_profile(prof: JerkProfile, path: GeometricPath, limits: Limits, x_toppra: np.ndarray) -> np.ndarray:
     """A guess: TOPPRA's profile and the jerk bound at constant speed (|q'''| s_dot^3 <= j), each
     point's s_dot then capped by what pure path jerk J = min j / |q'| allows from every other:
     s_dot(s) <= s_dot(s_k) + (J / 2) (6 |s - s_k| / J)^(2/3) (from s = v t + J t^3 / 6 after a speed
@@ -54,7 +57,7 @@ def start_profile(prof: JerkProfile, path, limits: Limits, x_toppra: np.ndarray)
 
 
 def optimize_profile(prof: JerkProfile, x0: np.ndarray | None = None, v0: np.ndarray | None = None,
-                     max_iter: int = MAX_ITER, rel_tol: float = REL_TOL):
+                     max_iter: int = MAX_ITER, rel_tol: float = REL_TOL) -> tuple[np.ndarray, dict]:
     """SCP from the start profile ``x0`` (x' by differences) or ``v0`` (x and x'). Returns v and detail.
 
     Each QP keeps x within [x_k / rho, rho x_k] (a trust region in ratio: the quadratic model of

@@ -9,10 +9,17 @@ duplicates (a polygon's sides along a straight line's motion).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+from planner.limits import TaskLimits
 from planner.timing.jerk_profile import ConstraintRows
 from planner.timing.task_space import cone_rows, essential_rows, path_coefficients, tilt_lambda_max, x_max
+
+if TYPE_CHECKING:
+    from planner.paths.base import GeometricPath
+    from planner.robot.serial import SerialRobot
 
 
 def joint_box(d1: np.ndarray, d2: np.ndarray, v_max: np.ndarray, a_max: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -25,8 +32,9 @@ def joint_box(d1: np.ndarray, d2: np.ndarray, v_max: np.ndarray, a_max: np.ndarr
     return u_max, x_top
 
 
-def task_rows(robot, path, s_pts: np.ndarray, lim, k: float, cols: np.ndarray, px: np.ndarray,
-               py: np.ndarray, box: tuple[np.ndarray, np.ndarray]) -> list[ConstraintRows]:
+def task_rows(robot: SerialRobot, path: GeometricPath, s_pts: np.ndarray, lim: TaskLimits, k: float,
+              cols: np.ndarray, px: np.ndarray, py: np.ndarray,
+              box: tuple[np.ndarray, np.ndarray]) -> list[ConstraintRows]:
     """The task-space limits at the constraint points, linear in (x, y) with u = y / 2: the inner polyhedra of
     the tool-acceleration and tilt cones, and the tool speed's bound on x (each limit times k). Rows that hold
     on the whole joint-limit ``box`` (u_max, x_top) are left out."""
@@ -45,7 +53,8 @@ def task_rows(robot, path, s_pts: np.ndarray, lim, k: float, cols: np.ndarray, p
     return out
 
 
-def task_end_bounds(robot, path, s: np.ndarray, tau: np.ndarray, h: float, sign: float, lim, k: float,
+def task_end_bounds(robot: SerialRobot, path: GeometricPath, s: np.ndarray, tau: np.ndarray, h: float, sign: float,
+                    lim: TaskLimits, k: float,
                      cap: float) -> np.ndarray:
     """Largest x at the inner end of a jerk phase (see ``JerkProfile._end_bound``) under the task-space limits:
     v = p_s sqrt(x) tau^2 and a = x alpha with alpha = +-(2/3) p_s tau / h + p_ss tau^4; the tilt of

@@ -26,7 +26,7 @@ constant and Ruckig's 1-DoF motion in s is exactly optimal: it is used there unl
 from __future__ import annotations
 
 import time
-from typing import Any, cast
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 
@@ -45,13 +45,18 @@ from planner.timing.task_space import static_tilt_check, task_limit_names
 from planner.timing.toppra_ import parameterize
 from planner.trajectory import PathSegment, Trajectory
 
+if TYPE_CHECKING:
+    from planner.paths.base import GeometricPath
+    from planner.robot.serial import SerialRobot
+
 REFINE_SHARE = 0.2   # a second pass when refining adds at least 20% to the grid
 REPAIR_TOL = 1e-3    # a pass more, on knots, where the dense check finds a limit exceeded by more
 CHECK_TOL = 1e-7     # accepted overshoot of the dense check (the verifier allows 1e-6)
 CHECK_RATE = 2000.0  # [Hz] dense self-check of the rebuilt s(t), besides every piece's ends and middle
 
 
-def check_ratios(seg: PathSegment, limits: Limits, robot, payload: float | Payload, rate: float = CHECK_RATE) -> dict:
+def check_ratios(seg: PathSegment, limits: Limits, robot: SerialRobot, payload: float | Payload,
+                 rate: float = CHECK_RATE) -> dict:
     """Peak |v|, |a|, |j|, |tau| ratios of a segment, in [1], and ``bad_s``: the path positions of the
     samples that exceed a limit.
 
@@ -127,8 +132,9 @@ def slow_down_factor(r: dict) -> float:
     return max(1.0, r["v"], np.sqrt(r["a"]), np.cbrt(r["j"]), np.sqrt(max(r["tau_dyn"], 0.0)), r.get("task_k", 1.0))
 
 
-def solve_segment(path, limits: Limits, robot, payload: float | Payload, segment: int, n_grid: int = N_GRID,
-                  qp_solver: str = "piqp", refine_ratio: float | None = REFINE_RATIO) -> tuple[PathSegment, dict]:
+def solve_segment(path: GeometricPath, limits: Limits, robot: SerialRobot, payload: float | Payload, segment: int,
+                  n_grid: int = N_GRID, qp_solver: str = "piqp",
+                  refine_ratio: float | None = REFINE_RATIO) -> tuple[PathSegment, dict]:
     """Jerk-limited time-optimal s(t) along ``path`` by SCP, at rest at both ends.
 
     Args:
