@@ -18,7 +18,8 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from planner.batch_figures import ProblemFigures, draw_figure, task_key, warm_idle
+from planner.batch_figures import FigurePool, ProblemFigures, draw_figure, task_key, warm_idle
+from planner.batch_summary import summary_rows, write_summary
 from planner.deadline import Timeout, deadline
 from planner.errors import ProblemFileError
 from planner.executors import kill_pool, local_pool, make_executor
@@ -124,7 +125,7 @@ def _failure_row(name: str, status: Status, message: str, problem=None, expected
 def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", planners: list[str] | None = None,
               workers: int = 1, scheduler: str | None = None, timeout: float | None = None, resume: bool = False,
               plots: bool = True, progress: Callable[[str, dict], None] | None = None,
-              executor: Executor | None = None, compress: bool = False) -> BatchResult:
+              executor: Executor | None = None, compress: bool = False, summary: bool = False) -> BatchResult:
     """Solve every problem file under ``paths``.
 
     Args:
@@ -132,7 +133,8 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
         out: Output folder, or None to write nothing.
         planners: Planner names overriding the problems' lists.
         workers: Local worker processes (0 or 1, or a single problem to solve: in this process, which
-            saves a pool's start-up).
+            saves a pool's start-up; its figures are then drawn by a :class:`~planner.batch_figures.FigurePool`
+            unless ``workers`` is 0).
         scheduler: dask scheduler address (or ``local``) instead of the local pool.
         timeout: Per-problem time limit in [s].
         resume: Skip problems whose outputs under ``out`` are complete and current.
@@ -140,12 +142,57 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
         progress: Called as ``progress(path, outcome)`` after each problem.
         executor: An executor to use as is (not shut down here).
         compress: Write the trajectories as ``<planner>.csv.gz`` instead of ``<planner>.csv``.
+        summary: Also write the summary under ``out`` (:func:`write_summary`; its overview figure on the
+            workers, while they are up), unless interrupted.
     """
-    from planner.outputs import completed_rows, discard_stages
+    from planner.outputs import discard_stages
 
     t0 = time.perf_counter()
     batch = BatchResult()
     files = problem_paths(paths)
+    todo = _todo(files, out, planners, resume, batch, progress)
+    args = (None if out is None else str(out), planners, timeout, plots, compress)
+    own = executor is None
+    close = lambda: None  # noqa: E731
+    if own and (scheduler or (workers > 1 and len(todo) > 1)):  # else a pool's start-up would cost more than it gives
+        executor, close = make_executor(workers, scheduler)
+    figure_pool = FigurePool() if executor is None and workers > 0 and out is not None and plots and todo else None
+    order = {p.stem: i for i, p in enumerate(files)}
+    try:
+        if executor is None:
+            _run_here(todo, args, batch, progress, figure_pool)
+            live = None if figure_pool is None else figure_pool.executor
+        else:
+            live = _run_on(executor, todo, args, batch, progress, workers, rebuild=own and not scheduler)
+        batch.rows.sort(key=lambda r: order.get(r["problem"], len(order)))  # (again below if interrupted)
+        if summary and out is not None:
+            write_summary(batch, out, plots, live)
+        if live is not None and live is not executor:  # a rebuilt pool (the figure pool closes below)
+            live.shutdown(wait=True)
+    except KeyboardInterrupt:  # Ctrl-C: stop now, keep what finished; the caller writes the summary
+        batch.interrupted = True
+        if own and not scheduler:  # _run_on has stopped the pool's workers
+            close = lambda: None  # noqa: E731
+        if figure_pool is not None:
+            figure_pool.close(kill=True)
+        if out is not None:
+            discard_stages(Path(out))
+    finally:
+        if figure_pool is not None:
+            figure_pool.close()
+        if own:
+            close()
+    batch.rows.sort(key=lambda r: order.get(r["problem"], len(order)))
+    batch.elapsed_s = time.perf_counter() - t0
+    return batch
+
+
+def _todo(files: list[Path], out, planners: list[str] | None, resume: bool, batch: BatchResult,
+          progress) -> list[str]:
+    """The problem files to solve: each valid (the invalid and duplicate names reported into ``batch``), and
+    with ``resume`` not complete and current under ``out`` (those collected from their folders)."""
+    from planner.outputs import completed_rows
+
     todo: list[str] = []
     names: dict[str, Path] = {}
     for f in files:
@@ -169,34 +216,12 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
                     progress(str(f), {"status": "skipped (complete)"})
                 continue
         todo.append(str(f))
-
-    args = (None if out is None else str(out), planners, timeout, plots, compress)
-    own = executor is None
-    close = lambda: None  # noqa: E731
-    if own and (scheduler or (workers > 1 and len(todo) > 1)):  # else a pool's start-up would cost more than it gives
-        executor, close = make_executor(workers, scheduler)
-    try:
-        if executor is None:
-            _run_here(todo, args, batch, progress)
-        else:
-            _run_on(executor, todo, args, batch, progress, workers, rebuild=own and not scheduler)
-    except KeyboardInterrupt:  # Ctrl-C: stop now, keep what finished; the caller writes the summary
-        batch.interrupted = True
-        if own and not scheduler:  # _run_on has stopped the pool's workers
-            close = lambda: None  # noqa: E731
-        if out is not None:
-            discard_stages(Path(out))
-    finally:
-        if own:
-            close()
-    order = {p.stem: i for i, p in enumerate(files)}
-    batch.rows.sort(key=lambda r: order.get(r["problem"], len(order)))
-    batch.elapsed_s = time.perf_counter() - t0
-    return batch
+    return todo
 
 
-def _run_here(todo: list[str], args: tuple, batch: BatchResult, progress) -> None:
-    """Run ``todo`` in this process, one after the other.
+def _run_here(todo: list[str], args: tuple, batch: BatchResult, progress, figures: FigurePool | None = None) -> None:
+    """Run ``todo`` in this process, one after the other; their figures on ``figures`` if given (each
+    problem is reported once its figures are drawn).
 
     Ctrl-C is recorded as well as raised, and raised again after the problem it struck: a back end
     that turns the ``KeyboardInterrupt`` into its own error (SWIG's argument conversion in CasADi
@@ -212,14 +237,27 @@ def _run_here(todo: list[str], args: tuple, batch: BatchResult, progress) -> Non
         signal.getsignal(signal.SIGINT) is signal.default_int_handler  # not where Ctrl-C is ignored or handled
     old = signal.signal(signal.SIGINT, _interrupt) if ours else None
     try:
-        for f in todo:
-            outcome = _guarded(f, *args)
+        for i, f in enumerate(todo):
+            outcome = _guarded(f, *args, figures is not None)
             if hit["sigint"]:
                 raise KeyboardInterrupt
-            _finish(batch, f, outcome, progress)
+            waiting, jobs = ProblemFigures.take(f, outcome)
+            if waiting is None:
+                _finish(batch, f, outcome, progress)
+            if figures is None:
+                continue
+            if waiting is not None:
+                figures.hand(waiting, jobs)
+            for complete in figures.finished(wait=i == len(todo) - 1):
+                _finish(batch, complete.path, complete.complete(_figure_failure), progress)
     finally:
         if ours:
             signal.signal(signal.SIGINT, old)
+
+
+def _figure_failure(name: str, why: str, expected: str) -> dict:
+    """The row of a problem whose figure failed."""
+    return _failure_row(name, Status.ERROR, why, expected=expected)
 
 
 def _guarded(path: str, *args) -> dict:
@@ -233,9 +271,9 @@ def _guarded(path: str, *args) -> dict:
 
 
 def _run_on(executor: Executor, todo: list[str], args: tuple, batch: BatchResult, progress, workers: int,
-            rebuild: bool) -> None:
-    """Run ``todo`` on ``executor``. With ``rebuild`` (our own pool) a broken pool is replaced, and Ctrl-C
-    stops the workers of the pool in use before it propagates."""
+            rebuild: bool) -> Executor:
+    """Run ``todo`` on ``executor``; returns the executor in use at the end. With ``rebuild`` (our own pool)
+    a broken pool is replaced, and Ctrl-C stops the workers of the pool in use before it propagates."""
     pool = [executor]  # the pool in use: a rebuild replaces it
     try:
         _run_pending(pool, todo, args, batch, progress, workers, rebuild)
@@ -243,8 +281,7 @@ def _run_on(executor: Executor, todo: list[str], args: tuple, batch: BatchResult
         if rebuild:
             kill_pool(pool[0])
         raise
-    if rebuild:
-        pool[0].shutdown(wait=True)
+    return pool[0]
 
 
 def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: BatchResult, progress, workers: int,
@@ -274,8 +311,7 @@ def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: Batc
             if waiting is None:
                 _finish(batch, task, value, progress)
         elif task[0].drawn(value):
-            _finish(batch, task[0].path, task[0].complete(
-                lambda name, why, exp: _failure_row(name, Status.ERROR, why, expected=exp)), progress)
+            _finish(batch, task[0].path, task[0].complete(_figure_failure), progress)
 
     def lost(task, message: str) -> None:  # a task the executor lost: its problem fails
         if not isinstance(task, str):
@@ -335,38 +371,6 @@ def _collect(batch: BatchResult, outcome: dict) -> None:
     batch.met[outcome["name"]] = bool(outcome["met"])
     if outcome.get("why"):
         batch.messages[outcome["name"]] = outcome["why"]
-
-
-def summary_rows(new_rows: list[dict], out: str | Path) -> list[dict]:
-    """The rows of every problem in the output folder: ``new_rows`` (this run's), and for each other problem
-    folder in ``out`` the rows of its ``result.json``, in problem-name order."""
-    from planner.outputs import folder_rows
-
-    fresh = {r["problem"] for r in new_rows}
-    older = [r for name, rows in folder_rows(Path(out)).items() if name not in fresh for r in rows]
-    return sorted(new_rows + older, key=lambda r: r["problem"])  # stable: each problem's planner order kept
-
-
-def write_summary(batch: BatchResult, out: str | Path, plots: bool = True) -> None:
-    """summary.csv and summary.md under ``out`` (atomic), plus the overview figure if ``plots``.
-
-    They list every problem folder in ``out``, this run's rows replacing older ones of the same problem.
-    """
-    from planner.outputs import atomic_write
-    from planner.report import to_csv, to_markdown
-
-    out = Path(out)
-    rows = summary_rows(batch.rows, out)
-    atomic_write(out / "summary.csv", to_csv(rows))
-    atomic_write(out / "summary.md", to_markdown(rows))
-    if not plots:
-        return
-    try:
-        from planner.plot.trajectory import plot_overview
-
-        plot_overview([r for r in rows if r.get("duration_s") is not None], out / "overview.png")
-    except ImportError:  # pragma: no cover - plots are optional
-        pass
 
 
 __all__ = ["run_batch", "solve_file", "make_executor", "write_summary", "summary_rows", "BatchResult"]

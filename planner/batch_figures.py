@@ -1,38 +1,34 @@
-"""A problem's figures as tasks on the batch's executor, beside the other problems.
+"""A problem's figures as tasks on worker processes, beside the other problems.
 
 A worker that solved a problem writes its CSVs and ``result.json`` into the problem's staging
 folder and hands back its figures as :class:`~planner.plot.jobs.FigureJob` (small: the curves are
 already thinned). The batch submits each figure as its own task, so that one problem's figures
 are drawn by every worker at once, and renames the staging folder into place once the last is
 drawn: a problem folder is still complete or absent, never half-drawn.
+
+Problems solved in the command's own process (a single problem, or one worker) hand their figures
+to a :class:`FigurePool` instead: two processes started before the first solve, which import
+matplotlib and warm up on the other core while it runs.
 """
 
 from __future__ import annotations
 
+import multiprocessing
 import shutil
+import signal
+import threading
 from collections.abc import Callable
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from planner.executors import kill_pool
 from planner.outputs import commit_folder
+from planner.plot.jobs import draw_figure, warm_up
 
-
-def draw_figure(job) -> str | None:
-    """Draw one figure (in a worker); None, or what went wrong, as text (never raises)."""
-    try:
-        job.draw()
-    except Exception as e:  # a figure's bug fails its problem's folder, not the batch
-        return f"figure {Path(job.path).name}: {type(e).__name__}: {e}"
-    return None
-
-
-def warm_up() -> None:
-    """Import the drawing modules and draw a joint figure once (in a worker with nothing else to do)."""
-    import planner.plot.comparison  # noqa: F401
-    import planner.plot.tool_path  # noqa: F401
-    from planner.plot.joints import warm_up as joints
-
-    joints()
+FIGURE_WORKERS = 2  # the figure pool's processes: this machine's cores
+# What the figure pool's fork server imports once, before it forks the workers (a failed import is skipped).
+PRELOAD = ["planner.plot.preload"]
 
 
 @dataclass
@@ -82,4 +78,78 @@ def warm_idle(executor, idle: int) -> None:
         executor.submit(warm_up)
 
 
-__all__ = ["ProblemFigures", "draw_figure", "task_key", "warm_idle", "warm_up"]
+class FigurePool:
+    """Worker processes that draw the figures of the problems this process solves.
+
+    Made before the first solve: the workers are forked from a fork server that imports the drawing
+    modules and draws an empty figure once (:mod:`planner.plot.preload`), and each warms up
+    (:func:`~planner.plot.jobs.warm_up`), all while this process solves: a thread waits for the server
+    (the pool cannot fork a worker before the server has loaded). A problem's figures are then
+    drawn side by side while the next problem solves. A figure the pool cannot draw (it failed to
+    start, or a worker died) is drawn in this process instead.
+    """
+
+    def __init__(self, workers: int = FIGURE_WORKERS):
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(PRELOAD)
+        self.executor: Executor = ProcessPoolExecutor(max_workers=workers, mp_context=context,
+                                                      initializer=signal.signal,
+                                                      initargs=(signal.SIGINT, signal.SIG_IGN))
+        self._waiting: list[tuple[ProblemFigures, list[tuple[Future, object]]]] = []
+        self._starting = threading.Thread(target=_start, args=(self.executor, workers), daemon=True)
+        self._starting.start()
+
+    def hand(self, waiting: ProblemFigures, jobs: list) -> None:
+        """Submit a problem's figures (:meth:`ProblemFigures.take`)."""
+        self._starting.join()
+        self._waiting.append((waiting, [(draw_on(self.executor, job), job) for job in jobs]))
+
+    def finished(self, wait: bool = False) -> list[ProblemFigures]:
+        """The problems whose figures are all drawn, in the order handed (with ``wait``, all of them)."""
+        done = []
+        while self._waiting and (wait or all(f.done() for f, _ in self._waiting[0][1])):
+            waiting, futures = self._waiting.pop(0)
+            for future, job in futures:
+                waiting.drawn(drawn(future, job))
+            done.append(waiting)
+        return done
+
+    def close(self, kill: bool = False) -> None:
+        """Stop the workers: after their figures, or now (``kill``: Ctrl-C)."""
+        if kill:
+            kill_pool(self.executor)
+        else:
+            self.executor.shutdown(wait=True)
+
+
+def _start(executor: Executor, workers: int) -> None:
+    """Start the pool's workers and have them warm up (in a thread: this waits for the fork server)."""
+    try:
+        warm_idle(executor, workers)
+    except Exception:  # noqa: S110  the pool did not start: its figures are drawn in the command's process
+        pass
+
+
+def draw_on(executor: Executor | None, job) -> Future:
+    """``draw_figure(job)`` on ``executor``; without one, or if it cannot take the job (a broken or shut-down
+    pool), drawn here, as a finished future."""
+    if executor is not None:
+        try:
+            return executor.submit(draw_figure, job)
+        except Exception:  # noqa: S110  drawn here instead
+            pass
+    future: Future = Future()
+    future.set_result(draw_figure(job))
+    return future
+
+
+def drawn(future: Future, job) -> str | None:
+    """A figure's outcome (:func:`draw_figure`'s) from :func:`draw_on`'s future; drawn here if the pool lost it."""
+    try:
+        return future.result()
+    except Exception:  # the pool broke (a worker died): this process still has the figure's data
+        return draw_figure(job)
+
+
+__all__ = ["FIGURE_WORKERS", "FigurePool", "ProblemFigures", "draw_figure", "draw_on", "drawn", "task_key",
+           "warm_idle", "warm_up"]

@@ -135,13 +135,12 @@ def _solve(args) -> int:
             return 2
     with _Progress(len(files)) as progress:
         batch = run_batch(files, args.out, planners, args.workers, args.scheduler, args.timeout, args.resume,
-                          plots=not args.no_plots, progress=progress, compress=args.gzip)
+                          plots=not args.no_plots, progress=progress, compress=args.gzip, summary=True)
     if batch.interrupted:  # Ctrl-C: the finished problems' summary, no figure (it would take seconds)
         write_summary(batch, args.out, plots=False)
         print(f"planner: interrupted after {len(batch.met)}/{len(files)} problems; their summary is in "
               f"{Path(args.out) / 'summary.md'}; add --resume to carry on", file=sys.stderr)
         return batch.exit_code
-    write_summary(batch, args.out, plots=not args.no_plots)
     if sys.stdout.isatty():
         _print_table(batch.rows)
     for _, msg in batch.invalid:

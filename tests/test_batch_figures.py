@@ -1,6 +1,7 @@
-"""A problem's figures drawn as tasks of the batch's process pool: the same files, pixel for pixel,
-as drawn in-process (the figures each worker reuses keep nothing of the previous drawing); a figure
-that fails makes its problem an error row and leaves no folder, while the others complete."""
+"""A problem's figures drawn as tasks of the batch's process pool, or of the figure pool of a problem
+solved in-process: the same files, pixel for pixel, as drawn in-process (the figures each worker
+reuses keep nothing of the previous drawing); a figure that fails makes its problem an error row and
+leaves no folder, while the others complete; a figure no pool can take is drawn in-process."""
 
 from __future__ import annotations
 
@@ -8,12 +9,13 @@ import dataclasses
 from pathlib import Path
 
 import numpy as np
+import pytest
 from conftest import UNREACHABLE
 from PIL import Image
 
 from planner import batch as batch_mod
 from planner.batch import run_batch
-from planner.batch_figures import draw_figure
+from planner.batch_figures import FigurePool, draw_figure, draw_on, drawn
 
 
 def _draw_failing_comparison(job):
@@ -62,3 +64,54 @@ def test_a_failing_figure_fails_its_problem(tmp_path, write_problem, monkeypatch
     assert row["expected"] == "feasible" and b.met == {"a": True, "b": False, "c": True} and b.exit_code == 1
     assert sorted(p.name for p in out.iterdir() if p.is_dir()) == ["a", "c"]
     assert {"toppra.png", "tool_path.png", "comparison.png", "result.json"} <= set(_files(out)["c"])
+
+
+def _pngs(folder: Path) -> dict[str, np.ndarray]:
+    return {str(f.relative_to(folder)): np.asarray(Image.open(f).convert("RGB")) for f in sorted(folder.rglob("*.png"))}
+
+
+def test_one_problem_draws_on_the_figure_pool(tmp_path, write_problem, monkeypatch):
+    """One problem on 2 workers is solved here and drawn on a FigurePool, which also draws the summary's
+    overview: the same files as all in-process, every PNG pixel-identical, the pool's workers gone after."""
+    src = write_problem(tmp_path / "in", "a", q1_end=0.5)
+    made = []
+    monkeypatch.setattr(batch_mod, "FigurePool", lambda: made.append(FigurePool()) or made[-1])
+    ref = run_batch([src], tmp_path / "o0", workers=0, summary=True)
+    assert not made  # workers=0: everything in this process
+    pool = run_batch([src], tmp_path / "o2", workers=2, summary=True)
+    assert len(made) == 1 and ref.exit_code == pool.exit_code == 0
+    assert _files(tmp_path / "o2") == _files(tmp_path / "o0")
+    a, b = _pngs(tmp_path / "o0"), _pngs(tmp_path / "o2")
+    assert sorted(a) == sorted(b) and "overview.png" in a and "a/toppra.png" in a
+    for name in a:
+        assert a[name].shape == b[name].shape and np.array_equal(a[name], b[name]), name
+    with pytest.raises(RuntimeError):  # shut down
+        made[0].executor.submit(int)
+
+
+def test_no_plots_starts_no_figure_pool(tmp_path, write_problem, monkeypatch):
+    """--no-plots on one problem with workers: no figure pool is made and no PNG is written."""
+    src = write_problem(tmp_path / "in", "a")
+
+    def refuse():
+        raise AssertionError("a figure pool was made with plots off")
+
+    monkeypatch.setattr(batch_mod, "FigurePool", refuse)
+    b = run_batch([src], tmp_path / "out", workers=2, plots=False, summary=True)
+    assert b.exit_code == 0 and (tmp_path / "out" / "summary.csv").exists()
+    assert not list((tmp_path / "out").rglob("*.png"))
+
+
+def test_a_figure_the_pool_cannot_take_is_drawn_here(tmp_path):
+    """draw_on a shut-down pool, and on no pool, draws the figure in this process: a finished future, the PNG."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    from planner.plot.jobs import FigureJob
+
+    closed = ProcessPoolExecutor(1)
+    closed.shutdown()
+    rows = [{"planner": "toppra", "duration_s": 2.0, "feasible": True, "baseline": False, "status": "ok"}]
+    for executor, name in ((closed, "a.png"), (None, "b.png")):
+        job = FigureJob("comparison", tmp_path / name, (rows,))
+        future = draw_on(executor, job)
+        assert future.done() and drawn(future, job) is None and (tmp_path / name).stat().st_size > 1000

@@ -29,7 +29,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     ("problem", ("planner.problem", "planner.setup", "planner.precheck")),
     # The package root (exactly "planner") re-exports load_problem, load_robot, solve and verify.
     ("results", ("planner.solve", "planner.outputs", "planner.report", "planner.checks.command", "planner")),
-    ("batch", ("planner.batch", "planner.batch_figures", "planner.executors")),
+    ("batch", ("planner.batch", "planner.batch_figures", "planner.batch_summary", "planner.executors")),
     ("bench", ("planner.bench",)),
     ("cli", ("planner.cli",)),
 ]

@@ -263,3 +263,19 @@ def test_coincident_paths_share_one_line():
     lines = _merge_coincident({"lspb": curve(s1), "cubic": curve(s2), "toppra": curve(s1) + [0, 0.05, 0]},
                               tol=2e-3)
     assert [label for label, _, _ in lines] == ["lspb = cubic", "toppra"]
+
+
+def test_within_agrees_with_all_pairwise_distances():
+    """_within (a cell list) says what every pairwise distance says: seeded random clouds and polylines,
+    tolerances from a tenth to twice the cloud's spacing, both ways."""
+    from planner.plot.tool_path import _within
+
+    rng = np.random.default_rng(7)
+    for _ in range(300):
+        a = rng.uniform(-0.05, 0.05, (int(rng.integers(1, 120)), 3))
+        b = a[rng.permutation(len(a))] + rng.normal(0.0, rng.uniform(1e-4, 1e-2), a.shape) if rng.random() < 0.5 \
+            else rng.uniform(-0.05, 0.05, (int(rng.integers(1, 120)), 3))
+        tol = float(rng.uniform(1e-3, 3e-2))
+        d = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
+        assert _within(a, b, tol) == bool(d.min(axis=1).max() <= tol)
+        assert _within(b, a, tol) == bool(d.min(axis=0).max() <= tol)

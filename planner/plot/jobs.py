@@ -4,6 +4,9 @@
 envelopes, the tool paths at 10 ms) while they are at hand; each :class:`FigureJob` then pickles in
 a few hundred kB and draws its one PNG in whichever process runs :meth:`FigureJob.draw`: the batch
 spreads a problem's figures over its worker pool. This module imports matplotlib only to draw.
+
+Jobs come largest first (the tool path, then the joint figures), so that on a pool the last to start
+is a small one.
 """
 
 from __future__ import annotations
@@ -22,8 +25,8 @@ TOOL_PATH_STRIDE = 10  # the tool path figure's samples: every 10th 1 ms sample
 
 @dataclass(frozen=True)
 class FigureJob:
-    """One figure to draw: its kind (``joints``, ``tool_path``, ``comparison``, ``task_space``),
-    output file and the drawing function's other arguments."""
+    """One figure to draw: its kind (``joints``, ``tool_path``, ``comparison``, ``task_space``,
+    ``overview``), output file and the drawing function's other arguments."""
 
     kind: str
     path: Path
@@ -33,6 +36,24 @@ class FigureJob:
     def draw(self) -> Path:
         """Draw and write the PNG; returns its path."""
         return _drawer(self.kind)(*self.args, self.path, **self.kwargs)
+
+
+def draw_figure(job: FigureJob) -> str | None:
+    """Draw one figure (in a worker); None, or what went wrong, as text (never raises)."""
+    try:
+        job.draw()
+    except Exception as e:  # a figure's bug fails its problem's folder, not the batch
+        return f"figure {Path(job.path).name}: {type(e).__name__}: {e}"
+    return None
+
+
+def warm_up() -> None:
+    """Import the drawing modules and draw a joint figure once (in a worker with nothing else to do)."""
+    import planner.plot.comparison  # noqa: F401
+    import planner.plot.tool_path  # noqa: F401
+    from planner.plot.joints import warm_up as joints
+
+    joints()
 
 
 def _drawer(kind: str) -> Callable[..., Path]:
@@ -53,7 +74,11 @@ def _drawer(kind: str) -> Callable[..., Path]:
         from planner.plot.task_space import plot_task_space
 
         return plot_task_space
-    raise ValueError(f"unknown figure kind {kind!r}; known: joints, tool_path, comparison, task_space")
+    if kind == "overview":
+        from planner.plot.comparison import plot_overview
+
+        return plot_overview
+    raise ValueError(f"unknown figure kind {kind!r}; known: joints, tool_path, comparison, task_space, overview")
 
 
 def problem_figures(problem, result, rows: list[dict], robot, limits, samples: dict, d: Path) -> list[FigureJob]:
@@ -72,23 +97,22 @@ def problem_figures(problem, result, rows: list[dict], robot, limits, samples: d
         d: The output folder.
     """
     d = Path(d)
-    jobs, paths = [], {}
+    joints, paths = [], {}
     for name, (t, q, qd, qdd, qddd, tau) in samples.items():
         o = result.outcomes[name]
         verdict = "feasible" if o.feasible else "NOT feasible"
         title = f"{problem.name} — {name} ({o.trajectory.duration:.3f} s, {verdict})"
-        jobs.append(FigureJob("joints", d / f"{name}.png", (joint_panels(t, q, qd, qdd, qddd, tau, limits),),
-                              {"title": title}))
+        joints.append(FigureJob("joints", d / f"{name}.png", (joint_panels(t, q, qd, qdd, qddd, tau, limits),),
+                                {"title": title}))
         paths[name] = robot.tool_positions(q[::TOOL_PATH_STRIDE])
     m = result.motion
-    jobs.append(FigureJob("tool_path", d / "tool_path.png", (paths,), {
+    jobs = [FigureJob("tool_path", d / "tool_path.png", (paths,), {
         "waypoints": None if m is None else m.cart_waypoints, "obstacles": tuple(m.obstacles) if m is not None else (),
-        "reference": None if m is None else m.reference, "title": problem.name}))
-    jobs.append(FigureJob("comparison", d / "comparison.png", (rows,), {"title": problem.name}))
+        "reference": None if m is None else m.reference, "title": problem.name})]
     if limits.task is not None:
         jobs.append(FigureJob("task_space", d / "task_space.png", (_task_curves(robot, limits, samples), limits.task),
                               {"title": f"{problem.name}: task space"}))
-    return jobs
+    return [*jobs, *joints, FigureJob("comparison", d / "comparison.png", (rows,), {"title": problem.name})]
 
 
 def _task_curves(robot, limits, samples: dict) -> dict:
@@ -104,4 +128,4 @@ def _task_curves(robot, limits, samples: dict) -> dict:
     return curves
 
 
-__all__ = ["FigureJob", "problem_figures"]
+__all__ = ["FigureJob", "draw_figure", "problem_figures", "warm_up"]

@@ -9,12 +9,12 @@ twice a redraw).
 
 from __future__ import annotations
 
-import functools
 import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import AutoLocator
@@ -95,9 +95,18 @@ def draw_joints(panels: JointPanels, path: Path | str, title: str = "") -> Path:
     return save_png(fig, path, DPI)
 
 
-@functools.lru_cache(maxsize=4)
+_FIGURES: dict[int, Figure] = {}  # joint count -> the figure reused for it
+
+
 def _figure(n: int) -> Figure:
-    """The five-panel figure for ``n`` joints: axes, labels, grid and legend, without data."""
+    """The five-panel figure for ``n`` joints: axes, labels, grid and legend, without data (built once)."""
+    fig = _FIGURES.get(n)
+    if fig is None:
+        fig = _FIGURES[n] = _new_figure(n)
+    return fig
+
+
+def _new_figure(n: int) -> Figure:
     fig = new_figure(FIGSIZE)
     axes = fig.subplots(5, 1, sharex=True)
     for ax, label in zip(axes, LABELS):
@@ -114,9 +123,16 @@ def _figure(n: int) -> Figure:
     return fig
 
 
-# A forked worker draws on figures of its own: the parent's carry text layouts whose fonts matplotlib drops
-# in the child (its own _get_font cache is cleared at fork), and drawing them there fails ("invalid outline").
-os.register_at_fork(after_in_child=_figure.cache_clear)
+def _fresh_canvases() -> None:
+    """In a forked child: every reused figure on a new canvas. The old canvas's renderer holds fonts (in its
+    mathtext parses) that cannot cross a fork (matplotlib empties its font cache in the child for that
+    reason); drawing with them fails ("invalid outline"). The axes, ticks and legend stay: rebuilding
+    them would cost more than the drawing."""
+    for fig in _FIGURES.values():
+        FigureCanvasAgg(fig)
+
+
+os.register_at_fork(after_in_child=_fresh_canvases)
 
 
 def warm_up(n_joints: int = 5) -> None:

@@ -102,24 +102,52 @@ def _merge_coincident(paths: Mapping[str, np.ndarray], tol: float) -> list[tuple
     """One line per distinct geometry: paths within ``tol`` [m] of each other both ways (the
     joint-space baselines share one; planners following the reference share another) become one
     line labelled with every name, in the first one's colour."""
-    from scipy.spatial import cKDTree  # heavy: loaded by the first tool-path figure only
-
-    groups: list[tuple[list[str], np.ndarray, np.ndarray, cKDTree]] = []
+    groups: list[tuple[list[str], np.ndarray, np.ndarray]] = []
     for name, p in paths.items():
         p = np.asarray(p, float)
         p = p[np.isfinite(p).all(1)]
         if not len(p):
             continue
         dense = _resample(p, tol / 2)
-        tree = cKDTree(dense)
-        for names, _, q, qtree in groups:
-            if tree.query(q, distance_upper_bound=2 * tol)[0].max() <= tol and \
-                    qtree.query(dense, distance_upper_bound=2 * tol)[0].max() <= tol:
+        for names, _, q in groups:
+            if _within(dense, q, tol) and _within(q, dense, tol):
                 names.append(name)
                 break
         else:
-            groups.append(([name], p, dense, tree))
-    return [(" = ".join(names), planner_colour(names[0]), p) for names, p, _, _ in groups]
+            groups.append(([name], p, dense))
+    return [(" = ".join(names), planner_colour(names[0]), p) for names, p, _ in groups]
+
+
+def _within(a: np.ndarray, b: np.ndarray, tol: float) -> bool:
+    """Whether every point of ``a`` lies within ``tol`` [m] of some point of ``b`` (shapes (N, 3), (M, 3)).
+
+    A cell list: ``b``'s points sorted by cubes of side 2 ``tol`` (x, then y, then z). The points within
+    ``tol`` of a point lie in the 2 x 2 x 2 cubes its own cube of side 2 ``tol`` overlaps, which are
+    four runs of the sorted points (the two cubes along z are neighbours in the order): only those
+    are measured.
+    """
+    side = 2.0 * tol
+    origin = np.minimum(a.min(axis=0), b.min(axis=0)) - side
+    cells_b = np.floor((b - origin) / side).astype(np.int64)
+    low = np.floor((a - tol - origin) / side).astype(np.int64)  # the lower of the two cubes per axis
+    dims = np.maximum(cells_b.max(axis=0), low.max(axis=0)) + 3
+
+    def key(x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+        return (x * dims[1] + y) * dims[2] + z
+
+    keys_b = key(*cells_b.T)
+    order = np.argsort(keys_b)
+    keys_b, b = keys_b[order], b[order]
+    x, y, z = low.T
+    lo = np.stack([np.searchsorted(keys_b, key(x + i, y + j, z), "left") for i in (0, 1) for j in (0, 1)], 1)
+    hi = np.stack([np.searchsorted(keys_b, key(x + i, y + j, z + 1), "right") for i in (0, 1) for j in (0, 1)], 1)
+    run = (hi - lo).ravel()  # the four runs of each point of a, in order
+    n = run.reshape(len(a), 4).sum(axis=1)
+    if not n.all():  # a point with no point of b in reach
+        return False
+    idx = np.arange(run.sum()) + np.repeat(lo.ravel() - (np.cumsum(run) - run), run)
+    d2 = ((b[idx] - np.repeat(a, n, axis=0)) ** 2).sum(axis=1)
+    return bool(np.minimum.reduceat(d2, np.cumsum(n) - n).max() <= tol * tol)
 
 
 def _resample(p: np.ndarray, step: float, max_points: int = 20000) -> np.ndarray:
