@@ -10,6 +10,7 @@ twice a redraw).
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -22,11 +23,14 @@ from matplotlib.transforms import Bbox
 
 from planner.limits import Limits
 from planner.plot import DPI
+from planner.plot.gridlines import TickLayer
 from planner.plot.joint_panels import FIGSIZE, LABELS, LIMIT_GREY, MARGINS, JointPanels, joint_colours, joint_panels
-from planner.plot.png import save_png
+from planner.plot.png import Stamp, save_png
 from planner.plot.style import new_figure
 
 YLABEL_X = -0.065  # [axes fraction] left of the widest tick labels ("−1000")
+XLABEL_Y = -0.161  # [axes fraction] below the bottom panel's tick labels (where matplotlib would put it)
+GRID = {"linewidth": 0.4, "alpha": 0.5}
 _NOTE: dict[str, Any] = dict(fontsize=8, color="0.25",
                              bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.7", alpha=0.9))
 
@@ -70,17 +74,18 @@ def draw_joints(panels: JointPanels, path: Path | str, title: str = "") -> Path:
     Returns:
         The written path.
     """
-    fig = _figure(panels.n_joints)
-    axes = fig.axes
+    reused = _figure(panels.n_joints)
+    axes = reused.fig.axes
     colours = joint_colours(panels.n_joints)
-    for ax, panel in zip(axes, panels.panels):
-        _clear(ax)
+    for ax, panel, lines, ticks in zip(axes, panels.panels, reused.curves, reused.ticks):
+        _clear(ax, keep=[*lines, *ticks.artists])
         if panel.curves is None:
+            for curve in lines:
+                curve.remove()
             ax.text(0.5, 0.5, "not computed", transform=ax.transAxes, ha="center", va="center", color="0.4")
             ax.set_yticks([])
             continue
-        for j, (x, y) in enumerate(panel.curves):
-            ax.plot(x, y, color=colours[j], lw=1.2, label=f"q{j + 1}")
+        _show(ax, lines, panel.curves)
         for line in panel.limits:  # axhline would autoscale the axes once per line
             ax.add_line(Line2D([0, 1], [line.y, line.y], transform=ax.get_yaxis_transform(which="grid"),
                                color=line.colour, ls="--", lw=0.9, alpha=line.alpha))
@@ -91,36 +96,68 @@ def draw_joints(panels: JointPanels, path: Path | str, title: str = "") -> Path:
         _marks(ax, panel.marks, colours)
     if panels.t_span is not None:
         axes[-1].set_xlim(*panels.t_span)
-    fig.suptitle(title)
-    return save_png(fig, path, DPI)
+    for ticks in reused.ticks:  # the limits are final
+        ticks.update()
+    reused.fig.suptitle(title)
+    return save_png(reused.fig, path, DPI, reused.stamps)
 
 
-_FIGURES: dict[int, Figure] = {}  # joint count -> the figure reused for it
+@dataclass(frozen=True)
+class _Reused:
+    """A joint figure kept for reuse: its curves per panel (one line per joint), its tick layers and the
+    pixels of its labels and legend."""
+
+    fig: Figure
+    curves: list[list[Line2D]]
+    ticks: list[TickLayer]
+    stamps: list[Stamp]
 
 
-def _figure(n: int) -> Figure:
+_FIGURES: dict[int, _Reused] = {}  # joint count -> the figure reused for it
+
+
+def _figure(n: int) -> _Reused:
     """The five-panel figure for ``n`` joints: axes, labels, grid and legend, without data (built once)."""
-    fig = _FIGURES.get(n)
-    if fig is None:
-        fig = _FIGURES[n] = _new_figure(n)
-    return fig
+    reused = _FIGURES.get(n)
+    if reused is None:
+        reused = _FIGURES[n] = _new_figure(n)
+    return reused
 
 
-def _new_figure(n: int) -> Figure:
+def _new_figure(n: int) -> _Reused:
     fig = new_figure(FIGSIZE)
     axes = fig.subplots(5, 1, sharex=True)
+    colours = joint_colours(n)
     for ax, label in zip(axes, LABELS):
         ax.set_ylabel(label)
         ax.yaxis.set_label_coords(YLABEL_X, 0.5)  # fixed: placing it by the tick labels' widths costs a layout
-        ax.grid(True, lw=0.4, alpha=0.5)
-    colours = joint_colours(n)
+    ticks = [TickLayer(ax, GRID, x_from=None if ax is axes[-1] else axes[-1]) for ax in axes]
+    curves = [[Line2D([], [], color=c, lw=1.2, label=f"q{j + 1}") for j, c in enumerate(colours)] for _ in axes]
     handles = [Line2D([], [], color=c, lw=1.5) for c in colours]
     handles.append(Line2D([], [], color=LIMIT_GREY, ls="--", lw=0.9))
     axes[0].legend(handles, [f"q{j + 1}" for j in range(n)] + ["limit"], loc="upper left",
                    bbox_to_anchor=(1.01, 1.0), fontsize=9, frameon=False)
     axes[-1].set_xlabel("t [s]")
+    axes[-1].xaxis.set_label_coords(0.5, XLABEL_Y)  # fixed, as the y labels
     fig.subplots_adjust(**MARGINS)
-    return fig
+    return _Reused(fig, curves, ticks, _stamps(fig, [*(ax.yaxis.label for ax in axes), axes[-1].xaxis.label,
+                                                     axes[0].get_legend()]))
+
+
+def _stamps(fig: Figure, artists: list) -> list[Stamp]:
+    """Draw ``artists`` (the text that is the same in every drawing) once, alone, keep their pixels and
+    hide them: each drawing lays the pixels back on (:class:`~planner.plot.png.Stamp`) instead of
+    drawing that text again, a quarter of the figure's cost."""
+    for ax in fig.axes:
+        ax.tick_params(labelleft=False, labelbottom=False)
+    fig.canvas.draw()
+    stamps = [Stamp.of(fig, a) for a in artists]
+    for a in artists:
+        a.set_visible(False)
+    for ax in fig.axes:
+        ax.tick_params(labelleft=True)
+    fig.axes[-1].tick_params(labelbottom=True)  # the shared t axis is labelled at the bottom only
+    return stamps
 
 
 def _fresh_canvases() -> None:
@@ -128,8 +165,8 @@ def _fresh_canvases() -> None:
     mathtext parses) that cannot cross a fork (matplotlib empties its font cache in the child for that
     reason); drawing with them fails ("invalid outline"). The axes, ticks and legend stay: rebuilding
     them would cost more than the drawing."""
-    for fig in _FIGURES.values():
-        FigureCanvasAgg(fig)
+    for reused in _FIGURES.values():
+        FigureCanvasAgg(reused.fig)
 
 
 os.register_at_fork(after_in_child=_fresh_canvases)
@@ -138,17 +175,32 @@ os.register_at_fork(after_in_child=_fresh_canvases)
 def warm_up(n_joints: int = 5) -> None:
     """Build and draw the empty figure for ``n_joints`` once: what a process's first joint figure
     costs beyond the others (fonts, text layouts, ticks), paid ahead by an idle worker."""
-    _figure(n_joints).canvas.draw()
+    _figure(n_joints).fig.canvas.draw()
 
 
-def _clear(ax) -> None:
-    """Remove the previous drawing's data from ``ax`` and give it a fresh axes' limits and ticks."""
+def _clear(ax, keep: list) -> None:
+    """Remove the previous drawing's data from ``ax`` but the artists ``keep`` (reused), and give it a fresh
+    axes' limits and ticks."""
     for artist in [*ax.lines, *ax.texts, *ax.collections, *ax.patches]:
-        artist.remove()
+        if artist not in keep:
+            artist.remove()
     ax.dataLim = Bbox.null()
     ax.ignore_existing_data_limits = True
     ax.set_autoscale_on(True)
     ax.yaxis.set_major_locator(AutoLocator())
+
+
+def _show(ax, lines: list[Line2D], curves: list[tuple[np.ndarray, np.ndarray]]) -> None:
+    """Each joint's curve on its reused line, and the data limits of them all (as ``plot`` would set them)."""
+    for line, (x, y) in zip(lines, curves):
+        line.set_data(x, y)
+        if line.axes is None or line not in ax.lines:  # taken off by a panel without data
+            ax.add_line(line)
+    x, y = (np.concatenate([c[k] for c in curves]) for k in (0, 1))
+    ok = np.isfinite(x) & np.isfinite(y)
+    if ok.any():
+        ax.update_datalim([(x[ok].min(), y[ok].min()), (x[ok].max(), y[ok].max())])
+    ax.autoscale()  # from the data limits, when the limits are next read
 
 
 def _marks(ax, marks: list[np.ndarray], colours: list[str]) -> None:
