@@ -24,6 +24,7 @@ from planner.deadline import Timeout, deadline
 from planner.errors import ProblemFileError
 from planner.executors import kill_pool, local_pool, make_executor
 from planner.problem import load_problem, problem_paths
+from planner.rows import SummaryRow
 from planner.status import Status, failure
 
 
@@ -31,10 +32,10 @@ from planner.status import Status, failure
 class BatchResult:
     """Rows of every problem, the invalid files, and per-problem verdicts."""
 
-    rows: list = field(default_factory=list)
-    invalid: list = field(default_factory=list)   # (path, message)
-    met: dict = field(default_factory=dict)       # problem name -> met its expected status
-    messages: dict = field(default_factory=dict)  # problem name -> why not
+    rows: list[SummaryRow] = field(default_factory=list)
+    invalid: list[tuple[str, str]] = field(default_factory=list)  # (path, message)
+    met: dict[str, bool] = field(default_factory=dict)            # problem name -> met its expected status
+    messages: dict[str, str] = field(default_factory=dict)        # problem name -> why not
     elapsed_s: float = 0.0
     interrupted: bool = False                     # Ctrl-C: the rows are those of the problems finished
 
@@ -55,7 +56,8 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
     undrawn, with the staging folder, as ``figures``, ``stage``, ``folder`` (:mod:`planner.batch_figures`).
 
     Returns:
-        ``{"name", "rows", "met", "why", "status"}`` — plain data, cheap to send back.
+        ``{"name", "rows", "met", "why", "status", "expected"}``: the rows as
+        :class:`~planner.rows.SummaryRow`, the rest plain data; cheap to send back.
     """
     from planner.outputs import commit_folder, stage_folder, write_problem_outputs
     from planner.report import rows_for
@@ -117,8 +119,8 @@ def solve_file(path: str, out: str | None, planners: list[str] | None, timeout: 
 
 def _failure_row(name: str, status: Status, message: str, problem=None, expected: str = "") -> dict:
     exp = problem.expected.status if problem is not None and problem.expected is not None else expected
-    row = {"problem": name, "planner": "", "status": status, "feasible": False, "expected": exp,
-           "met_expected": False, "message": message}
+    row = SummaryRow(problem=name, planner="", status=status, feasible=False, expected=exp, met_expected=False,
+                     message=message)
     return {"name": name, "rows": [row], "met": False, "why": message, "status": status, "expected": exp}
 
 
@@ -164,7 +166,7 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
             live = None if figure_pool is None else figure_pool.executor
         else:
             live = _run_on(executor, todo, args, batch, progress, workers, rebuild=own and not scheduler)
-        batch.rows.sort(key=lambda r: order.get(r["problem"], len(order)))  # (again below if interrupted)
+        batch.rows.sort(key=lambda r: order.get(r.problem, len(order)))  # (again below if interrupted)
         if summary and out is not None:
             write_summary(batch, out, plots, live)
         if live is not None and live is not executor:  # a rebuilt pool (the figure pool closes below)
@@ -182,7 +184,7 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
             figure_pool.close()
         if own:
             close()
-    batch.rows.sort(key=lambda r: order.get(r["problem"], len(order)))
+    batch.rows.sort(key=lambda r: order.get(r.problem, len(order)))
     batch.elapsed_s = time.perf_counter() - t0
     return batch
 
@@ -210,7 +212,7 @@ def _todo(files: list[Path], out, planners: list[str] | None, resume: bool, batc
         if resume and out is not None:
             rows = completed_rows(Path(out) / problem.name, f, planners)
             if rows is not None:
-                _collect(batch, {"name": problem.name, "rows": rows, "met": all(r.get("met_expected") for r in rows),
+                _collect(batch, {"name": problem.name, "rows": rows, "met": all(r.met_expected for r in rows),
                                  "why": "", "status": Status.RESUMED})
                 if progress:
                     progress(str(f), {"status": "skipped (complete)"})

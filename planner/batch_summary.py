@@ -9,19 +9,20 @@ from typing import TYPE_CHECKING
 
 from planner.batch_figures import draw_on, drawn
 from planner.errors import PlannerError
+from planner.rows import SummaryRow
 
 if TYPE_CHECKING:  # pragma: no cover
     from planner.batch import BatchResult
 
 
-def summary_rows(new_rows: list[dict], out: str | Path) -> list[dict]:
+def summary_rows(new_rows: list[SummaryRow], out: str | Path) -> list[SummaryRow]:
     """The rows of every problem in the output folder: ``new_rows`` (this run's), and for each other problem
     folder in ``out`` the rows of its ``result.json``, in problem-name order."""
     from planner.outputs import folder_rows
 
-    fresh = {r["problem"] for r in new_rows}
+    fresh = {r.problem for r in new_rows}
     older = [r for name, rows in folder_rows(Path(out)).items() if name not in fresh for r in rows]
-    return sorted(new_rows + older, key=lambda r: r["problem"])  # stable: each problem's planner order kept
+    return sorted(new_rows + older, key=lambda r: r.problem)  # stable: each problem's planner order kept
 
 
 def write_summary(batch: BatchResult, out: str | Path, plots: bool = True, executor: Executor | None = None) -> None:
@@ -36,7 +37,7 @@ def write_summary(batch: BatchResult, out: str | Path, plots: bool = True, execu
 
     out = Path(out)
     rows = summary_rows(batch.rows, out)
-    overview = FigureJob("overview", out / "overview.png", ([r for r in rows if r.get("duration_s") is not None],))
+    overview = FigureJob("overview", out / "overview.png", ([r for r in rows if r.duration_s is not None],))
     drawing = draw_on(executor, overview) if plots else None
     atomic_write(out / "summary.csv", to_csv(rows))
     atomic_write(out / "summary.md", to_markdown(rows))
