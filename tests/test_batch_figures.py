@@ -107,10 +107,11 @@ def test_a_figure_the_pool_cannot_take_is_drawn_here(tmp_path):
     from concurrent.futures import ProcessPoolExecutor
 
     from planner.plot.jobs import FigureJob
+    from planner.rows import SummaryRow
 
     closed = ProcessPoolExecutor(1)
     closed.shutdown()
-    rows = [{"planner": "toppra", "duration_s": 2.0, "feasible": True, "baseline": False, "status": "ok"}]
+    rows = [SummaryRow(problem="p", planner="toppra", duration_s=2.0, feasible=True, baseline=False, status="feasible")]
     for executor, name in ((closed, "a.png"), (None, "b.png")):
         job = FigureJob("comparison", tmp_path / name, (rows,))
         future = draw_on(executor, job)
