@@ -21,6 +21,7 @@ from collections.abc import Callable
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from planner.executors import kill_pool
 from planner.outputs import commit_folder
@@ -67,12 +68,16 @@ class ProblemFigures:
         return self.outcome
 
 
-def task_key(task) -> str | tuple[str, str]:
-    """A batch task's identity across a pool rebuild: its problem file, or (problem file, figure file)."""
+def task_key(task: str | tuple[ProblemFigures, Any]) -> str | tuple[str, str]:
+    """A batch task's identity across a pool rebuild: its problem file, or (problem file, figure file).
+
+    ``task`` is a problem file or (its figures, a :class:`~planner.plot.jobs.FigureJob`); the job is typed Any
+    until the batch's queue says FigureJob (it holds ``object`` today).
+    """
     return task if isinstance(task, str) else (task[0].path, str(task[1].path))
 
 
-def warm_idle(executor, idle: int) -> None:
+def warm_idle(executor: Executor, idle: int) -> None:
     """Have ``idle`` workers that no problem will occupy get ready to draw (:func:`warm_up`)."""
     for _ in range(idle):
         executor.submit(warm_up)

@@ -241,14 +241,53 @@ def test_working_set_gives_the_full_qps_solution():
     diag, off = rng.uniform(0.5, 1.0, n), rng.uniform(-0.2, 0.2, n - 1)
     q = rng.normal(size=n) * 5  # the unconstrained optimum lies far outside: many rows bind
     P = jerk_scp._upper_band(diag, off)
-    assert np.allclose(P.toarray(), np.triu(np.diag(diag) + np.diag(off, 1) + np.diag(off, -1)))
-    none = np.zeros((0, n))
+    assert np.allclose(P.scipy().toarray(), np.triu(np.diag(diag) + np.diag(off, 1) + np.diag(off, -1)))
     import scipy.sparse as sp
 
-    qp = (P, q, sp.csc_matrix(none), np.zeros(0))
+    qp = (P, q, sp.csc_matrix(np.zeros((0, n))), np.zeros(0))
     lb, ub = np.full(n, -np.inf), np.full(n, np.inf)
     x = jerk_scp._working_set("piqp", qp, rows, lb, ub, np.zeros(n), 0.05)
-    ref = solve_qp("osqp", *qp, rows.matrix(n).tocsc(), rows.lo, rows.up, lb, ub, np.zeros(n))
+    ref = solve_qp("osqp", P.scipy(), q, qp[2], qp[3], rows.matrix(n).tocsc(), rows.lo, rows.up, lb, ub, np.zeros(n))
     assert np.min(rows.slack(x)) > -1e-7
     assert np.sum(rows.slack(ref) < 1e-4) > 5  # the test binds rows
     assert np.allclose(x, ref, atol=1e-3 * np.abs(ref).max())
+
+
+def test_csc_matrices_match_scipy():
+    """qp.Csc built from rows, from triplets and stacked holds the same matrix as scipy's own constructors."""
+    import scipy.sparse as sp
+
+    from planner.timing.qp import Csc
+
+    rng = np.random.default_rng(5)
+    m, n = 40, 12
+    cols = np.array([rng.choice(n, 4, replace=False) for _ in range(m)])
+    vals = rng.normal(size=(m, 4))
+    ref = sp.csr_matrix((vals.ravel(), cols.ravel(), np.arange(0, 4 * m + 1, 4)), shape=(m, n)).toarray()
+    a = Csc.from_rows(cols, vals, n)
+    assert np.array_equal(a.scipy().toarray(), ref)
+    assert all(np.all(np.diff(a.indices[a.indptr[j]:a.indptr[j + 1]]) > 0) for j in range(n))  # rows sorted
+    r, c = np.nonzero(ref)
+    perm = rng.permutation(len(r))
+    b = Csc.from_coo((m, n), r[perm], c[perm], ref[r, c][perm])
+    assert np.array_equal(b.indptr, a.indptr) and np.array_equal(b.indices, a.indices)
+    stacked = b.vstack(a)
+    assert np.array_equal(stacked.scipy().toarray(), np.vstack([ref, ref]))
+    assert np.array_equal(stacked.indptr, sp.vstack([b.scipy(), a.scipy()], format="csc").indptr)
+
+
+def test_project_is_the_orthogonal_projection_onto_the_equalities(arm, motions):
+    """JerkProfile.project returns v - A'(AA')^-1 A v (dense numpy least squares): the equalities hold, and the
+    change is orthogonal to their null space."""
+    from planner.timing.jerk_grid import jerk_grid
+    from planner.timing.jerk_profile import MARGIN, JerkProfile
+
+    motion, lim = motions["m_line"]
+    path = motion.segments[1]
+    prof = JerkProfile(path, lim, arm, PAYLOAD, jerk_grid(path, lim, 20), MARGIN)
+    A = prof.eq.matrix(prof.nv).toarray()
+    v = np.random.default_rng(3).normal(size=prof.nv)
+    ref = v - A.T @ np.linalg.solve(A @ A.T, A @ v)
+    out = prof.project(v)
+    assert np.allclose(out, ref, rtol=0, atol=1e-12 * np.abs(v).max())
+    assert np.abs(A @ out).max() < 1e-12 * np.abs(A).max() * np.abs(v).max()

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from planner.bug2.geometry import Arc, Bug2Path, Line
 
@@ -139,22 +140,22 @@ class SmoothedCurve:
         out[after] = self.path.goal + (s[after, None] - self.length) * self._t1
         return out
 
-    def point(self, s) -> np.ndarray:
+    def point(self, s: ArrayLike) -> np.ndarray:
         """Smoothed planar points at parameters ``s`` [m]. Shape (N, 2).
 
         Where the quadrature window lies inside one primitive, the quadrature has a closed form (the
         weights are symmetric): a line's own point, an arc's point pulled to radius r sum_k w_k cos(tau_k / r).
         Only windows that straddle a junction or an end are summed point by point.
         """
-        s = np.atleast_1d(np.asarray(s, float))
-        out = np.empty((len(s), 2))
+        x = np.atleast_1d(np.asarray(s, float))
+        out = np.empty((len(x), 2))
         breaks, reach = self.path.breaks, self._tau[-1]
-        j = np.clip(np.searchsorted(breaks, s, "right") - 1, 0, len(breaks) - 2)
-        inside = (s - reach >= breaks[j]) & (s + reach <= breaks[j + 1])
+        j = np.clip(np.searchsorted(breaks, x, "right") - 1, 0, len(breaks) - 2)
+        inside = (x - reach >= breaks[j]) & (x + reach <= breaks[j + 1])
         for k in np.unique(j[inside]):
             m = inside & (j == k)
             prim = self.path.primitives[k]
-            u = s[m] - breaks[k]
+            u = x[m] - breaks[k]
             if isinstance(prim, Arc):
                 shrink = float(self._w @ np.cos(self._tau / prim.radius))
                 out[m] = prim.center + (prim.eval(u) - prim.center) * shrink
@@ -162,7 +163,7 @@ class SmoothedCurve:
                 out[m] = prim.eval(u)
         rest = ~inside
         if rest.any():
-            sr = s[rest]
+            sr = x[rest]
             grid = (sr[:, None] + self._tau[None]).ravel()
             out[rest] = np.einsum("k,nkj->nj", self._w, self._raw(grid).reshape(len(sr), len(self._tau), 2))
         return out

@@ -9,8 +9,10 @@ evaluate whole grids (columns are samples).
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -21,7 +23,11 @@ from planner.robot.grid import GridMemo, call_dense
 from planner.robot.ik_api import ArmIK
 from planner.robot.newton_euler import N_PAYLOAD as N_PAYLOAD  # re-exported: its home was here
 from planner.robot.newton_euler import clean_small, dynamics_functions
-from planner.robot.spec import SerialSpec
+from planner.robot.spec import PayloadSpec, SerialSpec, ToolPose
+
+if TYPE_CHECKING:
+    from planner.robot.ik_lynxmotion import LynxmotionIK
+    from planner.robot.ik_numeric import NumericIK
 
 BUCKET = 64   # mapped calls take a multiple of this many samples (the rest padded)
 CHUNK = 1024  # samples per mapped call beyond which long inputs are split
@@ -55,14 +61,14 @@ class ArmData:
     tool_link: str | None = None
 
 
-def tool_pose_of(tool) -> np.ndarray:
+def tool_pose_of(tool: Sequence[float] | ToolPose) -> np.ndarray:
     """A file's ``tool``: a point [x, y, z] or a pose {xyz, rpy}, as a transform. Shape (4, 4)."""
-    if isinstance(tool, (list, tuple)):
-        return transform(p=np.asarray(tool, float))
-    return xyz_rpy(tool.xyz, tool.rpy)
+    if isinstance(tool, ToolPose):
+        return xyz_rpy(tool.xyz, tool.rpy)
+    return transform(p=np.asarray(tool, float))
 
 
-def payload_of(value) -> float | Payload:
+def payload_of(value: float | PayloadSpec | Mapping[str, Any]) -> float | Payload:
     """A file's ``payload``: a mass stays a float; a mapping becomes a :class:`Payload`."""
     return float(value) if isinstance(value, (int, float)) else Payload.of(value)
 
@@ -144,7 +150,10 @@ class SerialRobot(ArmIK):
         self.n_joints = n
         self.joint_types = tuple(j.kind for j in self.chain.joints)
         self.q_min, self.q_max = data.q_min, data.q_max
-        self.v_max, self.a_max, self.j_max, self.tau_max = data.v_max, data.a_max, data.j_max, data.tau_max
+        if data.v_max is None:  # the compilers always give one (ArmData)
+            raise ValueError(f"robot {data.name!r}: no velocity limits")
+        self.v_max: np.ndarray = data.v_max
+        self.a_max, self.j_max, self.tau_max = data.a_max, data.j_max, data.tau_max
         self.home = data.home
         self.payload = data.payload
         self.gravity = data.gravity
@@ -157,6 +166,16 @@ class SerialRobot(ArmIK):
         self.base_point = self.chain.joints[0].origin[:3, 3].copy()
         self.reach = self.chain.reach(self.q_min, self.q_max)
         self._build()
+
+    def _new_numeric_ik(self) -> NumericIK:
+        from planner.robot.ik_numeric import NumericIK
+
+        return NumericIK(self)
+
+    def _new_analytic_ik(self) -> LynxmotionIK:
+        from planner.robot.ik_lynxmotion import LynxmotionIK
+
+        return LynxmotionIK(self)
 
     def __repr__(self) -> str:
         return f"SerialRobot({self.name!r}, n_joints={self.n_joints})"
@@ -317,7 +336,7 @@ class SerialRobot(ArmIK):
         return self.call_mapped(fun, q.T, _columns(pl, len(q))).T
 
     def path_torque_coefficients(self, q: ArrayLike, dq: ArrayLike, ddq: ArrayLike,
-                                 payload: float | Payload | None = None):
+                                 payload: float | Payload | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """a, b, c of tau = a s_ddot + b s_dot^2 + c along a path, from q(s), q'(s), q''(s).
 
         Args:
