@@ -25,7 +25,7 @@ from typing import Any
 
 from planner.executors import kill_pool
 from planner.outputs import commit_folder
-from planner.plot.jobs import draw_figure, warm_up
+from planner.plot.jobs import FigureJob, draw_figure, warm_up
 
 FIGURE_WORKERS = 2  # the figure pool's processes: this machine's cores
 # What the figure pool's fork server imports once, before it forks the workers (a failed import is skipped).
@@ -94,17 +94,17 @@ class FigurePool:
     start, or a worker died) is drawn in this process instead.
     """
 
-    def __init__(self, workers: int = FIGURE_WORKERS):
+    def __init__(self, workers: int = FIGURE_WORKERS) -> None:
         context = multiprocessing.get_context("forkserver")
         context.set_forkserver_preload(PRELOAD)
         self.executor: Executor = ProcessPoolExecutor(max_workers=workers, mp_context=context,
                                                       initializer=signal.signal,
                                                       initargs=(signal.SIGINT, signal.SIG_IGN))
-        self._waiting: list[tuple[ProblemFigures, list[tuple[Future, object]]]] = []
+        self._waiting: list[tuple[ProblemFigures, list[tuple[Future, FigureJob]]]] = []
         self._starting = threading.Thread(target=_start, args=(self.executor, workers), daemon=True)
         self._starting.start()
 
-    def hand(self, waiting: ProblemFigures, jobs: list) -> None:
+    def hand(self, waiting: ProblemFigures, jobs: list[FigureJob]) -> None:
         """Submit a problem's figures (:meth:`ProblemFigures.take`)."""
         self._starting.join()
         self._waiting.append((waiting, [(draw_on(self.executor, job), job) for job in jobs]))
@@ -135,7 +135,7 @@ def _start(executor: Executor, workers: int) -> None:
         pass
 
 
-def draw_on(executor: Executor | None, job) -> Future:
+def draw_on(executor: Executor | None, job: FigureJob) -> Future:
     """``draw_figure(job)`` on ``executor``; without one, or if it cannot take the job (a broken or shut-down
     pool), drawn here, as a finished future."""
     if executor is not None:
@@ -148,7 +148,7 @@ def draw_on(executor: Executor | None, job) -> Future:
     return future
 
 
-def drawn(future: Future, job) -> str | None:
+def drawn(future: Future, job: FigureJob) -> str | None:
     """A figure's outcome (:func:`draw_figure`'s) from :func:`draw_on`'s future; drawn here if the pool lost it."""
     try:
         return future.result()
