@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from numpy.typing import ArrayLike
 
 from planner.plot import DPI
 from planner.plot.png import save_png
@@ -41,7 +42,7 @@ def save(fig: Figure, path: Path | str, rect: tuple | None = None, margins: dict
     return save_png(fig, path, DPI)
 
 
-def finite(*arrays) -> np.ndarray:
+def finite(*arrays: ArrayLike | None) -> np.ndarray:
     """All finite values of the arrays (None skipped), flattened."""
     vals = [np.asarray(a, float).ravel() for a in arrays if a is not None]
     v = np.concatenate(vals) if vals else np.zeros(0)

@@ -4,6 +4,7 @@ reachable tool points and a side view (radial distance from the base axis agains
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -11,8 +12,11 @@ from matplotlib.figure import Figure
 
 from planner.plot.png import save_png
 
+if TYPE_CHECKING:
+    from planner.robot.workspace import Workspace
 
-def plot_workspace(ws, path: Path, max_points: int = 20000, seed: int = 0) -> Path:
+
+def plot_workspace(ws: Workspace, path: Path, max_points: int = 20000, seed: int = 0) -> Path:
     """Write the reachable points of a :class:`~planner.robot.workspace.Workspace` to a PNG.
 
     Args:
