@@ -27,7 +27,13 @@ from __future__ import annotations
 from planner.errors import InfeasibleError
 from planner.paths.base import JointLine
 from planner.timing.base import PlanContext, Planner, PlanResult
-from planner.timing.ruckig_segment import meet_task_limits, ruckig_segment, scale_for_torque, torque_ratio
+from planner.timing.ruckig_segment import (
+    TORQUE_MARGIN,
+    meet_task_limits,
+    ruckig_segment,
+    scale_for_torque,
+    torque_ratio,
+)
 from planner.trajectory import JointPolySegment, PathLike, Segment, Trajectory
 
 
@@ -65,7 +71,7 @@ class Ruckig(Planner):
                              "motion along the line instead")
             kappa = 1.0
             ratio = None if lim.tau_max is None else torque_ratio(seg, ctx.robot, lim, ctx.payload)
-            if ratio is not None and ratio > 1.0:
+            if ratio is not None and ratio > 1.0 - TORQUE_MARGIN:
                 seg, kappa = scale_for_torque(path, ctx, i + 1, seg)
                 notes.append(f"segment {i + 1}: kinematic limits scaled by {kappa:.4f} (v), "
                              f"{kappa**2:.4f} (a), {kappa**3:.4f} (j) to meet the torque bounds")

@@ -30,6 +30,8 @@ from planner.trajectory import JointPolySegment, PathLike, PathSegment, Segment
 if TYPE_CHECKING:
     from planner.robot.serial import SerialRobot
 
+TORQUE_MARGIN = 1e-4  # sampled at 4 kHz, a segment's peak torque keeps this share below the bound, for the
+# peaks between the samples (at 2 kHz and 1e-5 the verifier's 1 kHz samples found 1.00007 on a random path)
 LINE_TOL = 1e-9  # [rad] per unit of line length: a joint motion further off its line is not phase-synchronised
 
 
@@ -76,7 +78,7 @@ def _pieces_segment(path: PathLike, limits: Limits):
 
 
 def torque_ratio(segment: Segment, robot: SerialRobot, limits: Limits, payload: float | Payload,
-                 rate: float = 2000.0) -> float:
+                 rate: float = 4000.0) -> float:
     """Peak |tau| / tau_max of a segment sampled at ``rate`` [Hz]."""
     t = np.linspace(0.0, segment.duration, min(20001, max(2, int(segment.duration * rate) + 1)))
     q, qd, qdd, _ = segment.evaluate(t)
@@ -106,14 +108,16 @@ def _torque_scale_model(seg: Segment, robot: SerialRobot, lim: Limits, payload: 
     """The largest scale the time-scaling model allows, from ``seg`` (the motion at scale ``kappa``).
 
     A time scaling leaves gravity g and multiplies the rest of the torque by kappa^2: with
-    d = (tau - g) / kappa^2 at every sample, |g + k^2 d| <= tau_max holds for k^2 <= (tau_max - sign(d) g) / |d|.
+    d = (tau - g) / kappa^2 at every sample, |g + k^2 d| <= b holds for k^2 <= (b - sign(d) g) / |d|, with
+    b = tau_max (1 - ``TORQUE_MARGIN``).
     """
     t = np.linspace(0.0, seg.duration, min(20001, max(2, int(seg.duration * rate) + 1)))
     q, qd, qdd, _ = seg.evaluate(t)
     g = robot.gravity_torque(q, payload)
     d = (robot.inverse_dynamics(q, qd, qdd, payload) - g) / kappa**2
+    bound = np.asarray(lim.tau_max, float) * (1.0 - TORQUE_MARGIN)
     with np.errstate(divide="ignore", invalid="ignore"):
-        k2 = np.where(np.abs(d) > 1e-12, (lim.tau_max - np.sign(d) * g) / np.abs(d), np.inf)
+        k2 = np.where(np.abs(d) > 1e-12, (bound - np.sign(d) * g) / np.abs(d), np.inf)
     return float(np.sqrt(np.clip(np.min(k2), 1e-6, 1.0)))
 
 
@@ -136,7 +140,7 @@ def scale_for_torque(path: PathLike, ctx: PlanContext, segment: int,
             seg, _ = ruckig_segment(path, lim.scaled(kappa))
         except SolverError:  # limits so small that Ruckig's duration overflows
             return None, None
-        ok = torque_ratio(seg, ctx.robot, lim, ctx.payload) <= 1.0 - 1e-5
+        ok = torque_ratio(seg, ctx.robot, lim, ctx.payload) <= 1.0 - TORQUE_MARGIN
         if ok and (not best or kappa > best[1]):
             best[:] = [seg, kappa]
         return ok, seg
@@ -184,4 +188,5 @@ def scale_for_torque(path: PathLike, ctx: PlanContext, segment: int,
     return best[0], best[1]
 
 
-__all__ = ["LINE_TOL", "meet_task_limits", "off_line", "ruckig_segment", "scale_for_torque", "torque_ratio"]
+__all__ = ["LINE_TOL", "TORQUE_MARGIN", "meet_task_limits", "off_line", "ruckig_segment", "scale_for_torque",
+           "torque_ratio"]

@@ -282,12 +282,12 @@ class ToppJerk(Planner):
 def _fallback(path, ctx: PlanContext, segment: int):
     """The ``ruckig`` planner's segment (uniform path-parameter limits, torque by time scaling)."""
     from planner.timing.ruckig_ import Ruckig
-    from planner.timing.ruckig_segment import meet_task_limits, torque_ratio
+    from planner.timing.ruckig_segment import TORQUE_MARGIN, meet_task_limits, torque_ratio
     from planner.timing.ruckig_segment import ruckig_segment as _segment
 
     seg, _ = _segment(path, ctx.limits)
     ratio = None if ctx.limits.tau_max is None else torque_ratio(seg, ctx.robot, ctx.limits, ctx.payload)
-    if ratio is not None and ratio > 1.0:
+    if ratio is not None and ratio > 1.0 - TORQUE_MARGIN:
         seg, _ = Ruckig()._scale_for_torque(path, ctx, segment, seg)
     if ctx.limits.task is not None:
         seg, _ = meet_task_limits(seg, ctx.robot, ctx.limits, segment)
