@@ -181,17 +181,24 @@ class LynxmotionIK:
         x, y, z = position
         rho = float(np.hypot(x, y))
         psis = np.asarray(psis, float)
-        out = np.full((len(psis), 4, 5), np.nan)
-        for b, (sign_r, q1) in enumerate(self._sides(q1_front)):
-            rw = sign_r * rho + self.L3 * np.sin(psis)
-            zw = z - self.d1 - self.L3 * np.cos(psis)
+        return self._closed_form(np.full_like(psis, rho), np.full_like(psis, z), psis, q1_front, 0.0)
+
+    def _closed_form(self, rho: np.ndarray, z: np.ndarray, psi: np.ndarray, q1_front: float | np.ndarray,
+                     roll: float) -> np.ndarray:
+        """The four branches at horizontal reaches ``rho``, heights ``z`` and pitches ``psi`` (each (N,)),
+        front azimuth ``q1_front`` (scalar or (N,)): shape (N, 4, 5), NaN where a branch is not real."""
+        sin_psi, cos_psi = np.sin(psi), np.cos(psi)
+        out = np.full((len(psi), 4, 5), np.nan)
+        for b, (sign_r, q1) in enumerate(self._sides(q1_front)):  # type: ignore[arg-type]  # q1_front: (N,) too
+            rw = sign_r * rho + self.L3 * sin_psi
+            zw = z - self.d1 - self.L3 * cos_psi
             c3 = (rw**2 + zw**2 - self.L1**2 - self.L2**2) / (2 * self.L1 * self.L2)
             real = np.abs(c3) <= 1 + 1e-12
             c3 = np.clip(c3, -1.0, 1.0)
             s3 = np.sqrt(1 - c3 * c3) * (-1.0 if (b % 2 == 0) == (sign_r > 0) else 1.0)
             q3 = np.arctan2(s3, c3)
             q2 = np.arctan2(zw, rw) - np.arctan2(self.L2 * s3, self.L1 + self.L2 * c3)
-            rows = np.stack([np.full_like(psis, q1), q2, q3, psis - q2 - q3, np.zeros_like(psis)], axis=-1)
+            rows = np.stack([np.broadcast_to(q1, psi.shape), q2, q3, psi - q2 - q3, np.full_like(psi, roll)], axis=-1)
             out[real, b] = _wrap(rows[real])
         return out
 
@@ -215,19 +222,7 @@ class LynxmotionIK:
         x, y, z = P.T
         rho = np.hypot(x, y)
         q1_front = np.arctan2(y, x)
-        sin_psi, cos_psi = np.sin(psi), np.cos(psi)
-        out = np.full((len(P), 4, 5), np.nan)
-        for b, (sign_r, q1) in enumerate(self._sides(q1_front)):  # type: ignore[arg-type]
-            rw = sign_r * rho + self.L3 * sin_psi
-            zw = z - self.d1 - self.L3 * cos_psi
-            c3 = (rw**2 + zw**2 - self.L1**2 - self.L2**2) / (2 * self.L1 * self.L2)
-            real = np.abs(c3) <= 1 + 1e-12
-            c3 = np.clip(c3, -1.0, 1.0)
-            s3 = np.sqrt(1 - c3 * c3) * (-1.0 if (b % 2 == 0) == (sign_r > 0) else 1.0)
-            q3 = np.arctan2(s3, c3)
-            q2 = np.arctan2(zw, rw) - np.arctan2(self.L2 * s3, self.L1 + self.L2 * c3)
-            rows = np.stack([q1, q2, q3, psi - q2 - q3, np.full_like(psi, roll)], axis=-1)
-            out[real, b] = _wrap(rows[real])
+        out = self._closed_form(rho, z, psi, q1_front, roll)
         ok = ~np.isnan(out[..., 0]) & self._within(np.nan_to_num(out))
         regular = (rho > _AXIS_EPS) & (np.linalg.norm(P - self.base, axis=1) <= self.reach + 1e-12)
         return out, ok, regular
