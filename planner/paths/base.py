@@ -77,8 +77,36 @@ class JointLine(GeometricPath):
         return np.zeros((len(s), self.dof))
 
 
+class KnotPath(GeometricPath):
+    """A path through joint samples ``q_knots`` (N, n) at path positions ``s_knots`` (N,), evaluated by a
+    piecewise polynomial (:attr:`curve`); the path runs from 0 to the last knot."""
+
+    s_knots: np.ndarray
+    q_knots: np.ndarray
+
+    @property
+    def curve(self) -> PPoly:  # pragma: no cover - interface
+        raise NotImplementedError
+
+    @property
+    def length(self) -> float:
+        return float(self.s_knots[-1])
+
+    @property
+    def dof(self) -> int:
+        return self.q_knots.shape[1]
+
+    def eval(self, s: ArrayLike, order: int = 0) -> np.ndarray:
+        s = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
+        return self.curve(s, order)
+
+    def eval_upto(self, s: ArrayLike, n: int) -> list[np.ndarray]:
+        s = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
+        return self.curve.derivatives(s, n)  # one interval search for every order
+
+
 @dataclass(frozen=True, eq=False)
-class SplinePath(GeometricPath):
+class SplinePath(KnotPath):
     """A C2 cubic spline through joint samples ``q[k]`` at path positions ``s[k]``.
 
     Used for Cartesian curves turned into joint paths by IK at dense points: q' and q'' are
@@ -95,20 +123,8 @@ class SplinePath(GeometricPath):
         object.__setattr__(self, "_spline", cubic_spline(self.s_knots, self.q_knots, "not-a-knot"))
 
     @property
-    def length(self) -> float:
-        return float(self.s_knots[-1])
-
-    @property
-    def dof(self) -> int:
-        return self.q_knots.shape[1]
-
-    def eval(self, s: ArrayLike, order: int = 0) -> np.ndarray:
-        s = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
-        return self._spline(s, order)
-
-    def eval_upto(self, s: ArrayLike, n: int) -> list[np.ndarray]:
-        s = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
-        return self._spline.derivatives(s, n)  # one interval search for every order
+    def curve(self) -> PPoly:
+        return self._spline
 
     def __getstate__(self):
         return {"s_knots": self.s_knots, "q_knots": self.q_knots, "exact": self.exact}

@@ -22,7 +22,7 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
-from planner.paths.base import GeometricPath, SplinePath
+from planner.paths.base import GeometricPath, KnotPath, SplinePath
 from planner.ppoly import PPoly
 
 if TYPE_CHECKING:  # cartesian imports this module
@@ -196,7 +196,7 @@ def quintic_hermite(s: np.ndarray, q: np.ndarray, dq: np.ndarray, ddq: np.ndarra
 
 
 @dataclass(frozen=True, eq=False)
-class HermitePath(GeometricPath):
+class HermitePath(KnotPath):
     """The exact path through its IK samples: a C2 quintic through the exact q, q', q'' at every sample
     and curvature kink (:meth:`ExactPath.hermite`). As cheap to evaluate as the spline; off the exact
     path by O(h^6) in q between knots.
@@ -214,16 +214,8 @@ class HermitePath(GeometricPath):
     """The quintic's breakpoints: the samples and the kinks, where a timing grid wants points."""
 
     @property
-    def length(self) -> float:
-        return float(self.s_knots[-1])
-
-    @property
-    def dof(self) -> int:
-        return self.q_knots.shape[1]
-
-    def eval(self, s: ArrayLike, order: int = 0) -> np.ndarray:
-        s = np.clip(np.atleast_1d(np.asarray(s, float)), 0.0, self.length)
-        return self.poly(s, order)
+    def curve(self) -> PPoly:
+        return self.poly
 
 
 @dataclass(frozen=True)
