@@ -19,7 +19,7 @@ from planner.errors import InfeasibleError
 from planner.timing.base import PlanContext, Planner
 from planner.timing.online import DT, hermite_ppoly
 from planner.timing.ruckig_ import planned
-from planner.timing.task_space import static_tilt_check, time_scale, tool_coefficients
+from planner.timing.task_space import samples_time_scale, static_tilt_check
 from planner.trajectory import JointPolySegment, Trajectory
 
 
@@ -85,11 +85,7 @@ def _torque_ratio(ctx: PlanContext, q, qd, qdd) -> float:
 def _task_scale(ctx: PlanContext, q, qd, qdd) -> float:
     """How much slower (>= 1) the samples must run to hold the task-space limits; 1 without any."""
     lim = ctx.limits.task
-    if lim is None:
-        return 1.0
-    coef = tool_coefficients(ctx.robot, q, qd, qdd, lim.container_axis)
-    k = time_scale(lim, coef.p_s, coef.p_ss, coef.c, np.asarray(ctx.robot.gravity, float))
-    return k * (1 + 1e-4) if k > 1.0 else 1.0
+    return 1.0 if lim is None else samples_time_scale(ctx.robot, lim, q, qd, qdd)
 
 
 def _offline_duration(ctx: PlanContext) -> float | None:

@@ -285,6 +285,13 @@ def segment_time_scale(seg: Segment, robot: SerialRobot, lim: TaskLimits, rate: 
     t = np.unique(np.concatenate([np.linspace(0.0, seg.duration, max(2, int(seg.duration * rate) + 1)),
                                   np.clip(poly.x - poly.x[0], 0.0, seg.duration)]))
     q, qd, qdd, _ = seg.evaluate(t)
+    return samples_time_scale(robot, lim, q, qd, qdd, safety)
+
+
+def samples_time_scale(robot: SerialRobot, lim: TaskLimits, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray,
+                       safety: float = 1e-4) -> float:
+    """The uniform time scaling k >= 1 (times 1 + ``safety`` when > 1) after which joint samples q, q_dot,
+    q_ddot (each (N, n)) hold the task-space limits."""
     coef = tool_coefficients(robot, q, qd, qdd, lim.container_axis)
     k = time_scale(lim, coef.p_s, coef.p_ss, coef.c, np.asarray(robot.gravity, float))
     return k * (1 + safety) if k > 1.0 else 1.0
@@ -317,6 +324,7 @@ def static_tilt_check(robot: SerialRobot, path: PathLike, lim: TaskLimits | None
             f"limit {np.degrees(lim.liquid_tilt):.2f} deg: no trajectory can follow this path", s=float(s[k]))
 
 
-__all__ = ["POLYGON", "ToolCoefficients", "cone_rows", "essential_rows", "path_coefficients", "path_rows", "ratios",
-           "segment_time_scale", "slow_segment", "static_tilt_check", "tilt_angle", "tilt_lambda_max", "time_scale",
-           "task_limit_names", "tool_coefficients", "worst_ratio", "x_max"]
+__all__ = ["POLYGON", "ToolCoefficients", "cone_rows", "essential_rows", "path_coefficients", "path_rows",
+           "ratios", "samples_time_scale", "segment_time_scale", "slow_segment", "static_tilt_check",
+           "tilt_angle", "tilt_lambda_max", "time_scale", "task_limit_names", "tool_coefficients", "worst_ratio",
+           "x_max"]
