@@ -1,7 +1,7 @@
 """Per-problem outputs under ``DIR/<problem>/``, written atomically.
 
 ``problem.json`` (the resolved problem), ``<planner>.csv`` (1 ms samples:
-``t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun``, positions at ``%.17g``, the rest to 9 digits;
+``t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun``, positions exact, the rest to 9 significant digits;
 ``<planner>.csv.gz`` instead with ``gzip``), plots, and last ``result.json`` — its presence (with
 the problem file's hash) marks the outputs complete for ``--resume``. :func:`read_trajectory_csv`
 reads either form.
@@ -145,9 +145,11 @@ def _rows_of(data: dict) -> list[SummaryRow] | None:
 def trajectory_csv(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, tau: np.ndarray) -> str:
     """A sampled trajectory as CSV text, header ``t,q1..qn,qd1..qdn,qdd1..qddn,tau1..taun``.
 
-    Positions are written ``%.17g`` (exact doubles, for the verifier's finite differences), the rest ``%.9g``,
-    as ``numpy.savetxt`` writes them, all rows by one
-    format operation.
+    The values are those ``numpy.savetxt`` writes with positions at ``%.17g`` (exact doubles, for the
+    verifier's finite differences) and the rest at ``%.9g``, bit for bit once read back, but each
+    written in its shortest form (``0.1``, not ``0.10000000000000001``), by orjson's C formatter:
+    a quarter of the time of one Python format operation over all rows. Non-finite values (which
+    orjson cannot write) fall back to that format operation.
 
     Args:
         t: Sample times in [s]. Shape (N,).
@@ -159,10 +161,60 @@ def trajectory_csv(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
     n = q.shape[1]
     header = ",".join(["t"] + [f"{p}{j + 1}" for p in ("q", "qd", "qdd", "tau") for j in range(n)])
     data = np.column_stack([t, q, qd, qdd, tau]) + 0.0  # + 0.0: no "-0" in the file
-    # Positions at full precision: the verifier differentiates them (at 9 digits, rounding alone moves
-    # a 1 kHz second difference by ~1e-3 of a 7 rad/s^2 limit).
-    row = ",".join(["%.9g"] + ["%.17g"] * n + ["%.9g"] * (3 * n)) + "\n"
-    return header + "\n" + (row * len(data)) % tuple(data.ravel().tolist())
+    if not np.isfinite(data).all():
+        # Positions at full precision: the verifier differentiates them (at 9 digits, rounding alone moves
+        # a 1 kHz second difference by ~1e-3 of a 7 rad/s^2 limit).
+        row = ",".join(["%.9g"] + ["%.17g"] * n + ["%.9g"] * (3 * n)) + "\n"
+        return header + "\n" + (row * len(data)) % tuple(data.ravel().tolist())
+    import orjson
+
+    data[:, 0] = round_significant(data[:, 0])
+    data[:, 1 + n:] = round_significant(data[:, 1 + n:])
+    body = orjson.dumps(np.ascontiguousarray(data), option=orjson.OPT_SERIALIZE_NUMPY)
+    return header + "\n" + body[2:-2].replace(b"],[", b"\n").decode() + "\n"
+
+
+def round_significant(x: np.ndarray, digits: int = 9) -> np.ndarray:
+    """``x`` rounded to ``digits`` significant digits: each value equals ``float(f"{v:.{digits}g}")``.
+
+    Vectorised: ``rint(x 10^k) / 10^k`` is that value wherever the scaled product lies clear of a
+    rounding tie (it is within 1e-7 of exact, below 10^digits) and ``10^k`` is exact (|k| <= 22);
+    the few other values, and zeros and non-finite ones, go through the Python format.
+    """
+    x = np.asarray(x, float)
+    a = np.abs(x)
+    finite = np.isfinite(a) & (a > 0)
+    with np.errstate(over="ignore", invalid="ignore"):  # the values that overflow are not safe, formatted below
+        out, safe = _scaled_rounding(x, a, finite, digits)
+    if not safe.all():
+        fmt = f"%.{digits}g"
+        flat, bad = out.reshape(-1), np.flatnonzero(~safe.reshape(-1))
+        flat[bad] = [float(fmt % v) for v in x.reshape(-1)[bad].tolist()]
+    return out
+
+
+_POW10 = 10.0 ** np.arange(23)  # exact powers of ten, 10^0 .. 10^22
+
+
+def _scaled_rounding(x: np.ndarray, a: np.ndarray, finite: np.ndarray, digits: int) -> tuple[np.ndarray, np.ndarray]:
+    """``rint(x 10^k) / 10^k`` and where it is exactly the printf rounding (:func:`round_significant`)."""
+    k = (digits - 1) - np.floor(np.log10(np.where(finite, a, 1.0))).astype(np.int64)
+    p = _POW10[np.minimum(np.abs(k), 22)]
+    up = k >= 0  # the usual case; below, values of 10^digits and more
+    if up.all():
+        scaled = x * p
+        m = np.rint(scaled)
+        out = m / p
+    else:
+        scaled = np.where(up, x * p, x / p)
+        m = np.rint(scaled)
+        out = np.where(up, m / p, m * p)
+    # Clear of a tie, and of an exponent that log10 may have misjudged (|x| 10^k not within 1e-9 of
+    # the range [10^(digits-1), 10^digits) it has when k is right).
+    lo, hi = _POW10[digits - 1] * (1 + 1e-9), _POW10[digits] * (1 - 1e-9)
+    size = np.abs(scaled)
+    safe = (np.abs(np.abs(scaled - m) - 0.5) > 1e-6) & (size > lo) & (size < hi) & (np.abs(k) <= 22) & finite
+    return out, safe | (a == 0)
 
 
 def write_trajectory_csv(path: Path, text: str, compress: bool = False) -> Path:

@@ -1,12 +1,19 @@
-"""Trajectory CSVs: the text numpy.savetxt would write, plain or gzip-compressed, read back either way."""
+"""Trajectory CSVs: the values numpy.savetxt would write, plain or gzip-compressed, read back either way."""
 
 import gzip
 import io
+import re
 
 import numpy as np
 
 from planner.cli import main
-from planner.outputs import read_trajectory_csv, trajectory_csv, trajectory_file, write_trajectory_csv
+from planner.outputs import (
+    read_trajectory_csv,
+    round_significant,
+    trajectory_csv,
+    trajectory_file,
+    write_trajectory_csv,
+)
 
 
 def _samples(rng, N=257, n=5):
@@ -16,19 +23,52 @@ def _samples(rng, N=257, n=5):
     return t, q, qd, qdd, tau
 
 
-def test_csv_text_equals_savetxt():
-    """The one-format-call CSV text equals numpy.savetxt with positions at %.17g and the rest at %.9g,
-    header included; the positions read back exactly."""
-    t, q, qd, qdd, tau = _samples(np.random.default_rng(0))
+def _savetxt(t, q, qd, qdd, tau, n=5):
     buf = io.StringIO()
-    header = ",".join(["t"] + [f"{p}{j + 1}" for p in ("q", "qd", "qdd", "tau") for j in range(5)])
-    fmt = ["%.9g"] + ["%.17g"] * 5 + ["%.9g"] * 15
+    header = ",".join(["t"] + [f"{p}{j + 1}" for p in ("q", "qd", "qdd", "tau") for j in range(n)])
+    fmt = ["%.9g"] + ["%.17g"] * n + ["%.9g"] * (3 * n)
     np.savetxt(buf, np.column_stack([t, q, qd, qdd, tau]) + 0.0, fmt=fmt, delimiter=",", header=header,
                comments="")
-    back = np.loadtxt(io.StringIO(buf.getvalue()), delimiter=",", skiprows=1)
-    np.testing.assert_array_equal(back[:, 1:6], q + 0.0)
-    assert trajectory_csv(t, q, qd, qdd, tau) == buf.getvalue()
-    assert ",-0," not in trajectory_csv(t, q, qd, qdd, tau)
+    return buf.getvalue()
+
+
+def test_csv_values_equal_savetxt():
+    """The CSV holds, bit for bit, the values numpy.savetxt writes with positions at %.17g and the rest at
+    %.9g, header included; the positions read back exactly, and no value is written "-0"."""
+    t, q, qd, qdd, tau = _samples(np.random.default_rng(0))
+    reference = _savetxt(t, q, qd, qdd, tau)
+    text = trajectory_csv(t, q, qd, qdd, tau)
+    assert text.partition("\n")[0] == reference.partition("\n")[0] and text.endswith("\n")
+    ours, theirs = (np.loadtxt(io.StringIO(x), delimiter=",", skiprows=1) for x in (text, reference))
+    assert ours.tobytes() == theirs.tobytes()
+    np.testing.assert_array_equal(ours[:, 1:6], q + 0.0)
+    assert not re.search(r"(^|,)-0(\.0)?(,|$)", text, re.M)
+    assert len(text) < len(reference)  # shortest forms
+
+
+def test_round_significant_is_the_printf_rounding():
+    """round_significant(x) == float("%.9g" % x) on random magnitudes and on the hard cases: powers of ten,
+    values just below them, exact ties at 9 digits, subnormals, zeros, huge and non-finite values."""
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=20000) * 10.0 ** rng.integers(-30, 30, 20000)
+    hard = [10.0 ** k for k in range(-20, 25)] + [np.nextafter(10.0 ** k, 0) for k in range(-20, 25)]
+    hard += [1.000000005, 2.0000000050000001, 123456789.5, 0.1234567895, 5e-324, 0.0, -0.0, 1e300, -9.9999999995]
+    x = np.concatenate([x, hard, -np.asarray(hard), [np.inf, -np.inf, np.nan]])
+    expected = np.array([float(f"{v:.9g}") for v in x])
+    np.testing.assert_array_equal(round_significant(x), expected)
+    for digits in (3, 6):
+        expected = [float(f"{v:.{digits}g}") for v in x[:2000]]
+        np.testing.assert_array_equal(round_significant(x[:2000], digits), expected)
+
+
+def test_non_finite_samples_still_write():
+    """A sample holding nan or inf (which orjson cannot write) is written by the format operation."""
+    t, q, qd, qdd, tau = _samples(np.random.default_rng(2))
+    tau[5, 1], qd[7, 0] = np.nan, np.inf
+    text = trajectory_csv(t, q, qd, qdd, tau)
+    assert text == _savetxt(t, q, qd, qdd, tau)
+    back = np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1)
+    assert np.isnan(back[5, 17]) and np.isinf(back[7, 6])
 
 
 def test_gzip_round_trip_and_reproducible(tmp_path):
