@@ -51,7 +51,8 @@ def grid_evaluator(f: ca.Function) -> GridFunction | None:
     """
     if not f.is_a("SXFunction") or f.n_out() != 1 or not _columns(f, f.n_in()):
         return None
-    lines, constants = [], {}
+    lines: list[str] = []
+    constants: dict[str, float] = {}
     for k in range(f.n_instructions()):
         op, ins, outs = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
         if op == ca.OP_INPUT:
