@@ -29,13 +29,10 @@ def load_yaml(path: Path, error: Callable[..., Exception]) -> tuple[Any, dict[tu
     except UnicodeDecodeError as e:
         raise error(str(path), "", f"cannot read: not UTF-8 text ({e.reason} at byte {e.start})") from e
     try:
-        # One parse: what yaml.safe_load does (compose, then construct), keeping the node tree for the lines.
-        loader = yaml.SafeLoader(text)
         try:
-            node = loader.get_single_node()
-            data = None if node is None else loader.construct_document(node)
-        finally:
-            loader.dispose()
+            data, node = _parse(text, FAST_LOADER)
+        except yaml.YAMLError:  # said again by the pure-Python parser, whose messages name the context
+            data, node = _parse(text, yaml.SafeLoader)
         lines: dict[tuple, int] = {}
         if node is not None:
             _index(node, (), lines)
@@ -50,6 +47,20 @@ def load_yaml(path: Path, error: Callable[..., Exception]) -> tuple[Any, dict[tu
     except RecursionError:
         raise error(str(path), "", "malformed YAML: nested too deeply", None) from None
     return data, lines
+
+
+#: libyaml's parser where PyYAML was built with it (7x faster on the problem files), else PyYAML's own
+FAST_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
+def _parse(text: str, loader_class: type) -> tuple[Any, yaml.Node | None]:
+    """One parse: what ``yaml.safe_load`` does (compose, then construct), keeping the node tree for the lines."""
+    loader = loader_class(text)
+    try:
+        node = loader.get_single_node()
+        return (None if node is None else loader.construct_document(node)), node
+    finally:
+        loader.dispose()
 
 
 def _index(node: yaml.Node, key: tuple, lines: dict[tuple, int]) -> None:

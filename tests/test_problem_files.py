@@ -13,6 +13,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from planner import yamlio
 from planner.errors import ProblemFileError
 from planner.problem import Problem, load_problem
 from planner.robot import available_models
@@ -192,6 +193,19 @@ def test_shipped_problems_load(path):
     """Every problems/*.yaml file loads and states what it expects."""
     load_problem(path)
     assert "expected" in yaml.safe_load(path.read_text())
+
+
+@pytest.mark.skipif(yamlio.FAST_LOADER is yaml.SafeLoader, reason="PyYAML built without libyaml")
+@pytest.mark.parametrize("path", sorted(PROBLEMS.glob("*.yaml")), ids=lambda p: p.name)
+def test_libyaml_reads_what_pyyaml_reads(path):
+    """libyaml's parser gives every shipped problem the document and the line of every key that PyYAML's gives."""
+    parsed = []
+    for loader in (yamlio.FAST_LOADER, yaml.SafeLoader):
+        data, node = yamlio._parse(path.read_text(), loader)
+        lines: dict = {}
+        yamlio._index(node, (), lines)
+        parsed.append((data, lines))
+    assert parsed[0] == parsed[1] and len(parsed[0][1]) >= 5
 
 
 # --- hypothesis: any document loads or raises ProblemFileError ----------------------------------
