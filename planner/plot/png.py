@@ -1,10 +1,11 @@
-"""PNG writing: figures saved as 256-colour palette images (a third of the RGBA size, same look).
+"""PNG writing: figures saved as 128-colour palette images (a third of the RGBA size, same look).
 
 The figure is rendered once to raw RGBA (``savefig(format="raw")``: no intermediate PNG to encode
-and decode again), quantised by Pillow's fast octree (about 10x faster than median cut, and its
-palette compresses better) and written at zlib level 7, where a palette image costs a fifth of
-level 9's time for 10 % more bytes. A figure redrawn with other data can keep the pixels of what never
-changes (:class:`Stamp`) instead of drawing that text again.
+and decode again), quantised to white and the fast octree (Pillow's; about 10x faster than median
+cut, and its palette compresses better) of the pixels that are not white, and written at zlib
+level 7, where a palette image costs a fifth of level 9's time for 10 % more bytes. A figure
+redrawn with other data can keep the pixels of what never changes (:class:`Stamp`) instead of
+drawing that text again.
 """
 
 from __future__ import annotations
@@ -22,9 +23,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from PIL import Image
 
-COLOURS = 256  # palette size; line plots on white use far fewer distinct colours
+INK_COLOURS = 127  # palette entries for the pixels that are not white (white has its own): the bytes of
+# 256 entries over the whole figure, a fifth of their error
 COMPRESS_LEVEL = 7
-_WHITE_SNAP = 3  # a palette entry this close to white in every channel becomes white exactly
+_WHITE = 0xFFFFFFFF  # an opaque white RGBA pixel as one 32-bit word
 
 
 @dataclass(frozen=True)
@@ -65,10 +67,9 @@ class Stamp:
 def save_png(fig: Figure, path: Path | str, dpi: float | None = None, stamps: Sequence[Stamp] = ()) -> Path:
     """Render ``fig`` and write it as a palette PNG at ``path``.
 
-    Matplotlib's Agg output is RGBA; quantising it to a 256-colour palette (octree, no dithering,
+    Matplotlib's Agg output is RGBA; quantising it to a palette (:func:`_quantised`: no dithering,
     so flat areas stay flat and lines keep their colour to within a few levels) writes about a
-    third of the bytes, which keeps the committed ``results/`` small. The octree's bucket
-    centres put the white background at 254: the entry nearest white is set to white.
+    third of the bytes, which keeps the committed ``results/`` small.
 
     Args:
         fig: A figure with an Agg canvas.
@@ -86,12 +87,30 @@ def save_png(fig: Figure, path: Path | str, dpi: float | None = None, stamps: Se
     pixels = np.frombuffer(buf.getbuffer(), np.uint8).reshape(height, width, 4)
     for stamp in stamps if dpi == fig.dpi else ():
         stamp.lay(pixels)
-    rgb = Image.frombuffer("RGBA", (width, height), pixels, "raw", "RGBA", 0, 1).convert("RGB")
-    quantised = rgb.quantize(COLOURS, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
-    palette = np.asarray(quantised.getpalette(), np.uint8).reshape(-1, 3)
-    nearest = int(np.argmin(np.abs(palette.astype(int) - 255).max(axis=1)))
-    if np.abs(palette[nearest].astype(int) - 255).max() <= _WHITE_SNAP:
-        palette[nearest] = 255
-        quantised.putpalette(palette.ravel().tolist())
+    quantised = _quantised(pixels)
     quantised.save(path, format="PNG", compress_level=COMPRESS_LEVEL)
     return path
+
+
+def _quantised(pixels: np.ndarray) -> Image.Image:
+    """The palette image of ``pixels`` (shape (H, W, 4), uint8, opaque): white exactly, and the other
+    pixels' :data:`INK_COLOURS` octree colours, each pixel mapped to its nearest entry.
+
+    A figure is mostly white: the palette is worked out from the pixels that are not (a tenth of them),
+    which is cheaper and closer to them than an octree of the whole figure (which put white at 254
+    and the other colours 1.1 levels off on average: these are 0.2 off), and Pillow's mapping to a
+    given palette takes each pixel to its nearest entry."""
+    height, width = pixels.shape[:2]
+    words = np.ascontiguousarray(pixels).view(np.uint32).ravel()
+    ink = words[words != _WHITE]
+    palette = [255, 255, 255]
+    if len(ink):
+        inks = Image.frombuffer("RGBA", (len(ink), 1), ink, "raw", "RGBA", 0, 1).convert("RGB")
+        octree = inks.quantize(INK_COLOURS, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
+        entries = np.asarray(octree.getpalette(), np.uint8).reshape(-1, 3)
+        used = sorted(i for _, i in octree.getcolors(256) or ())  # the rest are unset (black)
+        palette = entries[used].ravel().tolist() + palette
+    holder = Image.new("P", (1, 1))
+    holder.putpalette(palette)
+    rgb = Image.frombuffer("RGBA", (width, height), pixels, "raw", "RGBA", 0, 1).convert("RGB")
+    return rgb.quantize(palette=holder, dither=Image.Dither.NONE)
