@@ -310,13 +310,22 @@ def test_joint_figure_stamps_equal_the_text_drawn(tmp_path):
     hidden = [*(ax.yaxis.label for ax in reused.fig.axes), reused.fig.axes[-1].xaxis.label,
               reused.fig.axes[0].get_legend()]
     assert not any(a.get_visible() for a in hidden)  # drawn as stamps only
-    for a in hidden:
+    axes = [axis for ax in reused.fig.axes for axis in (ax.xaxis, ax.yaxis)]
+    shown = [axis.get_visible() for axis in axes]  # hidden: the tick layers draw their tick labels
+    for a in [*hidden, *axes]:
         a.set_visible(True)
+    for ax in reused.fig.axes:
+        ax.tick_params(labelleft=False, labelbottom=False)
     try:
         reference = _rendered(reused.fig)
     finally:
         for a in hidden:
             a.set_visible(False)
+        for axis, visible in zip(axes, shown):
+            axis.set_visible(visible)
+        for ax in reused.fig.axes:
+            ax.tick_params(labelleft=True)
+        reused.fig.axes[-1].tick_params(labelbottom=True)
     written = np.asarray(Image.open(out).convert("RGB"))
     stamped = _rendered(reused.fig)
     for s in reused.stamps:
@@ -356,3 +365,34 @@ def test_tick_layer_draws_the_ticks_matplotlib_would(tmp_path):
         np.testing.assert_allclose([s[0, 0] for s in layer.x_grid.get_segments()], [0.0, 0.5, 1, 1.5, 2, 2.5, 3])
     a, b = _rendered(ref), _rendered(fig)
     assert a.shape == b.shape and np.mean(np.abs(a.astype(int) - b).max(axis=2) > 40) < 5e-4
+
+
+def test_tick_labels_are_the_ones_matplotlib_draws(tmp_path):
+    """The joint figure's tick labels, drawn from kept pixels, are the texts matplotlib's axes would label
+    the same ticks with, and the figure differs from matplotlib drawing them itself in under 0.01 % of
+    its pixels by more than 40 levels (an eighth of a pixel's shift of antialiased text at most)."""
+    from planner.plot.joints import _figure
+
+    plot_joints(*_joint_samples(), _limits(), tmp_path / "j.png", title="toppra")
+    reused = _figure(3)
+    ours = _rendered(reused.fig)
+    for layer in reused.ticks:
+        for key, labels in layer.labels.items():
+            axis = layer.ax.xaxis if key == "x" else layer.ax.yaxis
+            lo, hi = sorted(axis.get_view_interval())
+            slack = 1e-9 * (hi - lo)
+            theirs = [t.get_text() for t in axis.get_ticklabels()
+                      if lo - slack <= t.get_position()[key == "y"] <= hi + slack]
+            assert labels.texts == theirs and len(theirs) >= 3
+            labels.set_visible(False)
+            axis.set_visible(True)
+    try:
+        reference = _rendered(reused.fig)
+    finally:
+        for layer in reused.ticks:
+            for key, labels in layer.labels.items():
+                labels.set_visible(True)
+                (layer.ax.xaxis if key == "x" else layer.ax.yaxis).set_visible(False)
+    assert ours.shape == reference.shape
+    differ = np.abs(ours.astype(int) - reference).max(axis=2)
+    assert np.mean(differ > 40) < 1e-4 and np.mean(differ > 0) < 5e-3

@@ -3,7 +3,8 @@
 Matplotlib draws every tick as its own artists (the mark, the grid line, the labels), which costs a
 joint figure's five panels about a third of their drawing. :class:`TickLayer` turns an axes' marks and
 grid lines off and draws them itself, each kind of each axis as one line collection, in the same
-style and at the axis' own tick positions; the axis still draws its tick labels. Call
+style and at the axis' own tick positions. With ``labels``, it draws the tick labels too
+(:class:`~planner.plot.ticklabels.TickLabels`) and the axes' own axes are not drawn at all. Call
 :meth:`TickLayer.update` once the axes' limits are final.
 """
 
@@ -15,6 +16,8 @@ from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.transforms import Affine2D
 
+from planner.plot.ticklabels import TickLabels
+
 
 class TickLayer:
     """The grid lines and tick marks of ``ax``'s x axis (at the ticks of ``x_from``, default ``ax``
@@ -24,9 +27,11 @@ class TickLayer:
         ax: The axes to draw on.
         grid: Grid line style (``linewidth``, ``alpha``, as :meth:`Axes.grid` takes them).
         x_from: The axes whose x ticks mark ``ax``'s x axis; ``ax``'s own x axis is then not drawn at all.
+        labels: Draw the tick labels as kept pixels (the axes' axis labels are then not drawn: the
+            owner draws or stamps them).
     """
 
-    def __init__(self, ax: Axes, grid: dict, x_from: Axes | None = None):
+    def __init__(self, ax: Axes, grid: dict, x_from: Axes | None = None, labels: bool = False):
         self.ax, self.x_from = ax, x_from or ax
         ax.grid(False)
         ax.tick_params(bottom=False, left=False)  # the labels stay
@@ -48,6 +53,13 @@ class TickLayer:
         self.artists = (self.x_grid, self.y_grid, self.x_marks, self.y_marks)
         for artist in self.artists:
             ax.add_collection(artist, autolim=False)
+        self.labels: dict[str, TickLabels] = {}
+        if labels:
+            shown = {"y": ax.yaxis} if x_from is not None else {"x": ax.xaxis, "y": ax.yaxis}
+            for key, axis in shown.items():
+                axis.set_visible(False)
+                self.labels[key] = TickLabels(axis)
+                ax.add_artist(self.labels[key])
 
     def update(self) -> None:
         """Place the lines at the current ticks (after the limits are set)."""
@@ -57,6 +69,10 @@ class TickLayer:
         self.y_grid.set_segments([[(0.0, v), (1.0, v)] for v in y])
         self.x_marks.set_offsets(np.column_stack([x, np.zeros(len(x))]))
         self.y_marks.set_offsets(np.column_stack([np.zeros(len(y)), y]))
+        for key, at in (("x", x), ("y", y)):
+            if key in self.labels:  # an offset text ("1e3") is the axis' own to draw: it draws the labels then
+                own = self.labels[key].set_ticks(at)
+                (self.ax.xaxis if key == "x" else self.ax.yaxis).set_visible(not own)
 
 
 def _ticks(axis) -> np.ndarray:

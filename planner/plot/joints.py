@@ -131,7 +131,7 @@ def _new_figure(n: int) -> _Reused:
     for ax, label in zip(axes, LABELS):
         ax.set_ylabel(label)
         ax.yaxis.set_label_coords(YLABEL_X, 0.5)  # fixed: placing it by the tick labels' widths costs a layout
-    ticks = [TickLayer(ax, GRID, x_from=None if ax is axes[-1] else axes[-1]) for ax in axes]
+    ticks = [TickLayer(ax, GRID, x_from=None if ax is axes[-1] else axes[-1], labels=True) for ax in axes]
     curves = [[Line2D([], [], color=c, lw=1.2, label=f"q{j + 1}") for j, c in enumerate(colours)] for _ in axes]
     handles = [Line2D([], [], color=c, lw=1.5) for c in colours]
     handles.append(Line2D([], [], color=LIMIT_GREY, ls="--", lw=0.9))
@@ -147,13 +147,20 @@ def _new_figure(n: int) -> _Reused:
 def _stamps(fig: Figure, artists: list) -> list[Stamp]:
     """Draw ``artists`` (the text that is the same in every drawing) once, alone, keep their pixels and
     hide them: each drawing lays the pixels back on (:class:`~planner.plot.png.Stamp`) instead of
-    drawing that text again, a quarter of the figure's cost."""
+    drawing that text again, a quarter of the figure's cost. The axes' axes (whose tick labels the tick
+    layers draw) are shown for this drawing only, without their tick labels: they draw the axis labels."""
+    axes = [axis for ax in fig.axes for axis in (ax.xaxis, ax.yaxis)]
+    shown = [axis.get_visible() for axis in axes]
     for ax in fig.axes:
         ax.tick_params(labelleft=False, labelbottom=False)
+    for axis in axes:
+        axis.set_visible(True)
     fig.canvas.draw()
     stamps = [Stamp.of(fig, a) for a in artists]
     for a in artists:
         a.set_visible(False)
+    for axis, visible in zip(axes, shown):
+        axis.set_visible(visible)
     for ax in fig.axes:
         ax.tick_params(labelleft=True)
     fig.axes[-1].tick_params(labelbottom=True)  # the shared t axis is labelled at the bottom only
