@@ -24,7 +24,16 @@ from matplotlib.transforms import Bbox
 from planner.limits import Limits
 from planner.plot import DPI
 from planner.plot.gridlines import TickLayer
-from planner.plot.joint_panels import FIGSIZE, LABELS, LIMIT_GREY, MARGINS, JointPanels, joint_colours, joint_panels
+from planner.plot.joint_panels import (
+    FIGSIZE,
+    LABELS,
+    LIMIT_GREY,
+    MARGINS,
+    JointPanels,
+    LimitLine,
+    joint_colours,
+    joint_panels,
+)
 from planner.plot.png import Stamp, save_png
 from planner.plot.style import new_figure
 
@@ -77,18 +86,17 @@ def draw_joints(panels: JointPanels, path: Path | str, title: str = "") -> Path:
     reused = _figure(panels.n_joints)
     axes = reused.fig.axes
     colours = joint_colours(panels.n_joints)
-    for ax, panel, lines, ticks in zip(axes, panels.panels, reused.curves, reused.ticks):
-        _clear(ax, keep=[*lines, *ticks.artists])
+    for ax, panel, lines, limits, ticks in zip(axes, panels.panels, reused.curves, reused.limits, reused.ticks):
+        _clear(ax, keep=[*lines, *limits, *ticks.artists])
         if panel.curves is None:
-            for curve in lines:
-                curve.remove()
+            for line in [*lines, *limits]:
+                if line.axes is not None:
+                    line.remove()
             ax.text(0.5, 0.5, "not computed", transform=ax.transAxes, ha="center", va="center", color="0.4")
             ax.set_yticks([])
             continue
         _show(ax, lines, panel.curves)
-        for line in panel.limits:  # axhline would autoscale the axes once per line
-            ax.add_line(Line2D([0, 1], [line.y, line.y], transform=ax.get_yaxis_transform(which="grid"),
-                               color=line.colour, ls="--", lw=0.9, alpha=line.alpha))
+        _limit_lines(ax, limits, panel.limits)
         if panel.ylim is not None:
             ax.set_ylim(*panel.ylim)
         if panel.note:
@@ -104,11 +112,12 @@ def draw_joints(panels: JointPanels, path: Path | str, title: str = "") -> Path:
 
 @dataclass(frozen=True)
 class _Reused:
-    """A joint figure kept for reuse: its curves per panel (one line per joint), its tick layers and the
-    pixels of its labels and legend."""
+    """A joint figure kept for reuse: its curves per panel (one line per joint), its limit lines per panel
+    (as many as a drawing has needed), its tick layers and the pixels of its labels and legend."""
 
     fig: Figure
     curves: list[list[Line2D]]
+    limits: list[list[Line2D]]
     ticks: list[TickLayer]
     stamps: list[Stamp]
 
@@ -140,8 +149,8 @@ def _new_figure(n: int) -> _Reused:
     axes[-1].set_xlabel("t [s]")
     axes[-1].xaxis.set_label_coords(0.5, XLABEL_Y)  # fixed, as the y labels
     fig.subplots_adjust(**MARGINS)
-    return _Reused(fig, curves, ticks, _stamps(fig, [*(ax.yaxis.label for ax in axes), axes[-1].xaxis.label,
-                                                     axes[0].get_legend()]))
+    stamps = _stamps(fig, [*(ax.yaxis.label for ax in axes), axes[-1].xaxis.label, axes[0].get_legend()])
+    return _Reused(fig, curves, [[] for _ in axes], ticks, stamps)
 
 
 def _stamps(fig: Figure, artists: list) -> list[Stamp]:
@@ -208,6 +217,25 @@ def _show(ax, lines: list[Line2D], curves: list[tuple[np.ndarray, np.ndarray]]) 
     if ok.any():
         ax.update_datalim([(x[ok].min(), y[ok].min()), (x[ok].max(), y[ok].max())])
     ax.autoscale()  # from the data limits, when the limits are next read
+
+
+def _limit_lines(ax, pool: list[Line2D], limits: list[LimitLine]) -> None:
+    """The dashed limit lines across ``ax`` on the reused lines of ``pool`` (grown as needed, the rest taken
+    off), and their values in the axes' y data limits (as ``axhline`` would set them, without its costly
+    ``add_line`` per line)."""
+    while len(pool) < len(limits):
+        pool.append(Line2D([0, 1], [0, 0], transform=ax.get_yaxis_transform(which="grid"), ls="--", lw=0.9))
+    for line, limit in zip(pool, limits):
+        line.set_ydata([limit.y, limit.y])
+        line.set_color(limit.colour)
+        line.set_alpha(limit.alpha)
+        if line.axes is None:
+            ax.add_artist(line)
+    for line in pool[len(limits):]:
+        if line.axes is not None:
+            line.remove()
+    if limits:
+        ax.update_datalim([(0.0, limit.y) for limit in limits], updatex=False)
 
 
 def _marks(ax, marks: list[np.ndarray], colours: list[str]) -> None:
