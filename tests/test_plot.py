@@ -30,17 +30,19 @@ def _no_numeric_warnings():
 
 @pytest.fixture
 def drawn(monkeypatch):
-    """The figures saved during the test, in order (``Figure.savefig`` is recorded, then called)."""
-    from matplotlib.figure import Figure
+    """The figures drawn during the test, in order of their first drawing (``FigureCanvasAgg.draw`` is
+    recorded, then called)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
 
     figures = []
-    save = Figure.savefig
+    draw = FigureCanvasAgg.draw
 
     def record(self, *args, **kwargs):
-        figures.append(self)
-        return save(self, *args, **kwargs)
+        if not any(f is self.figure for f in figures):
+            figures.append(self.figure)
+        return draw(self, *args, **kwargs)
 
-    monkeypatch.setattr(Figure, "savefig", record)
+    monkeypatch.setattr(FigureCanvasAgg, "draw", record)
     return figures
 
 

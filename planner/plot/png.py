@@ -1,6 +1,6 @@
 """PNG writing: figures saved as 128-colour palette images (a third of the RGBA size, same look).
 
-The figure is rendered once to raw RGBA (``savefig(format="raw")``: no intermediate PNG to encode
+The figure is rendered once to RGBA (its Agg canvas' own buffer: no intermediate PNG to encode
 and decode again), quantised to white and the fast octree (Pillow's; about 10x faster than median
 cut, and its palette compresses better) of the pixels that are not white, and written at zlib
 level 7, where a palette image costs a fifth of level 9's time for 10 % more bytes. A figure
@@ -81,10 +81,15 @@ def save_png(fig: Figure, path: Path | str, dpi: float | None = None, stamps: Se
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     dpi = fig.dpi if dpi is None else dpi
-    buf = io.BytesIO()
-    fig.savefig(buf, format="raw", dpi=dpi)
-    width, height = (int(v) for v in fig.get_size_inches() * dpi)  # Agg's canvas size at this dpi
-    pixels = np.frombuffer(buf.getbuffer(), np.uint8).reshape(height, width, 4)
+    if dpi == fig.dpi:  # what savefig does at the figure's own dpi, without copying the pixels out
+        canvas = cast(FigureCanvasAgg, fig.canvas)
+        canvas.draw()
+        pixels = np.asarray(canvas.buffer_rgba())
+    else:
+        buf = io.BytesIO()
+        fig.savefig(buf, format="raw", dpi=dpi)
+        width, height = (int(v) for v in fig.get_size_inches() * dpi)  # Agg's canvas size at this dpi
+        pixels = np.frombuffer(buf.getbuffer(), np.uint8).reshape(height, width, 4)
     for stamp in stamps if dpi == fig.dpi else ():
         stamp.lay(pixels)
     quantised = _quantised(pixels)

@@ -16,6 +16,10 @@ from planner.plot.style import new_figure, planner_colour, save
 _AXES = "xyz"
 # What tight_layout(rect=(0, 0.06, 1, 1)) gives for every path shape (the 3-D view fills its box), fixed:
 # it costs a second draw.
+# The 2-D view's title height in [axes fraction], fixed: where matplotlib places it (nothing of those axes
+# reaches above their top), without its search of the axes' extents for a place. The 3-D view's title
+# is placed by matplotlib: above its axes' extent.
+_TITLE_Y = 1.0
 MARGINS = {"left": 0.012, "right": 0.988, "bottom": 0.154, "top": 0.891, "wspace": 0.16}
 
 
@@ -90,7 +94,8 @@ def plot_tool_path(paths: Mapping[str, np.ndarray], path: Path | str, waypoints:
     side.grid(True, lw=0.4, alpha=0.5)
     side.set_xlabel(f"{_AXES[i]} [m]")
     side.set_ylabel(f"{_AXES[k]} [m]")
-    side.set_title({(0, 1): "top view (x-y)", (1, 2): "side view (y-z)", (0, 2): "side view (x-z)"}[(i, k)])
+    side.set_title({(0, 1): "top view (x-y)", (1, 2): "side view (y-z)", (0, 2): "side view (x-z)"}[(i, k)],
+                   y=_TITLE_Y)
     if title:
         fig.suptitle(title)
     if labels:
