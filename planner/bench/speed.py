@@ -8,7 +8,9 @@ same run.
 
 from __future__ import annotations
 
+import compileall
 import json
+import resource
 import statistics
 import subprocess
 import sys
@@ -24,12 +26,30 @@ RESULTS_TARGET_MB = 15.0
 
 def _wall(cmd: list[str], repeats: int) -> float:
     """Median wall time of a command in [s] (its output discarded)."""
-    times = []
+    return _timed(cmd, repeats)[0]
+
+
+def _timed(cmd: list[str], repeats: int) -> tuple[float, float]:
+    """Median wall time and median CPU time (user + system, children included) of a command in [s].
+
+    On a shared machine the CPU time is the steadier figure: wall time also counts what other
+    processes took from the cores. Only processes waited for count (a worker pool's do).
+    """
+    walls, cpus = [], []
     for _ in range(repeats):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         subprocess.run(cmd, cwd=REPO, check=False, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+        walls.append(time.perf_counter() - t0)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpus.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
+    return statistics.median(walls), statistics.median(cpus)
+
+
+def _compile_bytecode() -> None:
+    """Write planner's bytecode, as an install or any run without PYTHONDONTWRITEBYTECODE does: a process
+    that starts without it compiles every module from source again (about 0.35 s of each solve here)."""
+    compileall.compile_dir(str(REPO / "planner"), quiet=1)
 
 
 def _solve_cmd(target: str, out: Path, plots: bool) -> list[str]:
@@ -48,6 +68,7 @@ def _planner_s(out: Path) -> float:
 def startup_rows(repeats: int, whole_suite: bool) -> list[Row]:
     """Import time, ``planner solve`` on m_line with and without figures, optionally ``problems/`` (2 workers)."""
     rows = []
+    _compile_bytecode()
     bare = _wall([sys.executable, "-c", "pass"], repeats)
     imp = _wall([sys.executable, "-c", "import planner"], repeats)
     rows.append(Row("speed", "import planner", "python -c", "wall_s", imp, ratio(imp, bare), "python -c pass"))
@@ -56,14 +77,18 @@ def startup_rows(repeats: int, whole_suite: bool) -> list[Row]:
         if whole_suite:
             cases.append(("problems", Path(tmp) / "all", "problems/"))
         for target, out, label in cases:
-            walls = {}
+            walls, cpus = {}, {}
+            n = 1 if label == "problems/" else repeats
             for plots in (False, True):
-                walls[plots] = _wall(_solve_cmd(target, out, plots), 1 if label == "problems/" else repeats)
+                walls[plots], cpus[plots] = _timed(_solve_cmd(target, out, plots), n)
             planners = _planner_s(out)
             rows.append(Row("speed", f"planner solve {label} --no-plots", "planner solve", "wall_s", walls[False],
                             ratio(walls[False], planners), "the planners' own time"))
             rows.append(Row("speed", f"planner solve {label}", "planner solve", "wall_s", walls[True],
                             ratio(walls[True], walls[False]), "--no-plots"))
+            rows.append(Row("speed", f"planner solve {label} --no-plots", "planner solve", "cpu_s", cpus[False],
+                            ratio(cpus[False], planners), "the planners' own time"))
+            # No CPU row with figures: the figure server's processes end unreaped at exit, uncounted.
     return rows
 
 
