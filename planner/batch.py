@@ -14,7 +14,6 @@ import threading
 import time
 from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -294,6 +293,8 @@ def _run_pending(pool: list[Executor], todo: list[str], args: tuple, batch: Batc
                  rebuild: bool) -> None:
     """Solve ``todo`` on ``pool[0]``, each problem's figures as tasks of their own (:mod:`planner.batch_figures`);
     on our own pool at most ``workers + 1`` problems queue, so that solved problems' figures go first."""
+    from concurrent.futures.process import BrokenProcessPool  # with multiprocessing: only when a pool runs
+
     def fresh() -> Executor:
         pool[0].shutdown(wait=False, cancel_futures=True)
         pool[0] = local_pool(workers)

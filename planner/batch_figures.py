@@ -13,12 +13,11 @@ matplotlib and warm up on the other core while it runs.
 
 from __future__ import annotations
 
-import multiprocessing
 import shutil
 import signal
 import threading
 from collections.abc import Callable
-from concurrent.futures import Executor, Future, ProcessPoolExecutor
+from concurrent.futures import Executor, Future
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -95,6 +94,9 @@ class FigurePool:
     """
 
     def __init__(self, workers: int = FIGURE_WORKERS) -> None:
+        import multiprocessing  # (and the process pool) only when figures are drawn
+        from concurrent.futures import ProcessPoolExecutor
+
         context = multiprocessing.get_context("forkserver")
         context.set_forkserver_preload(PRELOAD)
         self.executor: Executor = ProcessPoolExecutor(max_workers=workers, mp_context=context,

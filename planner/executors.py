@@ -5,9 +5,13 @@ from __future__ import annotations
 import os
 import signal
 from collections.abc import Callable
-from concurrent.futures import Executor, ProcessPoolExecutor
+from concurrent.futures import Executor
+from typing import TYPE_CHECKING
 
 from planner.errors import PlannerError
+
+if TYPE_CHECKING:
+    from concurrent.futures import ProcessPoolExecutor
 
 SCHEDULER_TIMEOUT = 10  # [s] to connect to a dask scheduler
 
@@ -51,6 +55,8 @@ def make_executor(workers: int, scheduler: str | None = None) -> tuple[Executor 
 
 def local_pool(workers: int) -> ProcessPoolExecutor:
     """A local pool whose workers leave Ctrl-C to the parent, which stops them (:func:`kill_pool`)."""
+    from concurrent.futures import ProcessPoolExecutor  # loads multiprocessing: only for a pool
+
     return ProcessPoolExecutor(max_workers=max(1, workers), initializer=signal.signal,
                                initargs=(signal.SIGINT, signal.SIG_IGN))
 

@@ -8,7 +8,6 @@ from typing import Literal
 import numpy as np
 from pydantic import model_validator
 
-from planner.bug2.motion import bug2_motion
 from planner.paths.motion import Motion
 from planner.tasks.base import Fail, Setup
 from planner.tasks.fields import NonNeg, Positive
@@ -54,6 +53,8 @@ class Bug2(TrajectoryKind):
         return {} if task.sensing_range is None else {"ruckig_online": {"sensing_range": task.sensing_range}}
 
     def build(self, setup: Setup) -> Motion:
+        from planner.bug2.motion import bug2_motion  # Bug2's geometry: only for Bug2 tasks
+
         task = setup.task
         P = np.array(task.waypoints, float)
         return bug2_motion(setup.robot, P[0], P[1], list(setup.obstacles), clearance=task.clearance, turn=task.turn,

@@ -14,7 +14,6 @@ import math
 
 import numpy as np
 
-from planner.bug2.online import OnlineBug2, cruise_speed, stop_distance
 from planner.errors import InfeasibleError
 from planner.timing.base import PlanContext, Planner
 from planner.timing.online import DT, hermite_ppoly
@@ -35,6 +34,8 @@ class RuckigOnline(Planner):
                 and ctx.options.get("ruckig_online", {}).get("sensing_range") is not None)
 
     def _plan(self, ctx: PlanContext):
+        from planner.bug2.online import OnlineBug2  # Bug2's geometry: only for Bug2 problems
+
         opts = ctx.options.get("ruckig_online", {})
         sensing, dt = float(opts["sensing_range"]), float(opts.get("dt", DT))
         kappa, notes = 1.0, []
@@ -94,4 +95,13 @@ def _offline_duration(ctx: PlanContext) -> float | None:
     return None if res.trajectory is None else float(res.trajectory.duration)
 
 
-__all__ = ["RuckigOnline", "cruise_speed", "stop_distance"]
+def __getattr__(name: str):
+    """``cruise_speed`` and ``stop_distance``, re-exported from :mod:`planner.bug2.online` on first use."""
+    if name in ("cruise_speed", "stop_distance"):
+        from planner.bug2 import online
+
+        return getattr(online, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+__all__ = ["RuckigOnline", "cruise_speed", "stop_distance"]  # noqa: F822 - the last two by __getattr__
