@@ -9,8 +9,7 @@ import numpy as np
 import pytest
 
 from planner.robot import load_robot
-from planner.robot.serial import GRID_MIN
-from planner.robot.sx_numpy import _BINARY, _UNARY, GridEvaluators, grid_evaluator
+from planner.robot.sx_numpy import _BINARY, _UNARY, GRID_MIN, GridEvaluators, column_form, grid_evaluator
 
 N = 300
 
@@ -46,7 +45,7 @@ def test_every_tabled_operation_equals_casadi():
     b = np.concatenate([rng.uniform(0.5, 3, N - 4), [1.0, 1.0, 1.0, 2.0]])
     g = grid_evaluator(f)
     assert g is not None
-    out, ref = g(a[None], b[None]), _casadi(f, a[None], b[None])
+    out, ref = g(a[None], b[None])[0], _casadi(f, a[None], b[None])
     assert out.shape == ref.shape == (len(cases) + 1, N)
     np.testing.assert_allclose(out, ref, rtol=1e-15, atol=1e-300)
 
@@ -67,16 +66,29 @@ def test_robot_grids_equal_casadi(model):
 
 
 def test_what_it_does_not_evaluate_is_none():
-    """MX Functions, matrix inputs or outputs, two outputs and calls of other Functions give None."""
+    """MX Functions, sparse arguments and calls of other Functions give None."""
     x = ca.SX.sym("x", 3)
     inner = ca.Function("inner", [x], [ca.sin(x)])
     mx = ca.MX.sym("m", 3)
     assert grid_evaluator(ca.Function("mx", [mx], [inner(mx)])) is None
-    m = ca.SX.sym("m", 2, 2)
-    assert grid_evaluator(ca.Function("mat_in", [m], [ca.trace(m)])) is None
-    assert grid_evaluator(ca.Function("mat_out", [x], [x @ x.T])) is None
-    assert grid_evaluator(ca.Function("two", [x], [x, 2 * x])) is None
-    assert grid_evaluator(ca.Function("ok", [x], [ca.sin(x)])) is not None
+    assert grid_evaluator(ca.Function("sparse_out", [x], [ca.diag(x)])) is None
+    s = ca.SX.sym("s", ca.Sparsity.diag(3))
+    assert grid_evaluator(ca.Function("sparse_in", [s], [ca.sum1(ca.sum2(s))])) is None
+
+
+def test_matrices_and_several_outputs():
+    """Matrix inputs and outputs (column by column) and several outputs give CasADi's values; only the
+    column form goes through call_mapped."""
+    m, x = ca.SX.sym("m", 2, 3), ca.SX.sym("x", 3)
+    f = ca.Function("mats", [m, x], [m @ x, ca.densify(x @ x.T), ca.sin(m)])
+    g = grid_evaluator(f)
+    assert g is not None and not column_form(f) and column_form(ca.Function("c", [x], [2 * x]))
+    rng = np.random.default_rng(1)
+    M, X = rng.normal(size=(6, N)), rng.normal(size=(3, N))
+    outs = g(M, X)
+    for i, o in enumerate(outs):
+        ref = np.column_stack([np.asarray(f(M[:, k].reshape(3, 2).T, X[:, k])[i]).ravel(order="F") for k in range(N)])
+        np.testing.assert_array_equal(o, ref)
 
 
 def test_evaluators_pickle_empty_and_rebuild():

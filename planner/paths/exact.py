@@ -24,6 +24,7 @@ from numpy.typing import ArrayLike
 
 from planner.paths.base import GeometricPath, KnotPath, SplinePath
 from planner.ppoly import PPoly
+from planner.robot.sx_numpy import GRID_MIN, GridEvaluators
 
 if TYPE_CHECKING:  # cartesian imports this module
     from planner.paths.cartesian import Curve
@@ -54,16 +55,20 @@ class _Batched:
     def __init__(self, fn: ca.Function):
         self.fn = fn
         self._maps: dict[int, tuple] = {}
+        self._grid = GridEvaluators()
 
     def __getstate__(self):
         return {"fn": self.fn}
 
     def __setstate__(self, state):
-        self.fn, self._maps = state["fn"], {}
+        self.fn, self._maps, self._grid = state["fn"], {}, GridEvaluators()
 
     def __call__(self, *args: np.ndarray) -> list[np.ndarray]:
         """Each argument (N, k) row by row; each output (N, rows * cols) (a matrix output column-major)."""
         N = len(args[0])
+        grid = self._grid.get(self.fn) if N >= GRID_MIN else None
+        if grid is not None:  # long grids: each instruction once over all points, by numpy
+            return [np.ascontiguousarray(o.T) for o in grid(*(np.asarray(a, float).T for a in args))]
         size = max(_BUCKET, -(-N // _BUCKET) * _BUCKET)
         if size not in self._maps:
             fm = self.fn.map(size)

@@ -24,7 +24,7 @@ from planner.robot.ik_api import ArmIK
 from planner.robot.newton_euler import N_PAYLOAD as N_PAYLOAD  # re-exported: its home was here
 from planner.robot.newton_euler import clean_small, dynamics_functions
 from planner.robot.spec import PayloadSpec, SerialSpec, ToolPose
-from planner.robot.sx_numpy import GridEvaluators
+from planner.robot.sx_numpy import GRID_MIN, GridEvaluators, column_form
 
 if TYPE_CHECKING:
     from planner.robot.ik_lynxmotion import LynxmotionIK
@@ -32,7 +32,6 @@ if TYPE_CHECKING:
 
 BUCKET = 64   # mapped calls take a multiple of this many samples (the rest padded)
 CHUNK = 1024  # samples per mapped call beyond which long inputs are split
-GRID_MIN = 128  # samples from which a grid is evaluated by numpy (planner.robot.sx_numpy), not CasADi's map
 
 
 @dataclass(frozen=True)
@@ -265,8 +264,8 @@ class SerialRobot(ArmIK):
         N = columns[0].shape[1]
         if N >= GRID_MIN:  # long grids: each instruction once over all samples, by numpy
             grid = self.__dict__.setdefault("_grid_cache", GridEvaluators()).get(fun)
-            if grid is not None:
-                return grid(*columns)
+            if grid is not None and column_form(fun):
+                return grid(*columns)[0]
         if N > CHUNK:
             parts = [self.call_mapped(fun, *(c[:, i:i + CHUNK] for c in columns)) for i in range(0, N, CHUNK)]
             return np.concatenate(parts, axis=1)

@@ -38,18 +38,21 @@ _BINARY = {
     ca.OP_OR: "np.logical_or({a}, {b}) * 1.0", ca.OP_IF_ELSE_ZERO: "np.where({a} != 0, {b}, 0.0)",
 }
 
-GridFunction = Callable[..., np.ndarray]
+GRID_MIN = 128  # samples from which a grid is evaluated here rather than by CasADi's map (measured: faster
+                # from about 64 on the robots' torques and tool points, 2-9x from a few hundred)
+
+GridFunction = Callable[..., list[np.ndarray]]
 
 
 def grid_evaluator(f: ca.Function) -> GridFunction | None:
-    """``g(*columns) -> (m, N)`` evaluating ``f`` on N samples at once, or None where it cannot.
+    """``g(*inputs) -> [outputs]`` evaluating ``f`` on N samples at once, or None where it cannot.
 
-    ``f`` must be an SX Function of dense column-vector inputs and one dense column-vector output
-    (m values); ``columns[i]`` holds input i as a (k_i, N) array, one column per sample, as
-    ``f.map(N)`` takes it. Anything else (an MX Function, matrices, calls, an operation not in
-    the tables above) gives None.
+    ``f`` must be an SX Function of dense inputs and outputs; ``inputs[i]`` holds input i's values
+    as a (nnz_i, N) array (a matrix's column by column), one column per sample, and each output
+    comes the same way, (nnz_o, N). Anything else (an MX Function, a sparse argument, calls, an
+    operation not in the tables above) gives None.
     """
-    if not f.is_a("SXFunction") or f.n_out() != 1 or not _columns(f, f.n_in()):
+    if not f.is_a("SXFunction") or f.n_in() == 0 or not _dense(f):
         return None
     lines: list[str] = []
     constants: dict[str, float] = {}
@@ -58,7 +61,7 @@ def grid_evaluator(f: ca.Function) -> GridFunction | None:
         if op == ca.OP_INPUT:
             lines.append(f"w{outs[0]} = x{ins[0]}[{ins[1]}]")
         elif op == ca.OP_OUTPUT:
-            lines.append(f"out[{outs[1]}] = w{ins[0]}")
+            lines.append(f"out{outs[0]}[{outs[1]}] = w{ins[0]}")
         elif op == ca.OP_CONST:
             name = f"c{len(constants)}"
             constants[name] = float(f.instruction_constant(k))
@@ -70,19 +73,24 @@ def grid_evaluator(f: ca.Function) -> GridFunction | None:
         else:
             return None
     args = ", ".join(f"x{i}" for i in range(f.n_in()))
-    m = f.nnz_out(0)
+    outputs = [f"out{i} = np.zeros(({f.nnz_out(i)}, x0.shape[1]))" for i in range(f.n_out())]
     # As in CasADi's evaluation, 1/0 is inf and 0/0 nan without a warning.
-    body = "\n        ".join([f"out = np.zeros(({m}, x0.shape[1]))", *lines, "return out"])
+    body = "\n        ".join([*outputs, *lines, "return [" + ", ".join(f"out{i}" for i in range(f.n_out())) + "]"])
     source = f"def evaluate({args}):\n    with np.errstate(all='ignore'):\n        {body}\n"
     scope: dict = {"np": np, **constants}
     exec(compile(source, f"<grid evaluator of {f.name()}>", "exec"), scope)  # noqa: S102 - our own generated code
     return scope["evaluate"]
 
 
-def _columns(f: ca.Function, n_in: int) -> bool:
-    """Every input and the output of ``f`` dense column vectors."""
-    shapes = [(f.size_in(i), f.sparsity_in(i)) for i in range(n_in)] + [(f.size_out(0), f.sparsity_out(0))]
-    return all(size[1] == 1 and sp.is_dense() for size, sp in shapes) and n_in > 0
+def column_form(f: ca.Function) -> bool:
+    """``f`` takes column vectors and gives one: the form ``f.map(N)`` takes and gives as (k, N) arrays."""
+    return f.n_out() == 1 and all(f.size_in(i)[1] == 1 for i in range(f.n_in())) and f.size_out(0)[1] == 1
+
+
+def _dense(f: ca.Function) -> bool:
+    """Every input and output of ``f`` dense."""
+    return all(f.sparsity_in(i).is_dense() for i in range(f.n_in())) and \
+        all(f.sparsity_out(i).is_dense() for i in range(f.n_out()))
 
 
 class GridEvaluators:
