@@ -302,8 +302,12 @@ def write_problem_outputs(problem: Problem, result: SolveResult, rows: list[Summ
         for name, o in result.outcomes.items():
             if o.trajectory is not None:
                 deadline.check()
-                t, q, qd, qdd, qddd = o.trajectory.sample(SAMPLE_DT)
-                tau = robot.inverse_dynamics(q, qd, qdd, payload)
+                kept = o.report.samples if o.report is not None and o.report.dt == SAMPLE_DT else None
+                if kept is not None:  # what the verifier judged
+                    t, q, qd, qdd, qddd, tau = kept.t, kept.q, kept.qd, kept.qdd, kept.qddd, kept.tau
+                else:
+                    t, q, qd, qdd, qddd = o.trajectory.sample(SAMPLE_DT)
+                    tau = robot.inverse_dynamics(q, qd, qdd, payload)
                 samples[name] = (t, q, qd, qdd, qddd, tau)
                 written = write_trajectory_csv(d / f"{name}.csv", trajectory_csv(t, q, qd, qdd, tau), compress)
                 stale = d / (f"{name}.csv" if compress else f"{name}.csv.gz")

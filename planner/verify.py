@@ -14,7 +14,7 @@ is a jump. Violations are typed records (:class:`~planner.checks.records.Violati
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -47,6 +47,19 @@ class Sizing:
     peak_power: list
 
 
+@dataclass(frozen=True, eq=False)
+class Samples:
+    """The samples a trajectory was judged on, for its CSV and figures: times (N,) in [s]; positions, their
+    three derivatives and the inverse-dynamics torques (N, n) in [rad], [rad/s], [rad/s^2], [rad/s^3], [N m]."""
+
+    t: np.ndarray
+    q: np.ndarray
+    qd: np.ndarray
+    qdd: np.ndarray
+    qddd: np.ndarray
+    tau: np.ndarray
+
+
 @dataclass(frozen=True)
 class Report:
     """The verifier's findings. Ratios are max |x| / x_max over samples and joints.
@@ -62,6 +75,8 @@ class Report:
             or ``"positions"`` (computed from them, none being given).
         max_mismatch_ratio: Worst disagreement of a claimed derivative or torque with the
             positions, over its tolerance (> 1 rejects), or None when nothing was claimed.
+        samples: What :func:`verify` sampled and judged (:class:`Samples`), or None (a CSV's samples,
+            :func:`verify_samples`). Not part of :meth:`to_dict`.
     """
 
     feasible: bool
@@ -92,6 +107,7 @@ class Report:
     max_tilt_deg: float | None = None          # the largest liquid tilt in [deg], where a task limit is set
     derivatives: str = "claimed"
     max_mismatch_ratio: float | None = None
+    samples: Samples | None = field(default=None, repr=False, compare=False)
 
     @property
     def messages(self) -> list[str]:
@@ -99,7 +115,8 @@ class Report:
         return messages(self.violations)
 
     def to_dict(self) -> dict:
-        out = asdict(self)
+        out = asdict(replace(self, samples=None))
+        del out["samples"]
         out["violations"] = [v.to_dict() if isinstance(v, Violation) else {"message": str(v)}
                              for v in self.violations]
         return out
@@ -122,19 +139,22 @@ def verify(trajectory: Trajectory, robot: SerialRobot, limits: Limits, payload: 
         dt: Sampling step in [s].
         path_tol: Allowed path deviation in [m] when judged.
     """
-    t, q, qd, qdd, _ = trajectory.sample(dt)
+    t, q, qd, qdd, qddd = trajectory.sample(dt)
+    tau = robot.inverse_dynamics(q, qd, qdd, payload)
     # Segment boundaries are exact rest points: the waypoint check looks there as well as on the grid.
     tb = trajectory.boundaries()
     rests = None if motion is None else (tb, trajectory.evaluate(tb)[0])
-    return verify_samples(t, q, robot, limits, payload, motion, qd=qd, qdd=qdd, judge_jerk=judge_jerk,
-                          judge_path=judge_path, dt=dt, path_tol=path_tol, rests=rests)
+    report = verify_samples(t, q, robot, limits, payload, motion, qd=qd, qdd=qdd, judge_jerk=judge_jerk,
+                            judge_path=judge_path, dt=dt, path_tol=path_tol, rests=rests, _tau_id=tau)
+    return replace(report, samples=Samples(t, q, qd, qdd, qddd, tau))
 
 
 def verify_samples(t: np.ndarray, q: np.ndarray, robot: SerialRobot, limits: Limits, payload: float | Payload,
                    motion: Motion | None = None, *,
                    qd: np.ndarray | None = None, qdd: np.ndarray | None = None, tau: np.ndarray | None = None,
                    delta: np.ndarray | None = None, judge_jerk: bool = False, judge_path: bool = False,
-                   dt: float = 1e-3, path_tol: float = PATH_TOL, rests: tuple | None = None) -> Report:
+                   dt: float = 1e-3, path_tol: float = PATH_TOL, rests: tuple | None = None,
+                   _tau_id: np.ndarray | None = None) -> Report:
     """Check sampled positions, and any claimed derivatives and torques, against limits and task.
 
     Args:
@@ -148,8 +168,10 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot: SerialRobot, limits: Lim
             configurations (M, n) in [rad]), for the waypoint and orientation checks, or None
             (a CSV: the samples stand for them).
         robot, limits, payload, motion, judge_jerk, judge_path, dt, path_tol: As :func:`verify`.
+        _tau_id: The inverse dynamics of (q, qd, qdd) as :func:`verify` computed them, or None.
     """
     keep = fd.keep_steps(np.asarray(t, float))
+    tau_given = None if _tau_id is None else np.asarray(_tau_id, float)[keep]
     t, q = np.asarray(t, float)[keep], np.asarray(q, float)[keep]
     qd, qdd, tau = (None if x is None else np.asarray(x, float)[keep] for x in (qd, qdd, tau))
     delta = fd.rounding(q) if delta is None else np.asarray(delta, float)
@@ -164,7 +186,7 @@ def verify_samples(t: np.ndarray, q: np.ndarray, robot: SerialRobot, limits: Lim
     v_ratio, a_ratio, j_ratio, mismatch = _rates(t, d, qd, qdd, limits, delta, claimed, judge_jerk, viol)
     continuity = _continuity(t, d, qd, qdd, viol)
     # Torque by inverse dynamics of the sampled states.
-    tau_id = robot.inverse_dynamics(q, qd, qdd, payload)
+    tau_id = robot.inverse_dynamics(q, qd, qdd, payload) if tau_given is None or not all(claimed) else tau_given
     tau_ratio = None
     if tau is not None:
         e_v, e_a = dynamics.derivative_errors(t, d, qd, qdd, delta, *claimed)

@@ -1,11 +1,10 @@
-"""CasADi Functions on grids (planner.robot.grid): buffered calls equal CasADi's own, the memo returns what it
-was given to keep and nothing else."""
+"""CasADi Functions on grids (planner.robot.grid): buffered calls equal CasADi's own."""
 
 import casadi as ca
 import numpy as np
 
 from planner.robot import load_robot
-from planner.robot.grid import GridMemo, call_dense
+from planner.robot.grid import call_dense
 
 
 def test_buffered_call_equals_casadis_own_call():
@@ -27,26 +26,3 @@ def test_robot_torques_equal_a_per_sample_evaluation():
     tau = robot.inverse_dynamics(q, qd, qdd)
     one = np.array([robot.inverse_dynamics(q[k], qd[k], qdd[k]) for k in range(len(q))])
     np.testing.assert_array_equal(tau, one)
-
-
-def test_memo_keeps_results_by_the_exact_bytes():
-    """Equal arguments give the kept result (a copy the caller may write into); a changed bit recomputes."""
-    memo, calls = GridMemo(size=2), []
-
-    def square(x):
-        calls.append(1)
-        return x * x
-
-    x = np.linspace(0.0, 1.0, 11)
-    first = memo.get(("sq", x), lambda: square(x))
-    first[:] = -1.0  # the caller's copy, not the memo's
-    again = memo.get(("sq", x.copy()), lambda: square(x))
-    np.testing.assert_array_equal(again, x * x)
-    assert len(calls) == 1
-    y = x.copy()
-    y[3] = np.nextafter(y[3], 1.0)
-    np.testing.assert_array_equal(memo.get(("sq", y), lambda: square(y)), y * y)
-    memo.get(("other", x), lambda: square(x))  # a different name, the same bytes: its own entry
-    assert len(calls) == 3
-    memo.get(("sq", x), lambda: square(x))  # the oldest of size 2 was dropped
-    assert len(calls) == 4

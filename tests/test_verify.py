@@ -129,3 +129,26 @@ def test_orientation_error_is_flagged():
     ok = verify(get_planner("toppra").plan(PlanContext(robot, motion, Limits.from_robot(robot), 0.0, 2.0, {}))
                 .trajectory, robot, Limits.from_robot(robot), 0.0, motion, judge_path=True)
     assert ok.feasible and ok.orientation_error_rad < 1e-6
+
+
+def test_report_keeps_the_samples_it_judged(arm, tmp_path):
+    """verify keeps its 1 kHz samples and torques: the cubic's closed form and a per-sample inverse dynamics;
+    they stay out of to_dict, and the trajectory CSV holds exactly them."""
+    from planner.outputs import read_trajectory_csv, trajectory_csv
+
+    q1 = np.array([0.4, -0.3, 0.2, 0.1, 0.0])
+    traj = Trajectory((cubic_segment(np.zeros(5), q1, 2.0),))
+    rep = verify(traj, arm, Limits.from_robot(arm), 0.2)
+    s = rep.samples
+    assert s is not None and len(s.t) == 2001 and s.t[-1] == 2.0
+    u = s.t / 2.0
+    np.testing.assert_allclose(s.q, np.outer(3 * u**2 - 2 * u**3, q1), atol=1e-14)
+    np.testing.assert_allclose(s.qd, np.outer((6 * u - 6 * u**2) / 2.0, q1), atol=1e-13)
+    np.testing.assert_allclose(s.qddd, np.outer(np.full_like(u, -12 / 8.0), q1), atol=1e-12)
+    k = [0, 777, 2000]
+    np.testing.assert_array_equal(s.tau[k], [arm.inverse_dynamics(s.q[i], s.qd[i], s.qdd[i], 0.2) for i in k])
+    assert "samples" not in rep.to_dict() and rep.to_dict()["feasible"] == rep.feasible
+    path = tmp_path / "c.csv"
+    path.write_text(trajectory_csv(s.t, s.q, s.qd, s.qdd, s.tau))
+    _, data = read_trajectory_csv(path)
+    np.testing.assert_array_equal(data[:, 1:6], s.q)

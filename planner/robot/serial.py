@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from planner.robot.chain import Chain, Payload, chain_from_dh, transform, xyz_rpy
-from planner.robot.grid import GridMemo, call_dense
+from planner.robot.grid import call_dense
 from planner.robot.ik_api import ArmIK
 from planner.robot.newton_euler import N_PAYLOAD as N_PAYLOAD  # re-exported: its home was here
 from planner.robot.newton_euler import clean_small, dynamics_functions
@@ -327,10 +327,7 @@ class SerialRobot(ArmIK):
         if q.ndim == 1:
             return np.asarray(fun(q, np.asarray(qd, float), np.asarray(qdd, float), pl)).ravel()
         qd, qdd = np.asarray(qd, float), np.asarray(qdd, float)
-        # The verifier and the trajectory CSV ask for the torques of the same samples: computed once.
-        memo = self.__dict__.setdefault("_id_memo", GridMemo())
-        return memo.get((fun.name(), pl, q, qd, qdd),
-                        lambda: self.call_mapped(fun, q.T, qd.T, qdd.T, _columns(pl, len(q))).T)
+        return self.call_mapped(fun, q.T, qd.T, qdd.T, _columns(pl, len(q))).T
 
     def gravity_torque(self, q: ArrayLike, payload: float | Payload | None = None) -> np.ndarray:
         """Static torques holding q against gravity in [N m]. q: (n,) or (N, n)."""
