@@ -3,9 +3,9 @@
 CasADi's virtual machine runs a Function's instruction list once per sample; a mapped Function
 does the same N times. Run once over arrays instead, each instruction is one numpy operation on
 all N samples: for the 1 kHz grids of the verifier (inverse dynamics, tool points) that is 5 to 10
-times faster. :func:`grid_evaluator` turns the instruction list into a Python function (its
-source is generated once per Function, then cached) or returns None where an instruction has no
-numpy form here, and the caller keeps CasADi's own evaluation.
+times faster. :func:`grid_evaluator` turns the instruction list into a program of numpy calls
+(read once per Function, then cached), or returns None where an instruction has no numpy form
+here, and the caller keeps CasADi's own evaluation.
 
 The arithmetic is the same IEEE double arithmetic; transcendental functions come from numpy's
 implementations rather than the C library's and may differ in the last bit.
@@ -18,25 +18,25 @@ from collections.abc import Callable
 import casadi as ca
 import numpy as np
 
-#: numpy forms of CasADi's scalar operations, as expression templates over the operands ``a`` and ``b``
-_UNARY = {
-    ca.OP_ASSIGN: "{a}", ca.OP_NEG: "-{a}", ca.OP_SQ: "{a} * {a}", ca.OP_TWICE: "{a} + {a}",
-    ca.OP_INV: "1.0 / {a}", ca.OP_SQRT: "np.sqrt({a})", ca.OP_EXP: "np.exp({a})", ca.OP_LOG: "np.log({a})",
-    ca.OP_SIN: "np.sin({a})", ca.OP_COS: "np.cos({a})", ca.OP_TAN: "np.tan({a})",
-    ca.OP_ASIN: "np.arcsin({a})", ca.OP_ACOS: "np.arccos({a})", ca.OP_ATAN: "np.arctan({a})",
-    ca.OP_SINH: "np.sinh({a})", ca.OP_COSH: "np.cosh({a})", ca.OP_TANH: "np.tanh({a})",
-    ca.OP_FABS: "np.abs({a})", ca.OP_SIGN: "np.sign({a})", ca.OP_FLOOR: "np.floor({a})",
-    ca.OP_CEIL: "np.ceil({a})", ca.OP_NOT: "np.logical_not({a}) * 1.0",
+#: numpy forms of CasADi's scalar operations (each the same IEEE operation as CasADi's C code)
+_UNARY: dict[int, Callable] = {
+    ca.OP_ASSIGN: lambda a: a, ca.OP_NEG: np.negative, ca.OP_SQ: np.square, ca.OP_TWICE: lambda a: a + a,
+    ca.OP_INV: lambda a: 1.0 / a, ca.OP_SQRT: np.sqrt, ca.OP_EXP: np.exp, ca.OP_LOG: np.log,
+    ca.OP_SIN: np.sin, ca.OP_COS: np.cos, ca.OP_TAN: np.tan, ca.OP_ASIN: np.arcsin, ca.OP_ACOS: np.arccos,
+    ca.OP_ATAN: np.arctan, ca.OP_SINH: np.sinh, ca.OP_COSH: np.cosh, ca.OP_TANH: np.tanh, ca.OP_FABS: np.abs,
+    ca.OP_SIGN: np.sign, ca.OP_FLOOR: np.floor, ca.OP_CEIL: np.ceil,
+    ca.OP_NOT: lambda a: np.logical_not(a) * 1.0,
 }
-_BINARY = {
-    ca.OP_ADD: "{a} + {b}", ca.OP_SUB: "{a} - {b}", ca.OP_MUL: "{a} * {b}", ca.OP_DIV: "{a} / {b}",
-    ca.OP_POW: "np.power({a}, {b})", ca.OP_CONSTPOW: "np.power({a}, {b})", ca.OP_ATAN2: "np.arctan2({a}, {b})",
-    ca.OP_FMIN: "np.fmin({a}, {b})", ca.OP_FMAX: "np.fmax({a}, {b})", ca.OP_HYPOT: "np.hypot({a}, {b})",
-    ca.OP_COPYSIGN: "np.copysign({a}, {b})", ca.OP_FMOD: "np.fmod({a}, {b})",
-    ca.OP_LT: "({a} < {b}) * 1.0", ca.OP_LE: "({a} <= {b}) * 1.0", ca.OP_EQ: "({a} == {b}) * 1.0",
-    ca.OP_NE: "({a} != {b}) * 1.0", ca.OP_AND: "np.logical_and({a}, {b}) * 1.0",
-    ca.OP_OR: "np.logical_or({a}, {b}) * 1.0", ca.OP_IF_ELSE_ZERO: "np.where({a} != 0, {b}, 0.0)",
+_BINARY: dict[int, Callable] = {
+    ca.OP_ADD: np.add, ca.OP_SUB: np.subtract, ca.OP_MUL: np.multiply, ca.OP_DIV: np.divide,
+    ca.OP_POW: np.power, ca.OP_CONSTPOW: np.power, ca.OP_ATAN2: np.arctan2, ca.OP_FMIN: np.fmin,
+    ca.OP_FMAX: np.fmax, ca.OP_HYPOT: np.hypot, ca.OP_COPYSIGN: np.copysign, ca.OP_FMOD: np.fmod,
+    ca.OP_LT: lambda a, b: np.less(a, b) * 1.0, ca.OP_LE: lambda a, b: np.less_equal(a, b) * 1.0,
+    ca.OP_EQ: lambda a, b: np.equal(a, b) * 1.0, ca.OP_NE: lambda a, b: np.not_equal(a, b) * 1.0,
+    ca.OP_AND: lambda a, b: np.logical_and(a, b) * 1.0, ca.OP_OR: lambda a, b: np.logical_or(a, b) * 1.0,
+    ca.OP_IF_ELSE_ZERO: lambda a, b: np.where(np.not_equal(a, 0), b, 0.0),
 }
+_INPUT, _OUTPUT, _CONST, _CALL1, _CALL2 = range(5)  # the steps of a program
 
 GRID_MIN = 128  # samples from which a grid is evaluated here rather than by CasADi's map (measured: faster
                 # from about 64 on the robots' torques and tool points, 2-9x from a few hundred)
@@ -54,32 +54,47 @@ def grid_evaluator(f: ca.Function) -> GridFunction | None:
     """
     if not f.is_a("SXFunction") or f.n_in() == 0 or not _dense(f):
         return None
-    lines: list[str] = []
-    constants: dict[str, float] = {}
+    program: list[tuple] = []  # (step, target, what, operands), in CasADi's order over its work slots
     for k in range(f.n_instructions()):
         op, ins, outs = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
         if op == ca.OP_INPUT:
-            lines.append(f"w{outs[0]} = x{ins[0]}[{ins[1]}]")
+            program.append((_INPUT, outs[0], ins[0], ins[1]))
         elif op == ca.OP_OUTPUT:
-            lines.append(f"out{outs[0]}[{outs[1]}] = w{ins[0]}")
+            program.append((_OUTPUT, ins[0], outs[0], outs[1]))
         elif op == ca.OP_CONST:
-            name = f"c{len(constants)}"
-            constants[name] = float(f.instruction_constant(k))
-            lines.append(f"w{outs[0]} = {name}")
+            program.append((_CONST, outs[0], float(f.instruction_constant(k)), None))
         elif op in _UNARY and len(ins) >= 1:
-            lines.append(f"w{outs[0]} = " + _UNARY[op].format(a=f"w{ins[0]}"))
+            program.append((_CALL1, outs[0], _UNARY[op], ins[0]))
         elif op in _BINARY and len(ins) == 2:
-            lines.append(f"w{outs[0]} = " + _BINARY[op].format(a=f"w{ins[0]}", b=f"w{ins[1]}"))
+            program.append((_CALL2, outs[0], _BINARY[op], (ins[0], ins[1])))
         else:
             return None
-    args = ", ".join(f"x{i}" for i in range(f.n_in()))
-    outputs = [f"out{i} = np.zeros(({f.nnz_out(i)}, x0.shape[1]))" for i in range(f.n_out())]
-    # As in CasADi's evaluation, 1/0 is inf and 0/0 nan without a warning.
-    body = "\n        ".join([*outputs, *lines, "return [" + ", ".join(f"out{i}" for i in range(f.n_out())) + "]"])
-    source = f"def evaluate({args}):\n    with np.errstate(all='ignore'):\n        {body}\n"
-    scope: dict = {"np": np, **constants}
-    exec(compile(source, f"<grid evaluator of {f.name()}>", "exec"), scope)  # noqa: S102 - our own generated code
-    return scope["evaluate"]
+    return _Program(program, f.sz_w(), [f.nnz_out(i) for i in range(f.n_out())])
+
+
+class _Program:
+    """An SX Function's instructions as numpy calls, run over N samples at once (:func:`grid_evaluator`)."""
+
+    def __init__(self, steps: list[tuple], slots: int, sizes: list[int]):
+        self.steps, self.slots, self.sizes = steps, slots, sizes
+
+    def __call__(self, *x: np.ndarray) -> list[np.ndarray]:
+        N = x[0].shape[1]
+        w: list = [None] * self.slots
+        out = [np.zeros((m, N)) for m in self.sizes]
+        with np.errstate(all="ignore"):  # as in CasADi's evaluation, 1/0 is inf and 0/0 nan without a warning
+            for step, target, what, operands in self.steps:
+                if step == _CALL2:
+                    w[target] = what(w[operands[0]], w[operands[1]])
+                elif step == _CALL1:
+                    w[target] = what(w[operands])
+                elif step == _INPUT:
+                    w[target] = x[what][operands]
+                elif step == _CONST:
+                    w[target] = what
+                else:
+                    out[what][operands] = w[target]
+        return out
 
 
 def column_form(f: ca.Function) -> bool:
