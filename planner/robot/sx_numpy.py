@@ -109,16 +109,17 @@ def _dense(f: ca.Function) -> bool:
 
 
 class GridEvaluators:
-    """:func:`grid_evaluator` of each Function asked for, by name, built on first use.
+    """:func:`grid_evaluator` of each Function asked for, by name and size, built on first use.
 
-    A pickled holder (a robot sent to a worker) carries none: generated functions do not pickle.
+    A pickled holder (a robot sent to a worker) carries none: the programs hold numpy callables,
+    which do not pickle.
     """
 
     def __init__(self) -> None:
-        self._store: dict[str, GridFunction | None] = {}
+        self._store: dict[tuple, GridFunction | None] = {}
 
     def get(self, f: ca.Function) -> GridFunction | None:
-        key = f.name()
+        key = (f.name(), f.n_instructions(), f.nnz_in(), f.nnz_out())
         if key not in self._store:
             self._store[key] = grid_evaluator(f)
         return self._store[key]
