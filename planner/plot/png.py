@@ -113,7 +113,7 @@ def _quantised(pixels: np.ndarray) -> Image.Image:
         inks = Image.frombuffer("RGBA", (len(ink), 1), ink, "raw", "RGBA", 0, 1).convert("RGB")
         octree = inks.quantize(INK_COLOURS, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
         entries = np.asarray(octree.getpalette(), np.uint8).reshape(-1, 3)
-        used = sorted(i for _, i in octree.getcolors(256) or ())  # the rest are unset (black)
+        used = sorted(cast(int, i) for _, i in octree.getcolors(256) or ())  # the rest are unset (black)
         palette = entries[used].ravel().tolist() + palette
     holder = Image.new("P", (1, 1))
     holder.putpalette(palette)

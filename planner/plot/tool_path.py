@@ -4,12 +4,19 @@ geometry) are drawn once, labelled with every name."""
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import cast
 
 import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Patch
-from matplotlib.ticker import MaxNLocator
+from matplotlib.ticker import AutoLocator, MaxNLocator
+from matplotlib.transforms import Bbox
+from mpl_toolkits.mplot3d.axes3d import Axes3D
 
 from planner.plot.style import new_figure, planner_colour, save
 
@@ -50,8 +57,7 @@ def plot_tool_path(paths: Mapping[str, np.ndarray], path: Path | str, waypoints:
     view = (0, 1) if obstacles else tuple(i for i in range(3) if i != thin)
     lines = _merge_coincident(paths, tol=min(2e-3, 5e-3 * float(np.max(hi - lo))))
 
-    fig = new_figure((13, 6.2))
-    ax = fig.add_subplot(1, 2, 1, projection="3d")
+    fig, ax, side = _figure()
     for label, colour, p in lines:
         ax.plot(p[:, 0], p[:, 1], p[:, 2], color=colour, lw=1.8, label=label)
     if reference is not None:
@@ -75,7 +81,6 @@ def plot_tool_path(paths: Mapping[str, np.ndarray], path: Path | str, waypoints:
         labels.append("pillars")
     ax.set_title("tool path")
 
-    side = fig.add_subplot(1, 2, 2)
     i, k = view
     for _, colour, p in lines:
         side.plot(p[:, i], p[:, k], color=colour, lw=1.8)
@@ -96,11 +101,44 @@ def plot_tool_path(paths: Mapping[str, np.ndarray], path: Path | str, waypoints:
     side.set_ylabel(f"{_AXES[k]} [m]")
     side.set_title({(0, 1): "top view (x-y)", (1, 2): "side view (y-z)", (0, 2): "side view (x-z)"}[(i, k)],
                    y=_TITLE_Y)
-    if title:
-        fig.suptitle(title)
+    fig.suptitle(title)  # "" draws nothing
     if labels:
         fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 8), fontsize=9, frameon=False)
     return save(fig, path, margins=MARGINS)
+
+
+_REUSED: list[tuple[Figure, Axes3D, Axes]] = []  # the figure, its 3-D view and its 2-D view, once built
+
+
+def _figure() -> tuple[Figure, Axes3D, Axes]:
+    """The figure and its two axes, emptied of the previous drawing (built once per process: a new 3-D
+    axes and its ticks cost about a fifth of the figure)."""
+    if not _REUSED:
+        fig = new_figure((13, 6.2))
+        _REUSED.append((fig, cast(Axes3D, fig.add_subplot(1, 2, 1, projection="3d")), fig.add_subplot(1, 2, 2)))
+        return _REUSED[0]
+    fig, ax, side = _REUSED[0]
+    for legend in list(fig.legends):
+        legend.remove()
+    for axes in (ax, side):
+        for artist in [*axes.lines, *axes.collections, *axes.texts, *axes.patches]:
+            artist.remove()
+        axes.dataLim = Bbox.null()
+        axes.ignore_existing_data_limits = True
+        axes.set_autoscale_on(True)
+    for axis in (ax.xaxis, ax.yaxis, ax.zaxis):
+        axis.set_major_locator(AutoLocator())
+    return fig, ax, side
+
+
+def _fresh_canvas() -> None:
+    """In a forked child: the reused figure on a new canvas (a renderer's fonts do not cross a fork; see
+    :func:`planner.plot.joints._fresh_canvases`)."""
+    for fig, _, _ in _REUSED:
+        FigureCanvasAgg(fig)
+
+
+os.register_at_fork(after_in_child=_fresh_canvas)
 
 
 def _merge_coincident(paths: Mapping[str, np.ndarray], tol: float) -> list[tuple[str, str, np.ndarray]]:
