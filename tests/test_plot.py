@@ -190,6 +190,24 @@ def test_tool_path_in_a_plane(tmp_path, drawn):
     np.testing.assert_allclose(np.column_stack(line3.get_data_3d()), m)
 
 
+def test_tool_path_figure_reused_draws_what_a_new_one_draws(tmp_path, monkeypatch):
+    """The tool-path figure kept from drawing the pillars draws the M in the plane pixel for pixel as a figure
+    made for the M alone: nothing of the previous drawing (pillars, waypoints, limits, locators) remains."""
+    from PIL import Image
+
+    import planner.plot.tool_path as tool_path
+
+    s = np.linspace(0.0, 1.0, 200)
+    ref = np.column_stack([0.2 + 0.4 * s, 0.3 * np.sin(np.pi * s), np.full_like(s, 0.3)])
+    m = np.column_stack([np.zeros_like(s), 0.3 + 0.5 * s, 0.45 + 0.25 * np.abs(np.sin(2 * np.pi * s))])
+    plot_tool_path({"toppra": ref}, tmp_path / "pillars.png", waypoints=ref[[0, -1]],
+                   obstacles=[((0.4, 0.0), 0.08)], reference=ref, title="bug2")
+    reused = np.asarray(Image.open(plot_tool_path({"lspb": m}, tmp_path / "reused.png")).convert("RGB"))
+    monkeypatch.setattr(tool_path, "_REUSED", [])  # a figure of its own
+    new = np.asarray(Image.open(plot_tool_path({"lspb": m}, tmp_path / "new.png")).convert("RGB"))
+    assert np.array_equal(reused, new)
+
+
 def _row(planner: str, duration_s: float | None, feasible: bool, baseline: bool, status: str) -> SummaryRow:
     """A planner's summary row of problem ``m_line``, as the comparison figure reads it."""
     return SummaryRow(problem="m_line", planner=planner, duration_s=duration_s, feasible=feasible, baseline=baseline,
