@@ -102,20 +102,25 @@ def _quantised(pixels: np.ndarray) -> Image.Image:
     pixels' :data:`INK_COLOURS` octree colours, each pixel mapped to its nearest entry.
 
     A figure is mostly white: the palette is worked out from the pixels that are not (a tenth of them),
-    which is cheaper and closer to them than an octree of the whole figure (which put white at 254
-    and the other colours 1.1 levels off on average: these are 0.2 off), and Pillow's mapping to a
-    given palette takes each pixel to its nearest entry."""
+    which is cheaper and closer to them than an octree of the whole figure (which put white at 254,
+    and the figure's pixels 1.1 levels off their own on average: these, 0.2), and only those pixels
+    are mapped to it (Pillow's mapping to a given palette: each to its nearest entry)."""
     height, width = pixels.shape[:2]
     words = np.ascontiguousarray(pixels).view(np.uint32).ravel()
-    ink = words[words != _WHITE]
-    palette = [255, 255, 255]
+    inked = words != _WHITE
+    ink = words[inked]
+    palette: list[int] = []
+    index = np.zeros(len(words), np.uint8)
     if len(ink):
         inks = Image.frombuffer("RGBA", (len(ink), 1), ink, "raw", "RGBA", 0, 1).convert("RGB")
         octree = inks.quantize(INK_COLOURS, method=Image.Quantize.FASTOCTREE, dither=Image.Dither.NONE)
         entries = np.asarray(octree.getpalette(), np.uint8).reshape(-1, 3)
         used = sorted(cast(int, i) for _, i in octree.getcolors(256) or ())  # the rest are unset (black)
-        palette = entries[used].ravel().tolist() + palette
-    holder = Image.new("P", (1, 1))
-    holder.putpalette(palette)
-    rgb = Image.frombuffer("RGBA", (width, height), pixels, "raw", "RGBA", 0, 1).convert("RGB")
-    return rgb.quantize(palette=holder, dither=Image.Dither.NONE)
+        palette = entries[used].ravel().tolist()
+        holder = Image.new("P", (1, 1))
+        holder.putpalette(palette + [255, 255, 255])
+        index[:] = len(used)  # white
+        index[inked] = np.asarray(inks.quantize(palette=holder, dither=Image.Dither.NONE)).ravel()
+    image = Image.frombuffer("P", (width, height), index, "raw", "P", 0, 1)
+    image.putpalette(palette + [255, 255, 255])
+    return image
