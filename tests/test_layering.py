@@ -22,7 +22,7 @@ LAYERS: list[tuple[str, tuple[str, ...]]] = [
     # Bug2 sits with the paths; its online executor runs a timing controller and sits with the planners.
     ("paths", ("planner.paths", "planner.bug2")),
     ("timing", ("planner.timing", "planner.bug2.online")),
-    ("verify", ("planner.verify", "planner.verify_task", "planner.checks")),
+    ("verify", ("planner.verify", "planner.verify_task", "planner.verify_report", "planner.checks")),
     ("plot", ("planner.plot",)),
     # The task kinds: schemas, checks, builders and analyses (the workspaces draw their figures).
     ("tasks", ("planner.tasks", "planner.tasks_parallel", "planner.tasks_workspace")),
@@ -102,7 +102,7 @@ def test_no_import_from_a_layer_above(path):
     assert not upward
 
 
-VERIFIER = ("planner.verify", "planner.verify_task", "planner.checks")
+VERIFIER = ("planner.verify", "planner.verify_task", "planner.verify_report", "planner.checks")
 
 
 def _under(module: str, prefixes: tuple[str, ...]) -> bool:
