@@ -60,7 +60,8 @@ class PPoly:
         k = self.c.shape[0]
         flat = t.ravel()
         i = np.searchsorted(self.x, flat, side="right") - 1
-        np.clip(i, 0, len(self.x) - 2, out=i)
+        np.maximum(i, 0, out=i)  # np.clip's bound checks on integer arrays cost more than the search
+        np.minimum(i, len(self.x) - 2, out=i)
         dt = (flat - self.x[i]).reshape((-1,) + (1,) * (self.c.ndim - 2))
         ci = self._table(0)[i]  # (N, k, ...)
         out = []
@@ -72,7 +73,7 @@ class PPoly:
             y = ci[:, 0] * scale[0]
             for j in range(1, k - nu):
                 y *= dt
-                y += ci[:, j] * scale[j]
+                y += ci[:, j] * scale[j] if scale[j] != 1.0 else ci[:, j]  # c * 1.0 == c: the same sums
             out.append(y.reshape(shape))
         return out
 

@@ -274,6 +274,12 @@ def test_csc_matrices_match_scipy():
     stacked = b.vstack(a)
     assert np.array_equal(stacked.scipy().toarray(), np.vstack([ref, ref]))
     assert np.array_equal(stacked.indptr, sp.vstack([b.scipy(), a.scipy()], format="csc").indptr)
+    wide = 40_000  # beyond 16-bit column numbers: the other sort key
+    cols_w = cols * (wide // n)
+    ref_w = sp.csr_matrix((vals.ravel(), cols_w.ravel(), np.arange(0, 4 * m + 1, 4)), shape=(m, wide)).tocsc()
+    w = Csc.from_rows(cols_w, vals, wide)
+    assert np.array_equal(w.indptr, ref_w.indptr) and np.array_equal(w.indices, ref_w.indices)
+    assert np.array_equal(w.data, ref_w.data)
 
 
 def test_project_is_the_orthogonal_projection_onto_the_equalities(arm, motions):
