@@ -63,17 +63,17 @@ class PPoly:
         np.maximum(i, 0, out=i)  # np.clip's bound checks on integer arrays cost more than the search
         np.minimum(i, len(self.x) - 2, out=i)
         dt = (flat - self.x[i]).reshape((-1,) + (1,) * (self.c.ndim - 2))
-        ci = self._table(0)[i]  # (N, k, ...)
+        ci = [cj[i] for cj in self.c]  # each power's coefficients, gathered contiguous: (N, ...) each
         out = []
         for nu in range(n):
             if nu >= k:
                 out.append(np.zeros(shape))
                 continue
             scale = [float(factorial(p) // factorial(p - nu)) for p in range(k - 1, nu - 1, -1)]
-            y = ci[:, 0] * scale[0]
+            y = ci[0] * scale[0]
             for j in range(1, k - nu):
                 y *= dt
-                y += ci[:, j] * scale[j] if scale[j] != 1.0 else ci[:, j]  # c * 1.0 == c: the same sums
+                y += ci[j] * scale[j] if scale[j] != 1.0 else ci[j]  # c * 1.0 == c: the same sums
             out.append(y.reshape(shape))
         return out
 
