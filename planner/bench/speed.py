@@ -86,8 +86,8 @@ def startup_rows(repeats: int, whole_suite: bool) -> list[Row]:
                             ratio(walls[False], planners), "the planners' own time"))
             rows.append(Row("speed", f"planner solve {label}", "planner solve", "wall_s", walls[True],
                             ratio(walls[True], walls[False]), "--no-plots"))
-            rows.append(Row("speed", f"planner solve {label} --no-plots", "planner solve, CPU time", "cpu_s", cpus[False],
-                            ratio(cpus[False], planners), "the planners' own time"))
+            rows.append(Row("speed", f"planner solve {label} --no-plots", "planner solve, CPU time", "cpu_s",
+                            cpus[False], ratio(cpus[False], planners), "the planners' own time"))
             # No CPU row with figures: the figure server's processes end unreaped at exit, uncounted.
     return rows
 
