@@ -63,7 +63,8 @@ class TickLabels(Artist):
         """The labels drawn, in tick order."""
         return [s for _, s in self._ticks]
 
-    def draw(self, renderer) -> None:
+    def draw(self, renderer: RendererAgg) -> None:
+        """Lay each label's kept image at its tick (``renderer`` is a figure's Agg renderer)."""
         if not self.get_visible() or not self._ticks:
             return
         template = self.axis.get_major_ticks(1)[0].label1  # its visibility is the axis' (tick_params), not ours
