@@ -13,10 +13,12 @@ from __future__ import annotations
 
 import math
 from functools import lru_cache
+from typing import cast
 
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axis import Axis, XAxis
+from matplotlib.backend_bases import RendererBase
 from matplotlib.backends.backend_agg import RendererAgg
 from matplotlib.colors import to_rgba
 from matplotlib.figure import Figure
@@ -63,7 +65,7 @@ class TickLabels(Artist):
         """The labels drawn, in tick order."""
         return [s for _, s in self._ticks]
 
-    def draw(self, renderer: RendererAgg) -> None:
+    def draw(self, renderer: RendererBase) -> None:
         """Lay each label's kept image at its tick (``renderer`` is a figure's Agg renderer)."""
         if not self.get_visible() or not self._ticks:
             return
@@ -72,13 +74,14 @@ class TickLabels(Artist):
                  template.get_verticalalignment(), float(template.get_rotation()))
         along_x = isinstance(self.axis, XAxis)
         anchors = template.get_transform().transform([(v, 0.0) if along_x else (0.0, v) for v, _ in self._ticks])
+        dpi = cast(float, renderer.points_to_pixels(72.0))  # [dots per inch] the renderer's
         gc = renderer.new_gc()
         for (x, y), (_, text) in zip(anchors, self._ticks):
             if not (math.isfinite(x) and math.isfinite(y)):
                 continue
             col, row = math.floor(x), math.floor(y)
             phase_x, phase_y = round((x - col) * PHASES), round((y - row) * PHASES)
-            image, left, bottom = _label_image(text, *style, phase_x, phase_y, renderer.dpi)
+            image, left, bottom = _label_image(text, *style, phase_x, phase_y, dpi)
             if image.size:
                 renderer.draw_image(gc, col + left, row + bottom, image)
         gc.restore()
