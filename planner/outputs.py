@@ -161,7 +161,7 @@ def trajectory_csv(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray
     n = q.shape[1]
     header = ",".join(["t"] + [f"{p}{j + 1}" for p in ("q", "qd", "qdd", "tau") for j in range(n)])
     data = np.column_stack([t, q, qd, qdd, tau]) + 0.0  # + 0.0: no "-0" in the file
-    if not np.isfinite(data).all():
+    if not len(data) or not np.isfinite(data).all():
         # Positions at full precision: the verifier differentiates them (at 9 digits, rounding alone moves
         # a 1 kHz second difference by ~1e-3 of a 7 rad/s^2 limit).
         row = ",".join(["%.9g"] + ["%.17g"] * n + ["%.9g"] * (3 * n)) + "\n"

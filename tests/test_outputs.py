@@ -62,13 +62,16 @@ def test_round_significant_is_the_printf_rounding():
 
 
 def test_non_finite_samples_still_write():
-    """A sample holding nan or inf (which orjson cannot write) is written by the format operation."""
+    """A sample holding nan or inf (which orjson cannot write), or no sample at all, is written by the format
+    operation."""
     t, q, qd, qdd, tau = _samples(np.random.default_rng(2))
     tau[5, 1], qd[7, 0] = np.nan, np.inf
     text = trajectory_csv(t, q, qd, qdd, tau)
     assert text == _savetxt(t, q, qd, qdd, tau)
     back = np.loadtxt(io.StringIO(text), delimiter=",", skiprows=1)
     assert np.isnan(back[5, 17]) and np.isinf(back[7, 6])
+    empty = trajectory_csv(t[:0], q[:0], qd[:0], qdd[:0], tau[:0])
+    assert empty == _savetxt(t[:0], q[:0], qd[:0], qdd[:0], tau[:0]) == empty.partition("\n")[0] + "\n"
 
 
 def test_gzip_round_trip_and_reproducible(tmp_path):
