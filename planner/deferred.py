@@ -1,9 +1,10 @@
 """Imports kept off the start-up path.
 
-TOPPRA imports ``matplotlib.pyplot`` (for its debugging plots) and ``scipy.interpolate`` (for
-spline paths we do not use) at module level; together they cost more than the rest of a short
-solve. :func:`deferred` lets such a package import while those modules stand in as stubs: a name
-taken from a stub resolves to the real object, importing the real module, on first use.
+TOPPRA imports ``matplotlib.pyplot`` (for its debugging plots), ``scipy.interpolate`` (for
+spline paths) and ``scipy.sparse`` (for its ECOS wrapper), none of which we use, at module level;
+together they cost more than the rest of a short solve. :func:`deferred` lets such a package
+import while those modules stand in as stubs: a name taken from a stub resolves to the real
+object, importing the real module, on first use.
 """
 
 from __future__ import annotations

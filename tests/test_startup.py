@@ -26,12 +26,21 @@ def test_solve_path_loads_no_plotting_or_cluster(code):
     assert _loaded(code, HEAVY + ("scipy.interpolate",)) == []
 
 
+def test_toppra_loads_no_scipy_sparse():
+    """Importing toppra (through planner) leaves scipy.sparse, which only its ECOS wrapper uses, unloaded."""
+    assert _loaded("import planner.timing.toppra_lib", ("scipy.sparse", "scipy.interpolate", "matplotlib")) == []
+
+
 def test_toppra_debug_names_resolve_after_import():
-    """The stand-ins toppra imported for matplotlib.pyplot and scipy.interpolate reach the real modules later."""
+    """The stand-ins toppra imported for matplotlib.pyplot, scipy.interpolate and scipy.sparse reach the real
+    modules later."""
     code = ("import planner.timing.toppra_lib\n"
             "import numpy as np\n"
             "import toppra.interpolator as ti\n"
             "import toppra.algorithm.algorithm as ta\n"
+            "import toppra.solverwrapper.ecos_solverwrapper as te\n"
+            "import scipy.sparse\n"
+            "assert te.scipy.sparse.lil_matrix is scipy.sparse.lil_matrix\n"
             "from scipy.interpolate import PPoly\n"
             "import matplotlib\nmatplotlib.use('Agg')\nimport matplotlib.pyplot as plt\n"
             "assert ta.plt.figure is plt.figure\n"

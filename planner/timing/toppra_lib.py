@@ -24,7 +24,9 @@ if TYPE_CHECKING:
     from planner.paths.base import GeometricPath
     from planner.robot.serial import SerialRobot
 
-with deferred("matplotlib", "matplotlib.pyplot", "scipy.interpolate"):  # toppra: its own plots, splines
+# toppra's module-level imports we do not use: its debugging plots, spline paths and ECOS wrapper (scipy.sparse,
+# with scipy's array-API layer: 0.2-0.3 s)
+with deferred("matplotlib", "matplotlib.pyplot", "scipy.interpolate", "scipy.sparse"):
     import toppra
     import toppra.algorithm as algo
     import toppra.constraint as constraint
