@@ -269,6 +269,25 @@ def test_overview(tmp_path, drawn):
     assert ax.get_ylim() == pytest.approx((0.0, 6.3 * 1.12))
 
 
+def test_task_space_panels_limits_and_legend(tmp_path, drawn):
+    """Three panels (speed, acceleration, tilt) with one curve per planner; a limit set on a lower panel only
+    is still drawn dashed there and named in the legend."""
+    from planner.limits import TaskLimits
+    from planner.plot.task_space import plot_task_space
+
+    t = np.arange(0.0, 2.0 + 1e-9, 1e-3)
+    curves = {name: (t, k * np.sin(np.pi * t / 2), k * np.abs(np.cos(np.pi * t / 2)), 8.0 * k * t / 2)
+              for name, k in (("toppra", 1.0), ("lspb", 0.5))}
+    limits = TaskLimits(liquid_tilt=np.radians(10.0))
+    assert _is_png(plot_task_space(curves, limits, tmp_path / "task_space.png", title="pint"))
+    speed, accel, tilt = drawn[0].axes
+    assert _hlines(speed) == [] and _hlines(accel) == [] and _hlines(tilt) == pytest.approx([10.0])
+    assert [t.get_text() for t in speed.get_legend().get_texts()] == ["toppra", "lspb", "limit"]
+    assert tilt.get_xlim() == (0.0, 2.0)
+    assert max(np.max(ln.get_ydata()) for ln in tilt.get_lines() if ln.get_label() == "toppra") == \
+        pytest.approx(8.0)
+
+
 def test_nan_entries_are_skipped(tmp_path, drawn):
     """A NaN tool sample, a NaN duration and a NaN speed-up are left out rather than drawn or warned about."""
     s = np.linspace(0.0, 1.0, 50)

@@ -6,6 +6,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
+from matplotlib.lines import Line2D
 
 from planner.limits import TaskLimits
 from planner.plot.envelope import axes_columns, envelope
@@ -45,7 +46,11 @@ def plot_task_space(curves: Mapping[str, tuple[np.ndarray, np.ndarray, np.ndarra
         if lim is not None:
             ax.axhline(lim, color="0.3", ls="--", lw=0.9, label="limit")
         ax.set_ylim(bottom=0.0)
-    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9, frameon=False)
+    handles, labels = axes[0].get_legend_handles_labels()
+    if "limit" not in labels and any(lim is not None for _, lim in panels):  # a limit on a lower panel only
+        handles.append(Line2D([], [], color="0.3", ls="--", lw=0.9))
+        labels.append("limit")
+    axes[0].legend(handles, labels, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=9, frameon=False)
     axes[-1].set_xlabel("t [s]")
     if t_end > 0:
         axes[-1].set_xlim(0.0, t_end)
