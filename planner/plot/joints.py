@@ -15,7 +15,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.ticker import AutoLocator
@@ -36,6 +35,7 @@ from planner.plot.joint_panels import (
 )
 from planner.plot.png import Stamp, save_png
 from planner.plot.style import new_figure
+from planner.plot.textcache import caching_canvas
 
 YLABEL_X = -0.065  # [axes fraction] left of the widest tick labels ("−1000")
 XLABEL_Y = -0.161  # [axes fraction] below the bottom panel's tick labels (where matplotlib would put it)
@@ -182,7 +182,7 @@ def _fresh_canvases() -> None:
     reason); drawing with them fails ("invalid outline"). The axes, ticks and legend stay: rebuilding
     them would cost more than the drawing."""
     for reused in _FIGURES.values():
-        FigureCanvasAgg(reused.fig)
+        caching_canvas(reused.fig)
 
 
 os.register_at_fork(after_in_child=_fresh_canvases)

@@ -9,10 +9,9 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from planner.plot.png import save_png
+from planner.plot.style import new_figure
 from planner.robot.parallel import Parallel3RRR
 from planner.robot.parallel_workspace import ParallelWorkspace
 
@@ -49,8 +48,7 @@ def plot_configuration(robot: Parallel3RRR, x: float, y: float, a: float, path: 
         UnreachableError: the pose is outside the workspace (from :meth:`Parallel3RRR.ik_modes`).
     """
     available: dict[tuple[int, ...], np.ndarray] = dict(robot.ik_modes(x, y, a))
-    fig = Figure(figsize=(5.2 * len(modes), 5.4), dpi=110)
-    FigureCanvasAgg(fig)
+    fig = new_figure((5.2 * len(modes), 5.4))
     for k, signs in enumerate(modes):
         ax = fig.add_subplot(1, len(modes), k + 1)
         _base(ax, robot)
@@ -99,8 +97,7 @@ def plot_workspace(robot: Parallel3RRR, ws: ParallelWorkspace, path: Path, color
     Returns:
         The written path.
     """
-    fig = Figure(figsize=(6.8, 5.8), dpi=110)
-    FigureCanvasAgg(fig)
+    fig = new_figure((6.8, 5.8))
     ax = fig.add_subplot(1, 1, 1)
     _base(ax, robot)
     size = float(np.clip(40.0 * (25.0 / ws.grid) ** 2, 0.2, 40.0))

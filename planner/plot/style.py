@@ -6,12 +6,12 @@ import zlib
 from pathlib import Path
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from numpy.typing import ArrayLike
 
 from planner.plot import DPI
 from planner.plot.png import save_png
+from planner.plot.textcache import caching_canvas
 
 BASELINE_GREY = "#9a9a9a"
 _PLANNER_COLOURS = {
@@ -27,9 +27,10 @@ def planner_colour(name: str) -> str:
 
 
 def new_figure(figsize: tuple[float, float]) -> Figure:
-    """A figure of ``figsize`` [in] at :data:`DPI` on its own Agg canvas (no pyplot, no global state)."""
+    """A figure of ``figsize`` [in] at :data:`DPI` on its own Agg canvas (no pyplot, no global state), one that
+    keeps the pixels of the texts it draws (:mod:`planner.plot.textcache`)."""
     fig = Figure(figsize=figsize, dpi=DPI)
-    FigureCanvasAgg(fig)
+    caching_canvas(fig)
     return fig
 
 

@@ -11,7 +11,6 @@ from typing import cast
 
 import numpy as np
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Patch
 from matplotlib.ticker import AutoLocator, MaxNLocator
@@ -19,6 +18,7 @@ from matplotlib.transforms import Bbox
 from mpl_toolkits.mplot3d.axes3d import Axes3D
 
 from planner.plot.style import new_figure, planner_colour, save
+from planner.plot.textcache import caching_canvas
 
 _AXES = "xyz"
 # What tight_layout(rect=(0, 0.06, 1, 1)) gives for every path shape (the 3-D view fills its box), fixed:
@@ -135,7 +135,7 @@ def _fresh_canvas() -> None:
     """In a forked child: the reused figure on a new canvas (a renderer's fonts do not cross a fork; see
     :func:`planner.plot.joints._fresh_canvases`)."""
     for fig, _, _ in _REUSED:
-        FigureCanvasAgg(fig)
+        caching_canvas(fig)
 
 
 os.register_at_fork(after_in_child=_fresh_canvas)

@@ -7,10 +7,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.backends.backend_agg import FigureCanvasAgg
-from matplotlib.figure import Figure
 
 from planner.plot.png import save_png
+from planner.plot.style import new_figure
 
 if TYPE_CHECKING:
     from planner.robot.workspace import Workspace
@@ -34,8 +33,7 @@ def plot_workspace(ws: Workspace, path: Path, max_points: int = 20000, seed: int
     ext = ws.extent
     sh = np.array(ext.shoulder)
 
-    fig = Figure(figsize=(11, 5), dpi=110)
-    FigureCanvasAgg(fig)
+    fig = new_figure((11, 5))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
     ax.scatter(pts[:, 0], pts[:, 1], pts[:, 2], c=pts[:, 2], cmap="viridis", s=2, alpha=0.5, linewidths=0)
     ax.scatter(*sh, color="red", s=20, label="shoulder")
