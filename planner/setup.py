@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from planner.limits import Limits, TaskLimits
+from planner.paths.motion import Motion
 from planner.robot.chain import Payload
 from planner.robot.interface import SerialArm
 from planner.robot.serial import payload_of
@@ -76,8 +77,15 @@ def build_setup(problem: Problem, robot: Any = None) -> Setup:
 
 
 def with_input(setup: Setup) -> Setup:
-    """``setup`` with the task's motion or analysis input built (raises as :func:`build_setup`)."""
-    return replace(setup, input=kind_of(setup.task).build(setup))
+    """``setup`` with the task's motion or analysis input built (raises as :func:`build_setup`).
+
+    A motion that does not route around the problem's pillars itself (every task but Bug2's) still
+    carries them, with no clearance margin: the verifier judges every trajectory's clearance to them.
+    """
+    built = kind_of(setup.task).build(setup)
+    if isinstance(built, Motion) and setup.obstacles and not built.obstacles:
+        built = replace(built, obstacles=tuple(setup.obstacles))
+    return replace(setup, input=built)
 
 
 __all__ = ["Setup", "build_setup", "base_setup", "with_input", "limits_for", "task_limits_for", "payload_for",

@@ -75,3 +75,33 @@ def test_planner_verify_reads_the_setup(tmp_path, write_problem, monkeypatch):
     out = io.StringIO()
     assert run_verify(tmp_path / "out" / "p" / "toppra.csv", path, out=out, err=io.StringIO()) == 0
     assert len(limits) == 1 and out.getvalue().rstrip().endswith("feasible")
+
+
+LINE_THROUGH_A_PILLAR = """\
+name: line_pillar
+robot: lynxmotion
+task:
+  kind: line
+  waypoints: [[0.0, 0.3, 0.45], [0.0, 0.8, 0.45]]
+  tool_pitch: 0.0
+  stop_at_waypoints: true
+obstacles:
+  - cylinder: {center: [CENTRE_X, 0.55], radius: 0.05}
+planners: [toppra, lspb]
+"""
+
+
+@pytest.mark.parametrize("centre_x, hit", [(0.0, True), (0.3, False)])
+def test_pillars_of_a_line_task_are_judged(tmp_path, centre_x, hit):
+    """A line task's pillars reach the verifier: a line through a pillar's axis (the tool passes its centre:
+    clearance -r) violates for every planner; a pillar 0.3 m beside the line's middle (clearance 0.3 - r)
+    is judged and passes."""
+    path = tmp_path / "line_pillar.yaml"
+    path.write_text(LINE_THROUGH_A_PILLAR.replace("CENTRE_X", str(centre_x)))
+    result = solve(load_problem(path))
+    for name in ("toppra", "lspb"):
+        report = result.outcomes[name].report
+        kinds = {v.kind for v in report.violations}
+        assert ("clearance_tool" in kinds) is hit
+        assert report.min_clearance_tool_m == pytest.approx(-0.05 if hit else 0.25, abs=2e-4)
+    assert (result.status.value == "infeasible") is hit
