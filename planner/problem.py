@@ -37,6 +37,14 @@ def _known_planner(name: str) -> str:
 PlannerName = Annotated[str, AfterValidator(_known_planner)]
 
 
+def _folder_name(name: str) -> str:
+    """A problem's name names its output folder: one plain folder name (no separator, not . or ..)."""
+    if name in (".", "..") or any(c in name for c in "/\\\0") or name != name.strip():
+        raise ValueError(f"must be a plain folder name (the problem's output folder), got {name!r}; "
+                         "use letters, digits, '-' and '_'")
+    return name
+
+
 def _some_planner(x: Any) -> Any:
     """An empty planner list is a mistake, not a request for every planner."""
     if isinstance(x, list) and not x:
@@ -125,7 +133,7 @@ class Options(Frozen):
 class Problem(Frozen):
     """A validated problem file."""
 
-    name: str = ""
+    name: Annotated[str, AfterValidator(_folder_name)] = ""  # default the file's stem
     robot: str = "lynxmotion"
     task: Task
     limits: LimitsSpec = LimitsSpec()

@@ -58,6 +58,9 @@ CASES = [
      f"unknown planner, got 'warp'; available: {', '.join(PLANNERS)}"),
     ("unknown expected status", "{status: feasible}", "{status: great}", 12, "expected.status", None),
     ("negative payload", "planners:", "payload: -1\nplanners:", 11, "payload", "must be >= 0, got -1"),
+    ("name with a path", "name: p", "name: ../elsewhere", 1, "name", "must be a plain folder name (the problem's "
+     "output folder), got '../elsewhere'; use letters, digits, '-' and '_'"),
+    ("name with a folder", "name: p", "name: sub/dir", 1, "name", None),
     ("unknown key in a list item", "planners:", "obstacles:\n  - cylinder: {center: [0, 0], radius: 0.1, height: 1}\n"
      "planners:", 12, "obstacles[0].cylinder.height", "unknown field; allowed: center, radius"),
     ("tool pitch on a position-only robot", "robot: lynxmotion\ntask:\n  kind: free",
