@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import math
 import os
+import signal
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -341,11 +342,14 @@ def console() -> None:
     pool's workers are gone; unloading the back ends (CasADi, toppra, URDF parsing) would take
     another second or more. Only the standard streams are left to flush.
     """
-    code = main()
     try:
+        code = main()
         sys.stdout.flush()
+    except BrokenPipeError:  # the reader left (planner report out | head): stop quietly, as a shell tool does
+        code = 128 + int(getattr(signal, "SIGPIPE", 13))
+    try:
         sys.stderr.flush()
-    except (OSError, ValueError):  # a closed pipe (planner ... | head): nothing more to say
+    except (OSError, ValueError):  # a closed pipe
         pass
     os._exit(code)
 

@@ -208,6 +208,21 @@ def test_console_script_exit_code_and_stderr(tmp_path, write_problem, bad_proble
     assert (tmp_path / "out" / "good" / "result.json").exists()
 
 
+def test_console_script_stops_quietly_when_its_reader_leaves(tmp_path, write_problem):
+    """``planner validate DIR | head -1``: once the pipe's reader has gone, the script stops with 128 + SIGPIPE
+    (as a shell tool killed by it), without a traceback."""
+    script = Path(sys.executable).with_name("planner")
+    for name in ("a", "b", "c"):
+        write_problem(tmp_path / "in", name)
+    proc = subprocess.Popen([str(script), "validate", str(tmp_path / "in")], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, cwd=tmp_path)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()  # the reader leaves before the first line
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == 141, err
+    assert "Traceback" not in err and "BrokenPipeError" not in err
+
+
 def test_resume_skips_complete_problems_and_resolves_changed_ones(tmp_path, write_problem, capsys):
     """--resume skips complete problems (result.json untouched) and re-solves a problem whose file changed."""
     src, out = tmp_path / "in", tmp_path / "out"
