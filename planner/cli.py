@@ -81,7 +81,8 @@ def _parser() -> argparse.ArgumentParser:
     a = sub.add_parser("animate", help="an animation of the arm following a solved trajectory (GIF or MP4, + PNG)")
     a.add_argument("dir", metavar="DIR", help="a problem folder written by solve, e.g. out/m_line")
     a.add_argument("--planner", help="which trajectory (default: the fastest feasible)")
-    a.add_argument("--format", choices=("gif", "mp4"), default="gif", help="gif (default) or mp4 (needs ffmpeg)")
+    a.add_argument("--format", choices=("gif", "mp4"), default=None,
+                   help="gif or mp4 (needs ffmpeg); default the --out file's suffix, else gif")
     a.add_argument("--fps", type=_count(1), default=20, help="frames per second, in real time (default 20)")
     a.add_argument("--out", help="the animation's path (default: DIR/animation_<planner>.<format>)")
 

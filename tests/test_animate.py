@@ -71,3 +71,23 @@ def test_animate_a_named_planner_and_a_missing_one(tmp_path, write_problem, caps
     err = capsys.readouterr().err
     assert "no trajectory of planner 'warp'; available: cubic, toppra" in err
     assert main(["animate", str(tmp_path / "nowhere")]) == 2
+
+
+def test_animation_format_from_the_file_name(tmp_path):
+    """Without --format the --out file's suffix names the format; a suffix the format cannot write is a usage
+    error before any frame is drawn."""
+    from planner.errors import PlannerError
+    from planner.plot.animate import animation_format
+
+    assert animation_format(None) == "gif" and animation_format(tmp_path / "a.gif") == "gif"
+    assert animation_format(tmp_path / "a.MP4") == "mp4" and animation_format(tmp_path / "a.webp") == "gif"
+    assert animation_format(tmp_path / "a.mp4", "mp4") == "mp4"
+    with pytest.raises(PlannerError, match=r"cannot write a gif animation as 'a.mp4': name it '.gif', or give "
+                                           r"--format mp4"):
+        animation_format(tmp_path / "a.mp4", "gif")
+    with pytest.raises(PlannerError, match="cannot write a mp4 animation as 'a.gif'"):
+        animation_format(tmp_path / "a.gif", "mp4")
+    with pytest.raises(PlannerError, match="cannot write a gif animation as 'a.mov'"):
+        animation_format(tmp_path / "a.mov")
+    with pytest.raises(PlannerError, match="unknown animation format 'avi'"):
+        animation_format(None, "avi")

@@ -28,8 +28,31 @@ ARM = "#3a3a3a"
 PILLAR = "#c0504d"
 
 
+def animation_format(out: Path | str | None, fmt: str | None = None) -> str:
+    """The format an animation is written in: ``fmt``, else the one ``out``'s suffix names (``.mp4``: mp4,
+    else gif).
+
+    Raises:
+        PlannerError: ``fmt`` is unknown, or ``out``'s suffix is not one the format can write (checked before
+            any frame is drawn).
+    """
+    suffix = "" if out is None else Path(out).suffix.lower()
+    if fmt is None:
+        fmt = "mp4" if suffix == ".mp4" else "gif"
+    if fmt not in ("gif", "mp4"):
+        raise PlannerError(f"unknown animation format {fmt!r}; available: gif, mp4")
+    if out is not None:
+        from PIL import Image
+
+        pillow = {ext for ext, name in Image.registered_extensions().items() if name in Image.SAVE_ALL}
+        if fmt == "mp4" and suffix != ".mp4" or fmt == "gif" and suffix not in pillow:
+            raise PlannerError(f"cannot write a {fmt} animation as {Path(out).name!r}: name it "
+                               f"'.{fmt}'{', or give --format mp4' if suffix == '.mp4' else ''}")
+    return fmt
+
+
 def animate_folder(folder: Path, planner: str | None = None, out: Path | None = None, fps: int = FPS,
-                   fmt: str = "gif") -> tuple[Path, Path]:
+                   fmt: str | None = None) -> tuple[Path, Path]:
     """Animate the arm of a solved problem folder.
 
     Args:
@@ -38,7 +61,8 @@ def animate_folder(folder: Path, planner: str | None = None, out: Path | None = 
         out: The animation's path; default ``folder/animation_<planner>.<fmt>``. The frame is written
             beside it as ``.png``.
         fps: Frames per second of trajectory time (real time).
-        fmt: ``gif`` (Pillow, always available with matplotlib) or ``mp4`` (needs ffmpeg).
+        fmt: ``gif`` (Pillow, always available with matplotlib) or ``mp4`` (needs ffmpeg); default the one
+            ``out``'s suffix names (:func:`animation_format`), else gif.
 
     Returns:
         The animation's path and the PNG frame's.
@@ -56,8 +80,7 @@ def animate_folder(folder: Path, planner: str | None = None, out: Path | None = 
     robot = load_robot(_robot_source(problem, folder))
     if not hasattr(robot, "chain_points"):
         raise PlannerError(f"robot {robot.name!r} is not a serial arm: animate draws serial arms")
-    if fmt not in ("gif", "mp4"):
-        raise PlannerError(f"unknown animation format {fmt!r}; available: gif, mp4")
+    fmt = animation_format(out, fmt)
     if fmt == "mp4" and not writers.is_available("ffmpeg"):
         raise PlannerError("mp4 needs ffmpeg on the PATH; use --format gif (Pillow) instead")
     out = Path(out) if out is not None else folder / f"animation_{name}.{fmt}"
@@ -181,4 +204,4 @@ def _pillars(ax, problem: dict, zlim: tuple[float, float]) -> None:
         ax.plot_surface(X, Y, z[:, None].repeat(len(a), 1), color=PILLAR, alpha=0.35, linewidth=0)
 
 
-__all__ = ["animate_folder"]
+__all__ = ["animate_folder", "animation_format"]
