@@ -183,13 +183,17 @@ def _solve(problem: Problem, setup: Setup, planners: list[str] | None, dt: float
                                         planner.baseline, res.extras)
     n_seg = len(motion.joint_waypoints) - 1
     baseline_s = problem.baseline.segment_time * n_seg
+    tried = [o for o in outcomes.values() if o.status != Status.NOT_APPLICABLE]
     if any(o.feasible for o in outcomes.values()):
         status, message = Status.FEASIBLE, "; ".join(motion.notes)
+    elif not tried:  # say so, rather than "infeasible" with nothing to say
+        status = Status.NOT_APPLICABLE
+        message = f"no planner asked for applies to this {kind.name} task: " + \
+            "; ".join(f"{o.planner}: {o.message}" for o in outcomes.values())
     else:
         from planner.report import common_message
 
         status = Status.INFEASIBLE
-        tried = [o for o in outcomes.values() if o.status != Status.NOT_APPLICABLE]
         shared = common_message([_why(o) for o in tried])
         message = f"every planner: {shared}" if shared else "; ".join(f"{o.planner}: {_why(o)}" for o in tried)
     extras = {"notes": list(motion.notes), "key_configurations": motion.key_configurations}

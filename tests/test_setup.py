@@ -105,3 +105,15 @@ def test_pillars_of_a_line_task_are_judged(tmp_path, centre_x, hit):
         assert ("clearance_tool" in kinds) is hit
         assert report.min_clearance_tool_m == pytest.approx(-0.05 if hit else 0.25, abs=2e-4)
     assert (result.status.value == "infeasible") is hit
+
+
+def test_no_planner_that_applies_is_said_so(tmp_path, write_problem, free_problem_text):
+    """Asked only for planners that do not apply, a problem is ``not_applicable`` with each planner's reason,
+    not ``infeasible`` with an empty message."""
+    path = tmp_path / "p.yaml"
+    path.write_text(free_problem_text("p").replace("[cubic, toppra]", "[ruckig_online]"))
+    result = solve(load_problem(path))
+    assert result.status.value == "not_applicable"
+    assert result.message == "no planner asked for applies to this free task: ruckig_online: does not apply to " \
+                             "this task"
+    assert result.met_expected(load_problem(path).expected)[0] is False
