@@ -152,7 +152,7 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
     t0 = time.perf_counter()
     batch = BatchResult()
     files = problem_paths(paths)
-    todo, names = _todo(files, out, planners, resume, batch, progress)
+    todo, names = _todo(files, out, planners, resume, batch, progress, plots)
     args = (None if out is None else str(out), planners, timeout, plots, compress)
     own = executor is None
     close = lambda: None  # noqa: E731
@@ -192,9 +192,10 @@ def run_batch(paths: Iterable[str | Path], out: str | Path | None = "results", p
 
 
 def _todo(files: list[Path], out, planners: list[str] | None, resume: bool, batch: BatchResult,
-          progress) -> tuple[list[str], dict[str, str]]:
+          progress, plots: bool = False) -> tuple[list[str], dict[str, str]]:
     """The problem files to solve: each valid (the invalid and duplicate names reported into ``batch``), and
-    with ``resume`` not complete and current under ``out`` (those collected from their folders); and the
+    with ``resume`` not complete and current under ``out`` (with ``plots``, figures drawn; those complete are
+    collected from their folders); and the
     problem name of each file."""
     from planner.outputs import completed_rows
 
@@ -213,7 +214,7 @@ def _todo(files: list[Path], out, planners: list[str] | None, resume: bool, batc
                 progress(str(f), {"status": "invalid file", "message": str(e)})
             continue
         if resume and out is not None:
-            rows = completed_rows(Path(out) / problem.name, f, planners)
+            rows = completed_rows(Path(out) / problem.name, f, planners, plots)
             if rows is not None:
                 _collect(batch, {"name": problem.name, "rows": rows, "met": all(r.met_expected for r in rows),
                                  "why": "", "status": Status.RESUMED})

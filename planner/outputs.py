@@ -100,12 +100,15 @@ def file_hash(path: str | Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()[:16]
 
 
-def completed_rows(problem_dir: Path, source: str | Path,
-                   planners: list[str] | None = None) -> list[SummaryRow] | None:
-    """The rows of a finished earlier run of this very problem file with the same planners, or None (none, or
-    a ``result.json`` that does not read: the problem is solved again)."""
+def completed_rows(problem_dir: Path, source: str | Path, planners: list[str] | None = None,
+                   plots: bool = False) -> list[SummaryRow] | None:
+    """The rows of a finished earlier run of this very problem file with the same planners (and, with ``plots``,
+    one that drew its figures), or None (none, or a ``result.json`` that does not read: the problem is solved
+    again)."""
     data = _result_json(Path(problem_dir) / RESULT_FILE)
     if data is None or data.get("source_hash") != file_hash(source) or data.get("planners_requested") != planners:
+        return None
+    if plots and data.get("plots") is False:  # a --no-plots run (older files, without the key, drew them)
         return None
     return _rows_of(data)
 
@@ -329,7 +332,7 @@ def write_problem_outputs(problem: Problem, result: SolveResult, rows: list[Summ
     data = {
         "problem": problem.name, "source": display_path(problem.source),
         "source_hash": file_hash(problem.source) if problem.source else None,
-        "planners_requested": planners,
+        "planners_requested": planners, "plots": plots,
         "status": result.status, "message": result.message, "baseline_s": result.baseline_s,
         "extras": _jsonable(result.extras),
         "planners": {name: {"status": o.status.value, "message": o.message, "solve_ms": o.solve_ms,

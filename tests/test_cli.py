@@ -266,6 +266,23 @@ def test_resume_resolves_a_problem_whose_outputs_are_incomplete(tmp_path, write_
     assert (out / "a" / "result.json").exists()
 
 
+def test_resume_draws_the_figures_a_no_plots_run_left_out(tmp_path, write_problem, capsys):
+    """A problem solved with --no-plots is complete for a --resume --no-plots run, not for one that asks for
+    the figures: that one solves it again and draws them."""
+    src, out = tmp_path / "in", tmp_path / "out"
+    write_problem(src, "a")
+    assert solve([src], out) == 0
+    assert solve([src], out, "--resume") == 0
+    assert "a: skipped (complete)" in capsys.readouterr().out
+    assert run(["solve", str(src), "--out", str(out), "--workers", "0", "--resume"]) == 0
+    assert "a: feasible, as expected" in capsys.readouterr().out
+    assert (out / "a" / "toppra.png").exists() and (out / "a" / "comparison.png").exists()
+    assert run(["solve", str(src), "--out", str(out), "--workers", "0", "--resume"]) == 0
+    assert "a: skipped (complete)" in capsys.readouterr().out
+    assert solve([src], out, "--resume") == 0  # figures drawn: complete for --no-plots too
+    assert "a: skipped (complete)" in capsys.readouterr().out
+
+
 def test_terminal_table_names_the_fastest_feasible_planner(tmp_path, write_problem, capsys):
     """The end-of-solve table (shown on a terminal) gives each problem's fastest feasible planner and speed-up."""
     from planner.batch import run_batch
