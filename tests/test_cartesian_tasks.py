@@ -207,3 +207,16 @@ def test_line_into_a_joint_limit_is_unreachable(tmp_path):
     assert res.status == "unreachable"
     assert "segment 1: sample" in res.message and "point (" in res.message
     assert "hits a joint limit (joint 3" in res.message
+
+
+def test_analytic_line_past_the_base_joints_limit_is_unreachable(tmp_path):
+    """A Lynxmotion line behind the base (x = -0.4 m) from y = -0.2 to 0.2 m turns the base, q1 = atan2(y, x),
+    through +-pi, the limits of joint 1: continuing the branch, the path hits that limit where it crosses
+    y = 0, 0.2 m along (each IK sample alone lies within the limits, a full turn apart): unreachable,
+    naming joint 1 and the point, not a position violation of every planner."""
+    path = _write(tmp_path, "robot: lynxmotion\ntask:\n  kind: line\n  waypoints:\n    - [-0.4, -0.2, 0.4]\n"
+                            "    - [-0.4, 0.2, 0.4]\nplanners: [toppra, lspb]\n")
+    res = solve(load_problem(path))
+    assert res.status == "unreachable"
+    assert "segment 1: the path hits a joint limit at point (-0.4, 0.002, 0.4) (s = 0.2020 m): joint 1" in res.message
+    assert "outside [-3.1416, 3.1416]" in res.message

@@ -210,6 +210,7 @@ def _analytic_path(robot, pts, s, pitch0, pitch1, q_start, segment: int, ds: flo
         if len(jumps):
             k = int(jumps[0]) + 1
             raise _jump(segment, float(step[k - 1]), pts[k], s[k])
+    _within_limits(robot, Q, pts, s, segment)
     measure = getattr(robot.ik_solver, "singularity_measure", None)
     if measure is not None:
         sig = measure(Q)
@@ -220,6 +221,20 @@ def _analytic_path(robot, pts, s, pitch0, pitch1, q_start, segment: int, ds: flo
                 f"smallest singular value {sig[k]:.2e})", segment, pts[k],
             )
     return Q
+
+
+def _within_limits(robot, Q: np.ndarray, pts: np.ndarray, s: np.ndarray, segment: int) -> None:
+    """Raise UnreachableError at the first sample whose joint angle, kept continuous along the path, leaves the
+    joint's limits: the branch would have to wrap around (the same angle +-2 pi lies within them)."""
+    tol = 1e-9
+    out = (Q < robot.q_min - tol) | (Q > robot.q_max + tol)
+    if not out.any():
+        return
+    k, j = (int(v[0]) for v in np.nonzero(out))
+    lo, hi = float(robot.q_min[j]), float(robot.q_max[j])
+    raise UnreachableError(
+        f"segment {segment}: the path hits a joint limit at point {_fmt(pts[k])} (s = {s[k]:.4f} m): joint {j + 1} "
+        f"would move on to {Q[k, j]:.4f} rad, outside [{lo:.4f}, {hi:.4f}]", point=pts[k], joint=j + 1)
 
 
 def _analytic_path_at_once(solver, pts, pitches, roll: float, q_start) -> np.ndarray | None:
