@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from planner.checks import dynamics, fd, geometry
+from planner.checks import dynamics, fd, geometry, orientation
 from planner.checks.path import distance_to_polyline
 from planner.checks.records import Violation
 from planner.limits import Limits
@@ -255,14 +255,20 @@ def _orientation(rests, robot, q, qd, t, motion, judged: bool, viol: list) -> fl
 
     Along the whole trajectory for Cartesian lines; at the segment boundaries (the waypoints, where the
     arm rests) for joint lines, which hold the orientation only there: ``rests`` = (times (M,),
-    configurations (M, n)), or None to take the samples at rest (|qd| <= REST_TOL). The angle is atan2 of the sine
+    configurations (M, n)), or None to take the samples at rest (|qd| <= REST_TOL). Orientations given per
+    waypoint are slerped along the nearest waypoint segment (:mod:`planner.checks.orientation`), along the
+    whole trajectory of lines resting at every waypoint, else at the rests. The angle is atan2 of the sine
     and cosine parts (accurate near 0): for a rotation, |vee(M - M^T)| / 2 and (tr M - 1) / 2 with
     M = R_task^T R; for an axis, |z x a| and z . a.
     """
     R_task, axis = getattr(motion, "tool_rotation", None), getattr(motion, "tool_axis", None)
-    if R_task is None and axis is None:
+    R_waypoints = getattr(motion, "waypoint_rotations", None)
+    if R_task is None and axis is None and R_waypoints is None:
         return None
-    if getattr(motion, "orientation_on_path", False):
+    # Slerped waypoint orientations are judged along lines that rest at every waypoint; a blend's
+    # orientation is the path builder's own (linear in arc length across it): there, at the rests only.
+    along = R_waypoints is None or len(motion.stops) == len(motion.cart_waypoints)
+    if getattr(motion, "orientation_on_path", False) and along:
         times, Q = t, q
     elif rests is not None:
         times, Q = rests
@@ -272,17 +278,19 @@ def _orientation(rests, robot, q, qd, t, motion, judged: bool, viol: list) -> fl
     F = robot.fk_fun.map(len(Q))
     T = np.asarray(F(Q.T)).reshape(4, len(Q), 4).transpose(1, 0, 2)  # (N, 4, 4)
     R = T[:, :3, :3]
-    if R_task is not None:
-        M = np.einsum("ji,njk->nik", np.asarray(R_task, float), R)
-        w = np.stack([M[:, 2, 1] - M[:, 1, 2], M[:, 0, 2] - M[:, 2, 0], M[:, 1, 0] - M[:, 0, 1]], axis=1)
-        err = np.arctan2(0.5 * np.linalg.norm(w, axis=1), 0.5 * (np.trace(M, axis1=1, axis2=2) - 1.0))
+    if R_waypoints is not None:
+        P = np.asarray(motion.cart_waypoints, float)
+        err = orientation.angle_between(orientation.slerped_reference(R_waypoints, *orientation.segment_fraction(
+            T[:, :3, 3], P)), R)
+    elif R_task is not None:
+        err = orientation.angle_between(np.broadcast_to(np.asarray(R_task, float), R.shape), R)
     else:
         z, a = R[:, :, 2], np.asarray(axis, float)
         a = a / np.linalg.norm(a)
         err = np.arctan2(np.linalg.norm(np.cross(z, a), axis=1), z @ a)
     k = int(np.argmax(err))
     if judged and err[k] > ORIENTATION_TOL:
-        what = "orientation" if R_task is not None else "tool axis"
+        what = "tool axis" if R_task is None and R_waypoints is None else "orientation"
         viol.append(Violation("orientation", None, float(times[k]), float(err[k]), ORIENTATION_TOL, what))
     return float(err[k])
 

@@ -43,6 +43,8 @@ class Motion:
         tool_axis: Base-frame direction the task holds the tool z-axis along (3,), or None.
         orientation_on_path: The fixed orientation or axis holds along the whole path (Cartesian
             lines), not only at the waypoints (joint lines between them).
+        waypoint_rotations: The tool orientation each of ``cart_waypoints`` gives (rows of six numbers),
+            slerped along the lines between them, when they differ (k, 3, 3); else None.
     """
 
     segments: tuple[GeometricPath, ...]
@@ -59,6 +61,7 @@ class Motion:
     tool_rotation: np.ndarray | None = None
     tool_axis: np.ndarray | None = None
     orientation_on_path: bool = False
+    waypoint_rotations: np.ndarray | None = None
 
 
 def ik_waypoints(robot: SerialRobot, points: np.ndarray, pitch: float | None, q_start: np.ndarray | None = None,
@@ -217,7 +220,8 @@ def _tool_line_motion(robot, points: np.ndarray, tool, q_start, stop_at_waypoint
     reach_check(robot, P)
     Qw = np.vstack([Qw, np.zeros((len(P) - 1, robot.n_joints))])
     rest = Qw[0]
-    held = {"tool_rotation": tool.held_rotation, "tool_axis": tool.axis, "orientation_on_path": True}
+    held = {"tool_rotation": tool.held_rotation, "tool_axis": tool.axis, "orientation_on_path": True,
+            "waypoint_rotations": tool.rotations if tool.held_rotation is None else None}
     if stop_at_waypoints or len(P) <= 2:
         segs = []
         for i in range(len(P) - 1):

@@ -128,7 +128,8 @@ def tool_task_for(task: object, robot: SerialRobot, points: np.ndarray, q_start:
     P = np.asarray(points, float)
     if P.shape[1] == 6:
         R = np.array([rpy_to_matrix(row[3:]) for row in P])
-        return ToolTask(P[:, :3], R, None, "tool orientation given per waypoint, slerped between them")
+        between = "slerped along the lines" if getattr(task, "kind", "") == "line" else "held at the waypoints"
+        return ToolTask(P[:, :3], R, None, f"tool orientation given per waypoint, {between}")
     orientation, axis = getattr(task, "tool_orientation", None), getattr(task, "tool_axis", None)
     if orientation == "free":
         return ToolTask(P, why="tool orientation free (position only)")

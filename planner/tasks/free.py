@@ -69,7 +69,8 @@ class Free(ToolKind):
         Q, _, notes = paths.ik_waypoints(robot, P, task.tool_pitch, q_start=q_start, tool=tool)
         motion = paths.free_motion(robot, Q, P, tuple(notes))
         if tool is not None:
-            motion = replace(motion, tool_rotation=tool.held_rotation, tool_axis=tool.axis)
+            motion = replace(motion, tool_rotation=tool.held_rotation, tool_axis=tool.axis,
+                             waypoint_rotations=tool.rotations if tool.held_rotation is None else None)
         return motion
 
 
