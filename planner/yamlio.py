@@ -217,12 +217,15 @@ def _most_specific(errors: Sequence[Mapping[str, Any]]) -> tuple[Mapping[str, An
 
     A union (``2.0`` or ``[1, 2, 3]``) reports one error per member: for ``[1, -2]`` the scalar
     member's "not a number" comes first, but the list member's ``[1]: must be positive`` is the
-    one that says what is wrong.
+    one that says what is wrong; likewise a list given where a literal word or a list may stand.
     """
     best, best_loc = errors[0], _loc_of(errors[0])
     for err in errors[1:]:
         loc = _loc_of(err)
-        if len(loc) > len(best_loc) and loc[:len(best_loc)] == best_loc:
+        deeper = len(loc) > len(best_loc) and loc[:len(best_loc)] == best_loc
+        # ``free`` or ``[r, p, y]`` given a list: the literal member's "should be 'free'" says least
+        literal = loc == best_loc and best["type"] == "literal_error" and not isinstance(best.get("input"), str)
+        if deeper or literal:
             best, best_loc = err, loc
     return best, best_loc
 
@@ -232,8 +235,8 @@ def _strip_union_tags(loc: tuple) -> tuple:
     out = []
     models = _model_names(BaseModel)
     for x in loc:
-        if isinstance(x, str) and (x.startswith(("list[", "tuple[", "dict[")) or x in ("float", "int", "str", "bool")
-                                   or x in models):
+        if isinstance(x, str) and (x.startswith(("list[", "tuple[", "dict[", "literal[", "function-"))
+                                   or x in ("float", "int", "str", "bool") or x in models):
             continue
         out.append(x)
     return tuple(out)

@@ -99,6 +99,18 @@ CASES = [
     ("every waypoint the same", "[0.5, 0.8, -0.9, 0.2, 0.3]", "[0.0, 0.5, -0.5, 0.0, 0.0]", 5, "task.joint_waypoints",
      "every waypoint is [0.0, 0.5, -0.5, 0.0, 0.0]: there is no motion to plan"),
     ("boolean limit", "velocity: 2.0", "velocity: true", 9, "limits.velocity", "expected a number, got true"),
+    ("tool pitch in degrees", _JOINT_ROWS, "  waypoints:\n    - [0.5, 0.0, 0.5]\n    - [0.6, 0.0, 0.5]\n"
+     "  tool_pitch: 45\n", 8, "task.tool_pitch",
+     "must be an angle in rad within +-2 pi (6.2832), got 45 (in degrees? 45 deg is 0.7854 rad)"),
+    ("tool orientation in degrees", _JOINT_ROWS, "  waypoints:\n    - [0.5, 0.0, 0.5]\n    - [0.6, 0.0, 0.5]\n"
+     "  tool_orientation: [180, 0, 0]\n", 8, "task.tool_orientation[0]",
+     "must be an angle in rad within +-2 pi (6.2832), got 180 (in degrees? 180 deg is 3.1416 rad)"),
+    ("tool orientation of two angles", _JOINT_ROWS, "  waypoints:\n    - [0.5, 0.0, 0.5]\n    - [0.6, 0.0, 0.5]\n"
+     "  tool_orientation: [3.14, 0]\n", 8, "task.tool_orientation",
+     "expected 3 values [roll, pitch, yaw] in rad, got 2"),
+    ("a row's yaw in degrees", _JOINT_ROWS,
+     "  waypoints:\n    - [0.5, 0.0, 0.5, 0, 0, 90]\n    - [0.6, 0.0, 0.5, 0, 0, 0]\n", 6, "task.waypoints[0]",
+     "must be an angle in rad within +-2 pi (6.2832), got 90 (in degrees? 90 deg is 1.5708 rad)"),
     ("empty planner list", "[cubic, toppra]", "[]", 11, "planners",
      "the list is empty: name at least one planner, or omit the field for every planner that applies"),
     ("four coordinates", "  joint_waypoints:\n    - [0.0, 0.5, -0.5, 0.0, 0.0]\n    - [0.5, 0.8, -0.9, 0.2, 0.3]\n",

@@ -51,7 +51,16 @@ def _length(n: int, what: str) -> BeforeValidator:
     return BeforeValidator(check)
 
 
+def _radians(x: float) -> float:
+    """An angle in rad: beyond a full turn either way it is most likely in degrees."""
+    if abs(x) > 2 * math.pi + 1e-9:
+        raise ValueError(f"must be an angle in rad within +-2 pi (6.2832), got {x:g} (in degrees? {x:g} deg is "
+                         f"{math.radians(x):.4f} rad)")
+    return x
+
+
 Finite = Annotated[float, BeforeValidator(_not_bool), AfterValidator(_finite)]
+Angle = Annotated[Finite, AfterValidator(_radians)]
 Count = Annotated[int, BeforeValidator(_not_bool)]
 Positive = Annotated[Finite, AfterValidator(_positive)]
 NonNeg = Annotated[Finite, AfterValidator(_nonneg)]
@@ -67,8 +76,15 @@ def _waypoint_row(x: Any) -> Any:
     return x
 
 
-Waypoint = Annotated[list[Finite], BeforeValidator(_waypoint_row)]
-Rpy = Annotated[list[Finite], _length(3, "[roll, pitch, yaw] in rad")]
+def _row_angles(row: list[float]) -> list[float]:
+    """The roll, pitch and yaw of a six-number row are angles in rad."""
+    for v in row[3:]:
+        _radians(v)
+    return row
+
+
+Waypoint = Annotated[list[Finite], BeforeValidator(_waypoint_row), AfterValidator(_row_angles)]
+Rpy = Annotated[list[Angle], _length(3, "[roll, pitch, yaw] in rad")]
 PerJoint = Positive | Annotated[list[Positive], Field(min_length=1)]
 
 

@@ -14,7 +14,7 @@ import numpy as np
 from planner.paths.tool import ToolTask, tool_task_for
 from planner.tasks import findings
 from planner.tasks.base import Fail, TaskKind
-from planner.tasks.fields import Direction, Finite, Frozen, Rpy, Waypoint
+from planner.tasks.fields import Angle, Direction, Finite, Frozen, Rpy, Waypoint
 
 
 class MotionFields(Frozen):
@@ -22,8 +22,8 @@ class MotionFields(Frozen):
 
     kind: str
     waypoints: list[Waypoint] | None = None        # [m] base frame; free, line: + [roll, pitch, yaw] (rad)
-    tool_pitch: Finite | None = None               # [rad] psi = q2 + q3 + q4; None: IK chooses
-    tool_roll: Finite = 0.0                        # [rad] q5
+    tool_pitch: Angle | None = None                # [rad] psi = q2 + q3 + q4; None: IK chooses
+    tool_roll: Angle = 0.0                         # [rad] q5
     container_axis: Direction | None = None        # tool frame, normalised; None: the tool z-axis (limits.liquid_tilt)
 
 
