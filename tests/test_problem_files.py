@@ -321,3 +321,29 @@ def test_valid_dict_roundtrip():
     """The unmutated base document of the hypothesis tests is a valid problem."""
     p = _load_text(yaml.safe_dump(VALID, sort_keys=False))
     assert isinstance(p, Problem) and p.name == "h" and math.isclose(p.expected.max_duration, 3.0)
+
+
+TWO_POINT_LINE = """\
+robot: lynxmotion
+task:
+  kind: line
+  waypoints: [[0.0, 0.3, 0.45], [0.0, 0.8, 0.45]]
+  tool_pitch: 0.0
+  stop_at_waypoints: STOP
+"""
+
+
+def test_a_two_point_line_that_does_not_stop_needs_no_blend(tmp_path):
+    """Without an interior corner there is nothing to blend: ``stop_at_waypoints: false`` needs no tolerance.
+    The field takes YAML's booleans only: the string "no" is a mistake, not false."""
+    path = tmp_path / "p.yaml"
+    path.write_text(TWO_POINT_LINE.replace("STOP", "false"))
+    assert load_problem(path).task.stop_at_waypoints is False
+    path.write_text(TWO_POINT_LINE.replace("STOP", '"no"'))
+    with pytest.raises(ProblemFileError, match=r"p.yaml:6: task.stop_at_waypoints: Input should be a valid boolean, "
+                                               r"got 'no'"):
+        load_problem(path)
+    three = TWO_POINT_LINE.replace("STOP", "false").replace("[0.0, 0.8, 0.45]]", "[0.0, 0.8, 0.45], [0.0, 0.8, 0.6]]")
+    path.write_text(three)
+    with pytest.raises(ProblemFileError, match="false needs task.blend_tolerance"):
+        load_problem(path)

@@ -36,7 +36,7 @@ class Line(ToolKind):
 
     def check(self, task: LineTask, fail: Fail) -> None:
         super().check(task, fail)
-        if not task.stop_at_waypoints and task.blend_tolerance is None:
+        if not task.stop_at_waypoints and task.blend_tolerance is None and len(task.waypoints or []) > 2:
             fail("stop_at_waypoints", "false needs task.blend_tolerance (m): without a blend the path turns a "
                  "sharp corner without stopping and the velocity would jump there; set blend_tolerance or "
                  "stop_at_waypoints: true")

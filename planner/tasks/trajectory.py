@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any, Literal
 
 import numpy as np
+from pydantic import StrictBool
 
 from planner.paths.tool import ToolTask, tool_task_for
 from planner.tasks import findings
@@ -33,7 +34,7 @@ class ToolFields(MotionFields):
     tool_orientation: Literal["free"] | Rpy | None = None  # [rad] held; R = Rz(yaw) Ry(pitch) Rx(roll)
     tool_axis: Direction | None = None                 # base-frame direction the tool z-axis is held along
     start_configuration: list[Finite] | None = None  # [rad] IK seed of the first waypoint; default the model's home
-    stop_at_waypoints: bool = True                 # false: blend the corners (line)
+    stop_at_waypoints: StrictBool = True           # false: blend the corners (line)
 
 
 class TrajectoryKind(TaskKind):
