@@ -43,7 +43,10 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
+    """The public names and the package's submodules loaded so far (not the names this module imports)."""
+    submodules = {k for k, v in globals().items()
+                  if isinstance(v, types.ModuleType) and v.__name__.startswith("planner.")}
+    return sorted({*__all__, "__version__"} | submodules)
 
 
 class _Package(types.ModuleType):

@@ -14,6 +14,7 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
+from planner import __version__
 from planner.errors import PlannerError
 from planner.rows import SummaryRow
 
@@ -44,6 +45,7 @@ def _seconds(text: str) -> float:
 
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="planner", description="Time-optimal, verified trajectories for robot arms.")
+    p.add_argument("--version", action="version", version=f"planner {__version__}")
     sub = p.add_subparsers(dest="command", required=True)
 
     s = sub.add_parser("solve", help="solve problem files and write tables, trajectories and plots")
@@ -60,7 +62,7 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--gzip", action="store_true", help="write <planner>.csv.gz instead of <planner>.csv")
 
     v = sub.add_parser("validate", help="check problem files without solving them")
-    v.add_argument("paths", nargs="+", metavar="PATH")
+    v.add_argument("paths", nargs="+", metavar="PATH", help="problem files or folders")
 
     c = sub.add_parser("verify", help="re-check a trajectory CSV against a problem's robot, limits and task "
                                       "(exit 0 feasible, 1 violates, 2 usage, 3 invalid problem or CSV)")
@@ -70,7 +72,7 @@ def _parser() -> argparse.ArgumentParser:
     c.add_argument("--judge-path", action="store_true", help="count the deviation from the task's path")
 
     r = sub.add_parser("report", help="print the summary table of an output folder")
-    r.add_argument("dir", metavar="DIR")
+    r.add_argument("dir", metavar="DIR", help="an output folder written by solve (its summary.csv)")
 
     w = sub.add_parser("workspace", help="sample and plot a serial arm's reachable workspace")
     w.add_argument("robot", help="model name or path")
@@ -222,8 +224,10 @@ def workspace_text(summary: dict, out: Path) -> str:
     sh = ", ".join(f"{v:.3g}" for v in ext["shoulder"])
     size, what = summary["hull_size"], summary["hull_kind"]
     unit = "m^3" if what == "volume" else "m^2"
-    lines = [f"{summary['robot']} workspace over {ranges}: {summary['n_points']} tool points, "
-             f"{summary['samples_per_joint']} samples per joint{held}",
+    grid = summary.get("sampling", "grid") == "grid"
+    how = f"{summary['samples_per_joint']} samples per joint" if grid else \
+        f"seeded uniform samples (a grid of {summary['samples_per_joint']} per joint would be larger)"
+    lines = [f"{summary['robot']} workspace over {ranges}: {summary['n_points']} tool points, {how}{held}",
              *(f"  {axis}: {ext[axis][0]:+.3f} to {ext[axis][1]:+.3f} m" for axis in ("x", "y", "z")),
              f"  reach from the shoulder ({sh}) m: {ext['min_reach']:.3f} to {ext['max_reach']:.3f} m",
              f"  convex-hull {what}: {size:.3f} {unit} (an upper bound of the reachable {what})"]

@@ -208,6 +208,13 @@ def test_console_script_exit_code_and_stderr(tmp_path, write_problem, bad_proble
     assert (tmp_path / "out" / "good" / "result.json").exists()
 
 
+def test_version(capsys):
+    import planner
+
+    assert run(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"planner {planner.__version__}"
+
+
 def test_console_script_stops_quietly_when_its_reader_leaves(tmp_path, write_problem):
     """``planner validate DIR | head -1``: once the pipe's reader has gone, the script stops with 128 + SIGPIPE
     (as a shell tool killed by it), without a traceback."""

@@ -112,3 +112,12 @@ def test_workspace_prints_a_summary_for_people(tmp_path, capsys):
     assert str(tmp_path / "workspace_lynxmotion_limits.png") in out
     for axis in ("x", "y", "z"):
         assert f"  {axis}: " in out
+    assert "6561 tool points, 9 samples per joint; joint 5 held" in out  # 9^4: a grid
+
+
+def test_workspace_of_a_seven_joint_arm_says_its_samples_are_random(tmp_path, capsys):
+    """The Panda's 6 moving joints at 15 samples each would be 1.1e7 points: seeded uniform samples instead,
+    and the summary says so (not "15 samples per joint")."""
+    assert main(["workspace", "panda", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "200000 tool points, seeded uniform samples (a grid of 15 per joint would be larger)" in out

@@ -1,5 +1,6 @@
 """Start-up: what ``import planner`` and a solve's imports load (each in a fresh interpreter)."""
 
+import importlib
 import subprocess
 import sys
 
@@ -55,6 +56,9 @@ def test_package_names_are_the_functions():
             "assert callable(planner.solve) and callable(planner.verify)\n"
             "assert planner.Problem.__name__ == 'Problem' and planner.SolveResult is SolveResult")
     assert _loaded(code, ()) == []
+    listed = dir(importlib.import_module("planner"))
+    assert {"solve", "verify", "load_problem", "load_robot", "Problem", "PlannerError", "__version__"} <= set(listed)
+    assert not {"Any", "TYPE_CHECKING", "importlib", "sys", "annotations", "types"} & set(listed)
     with pytest.raises(AttributeError):
         import planner
 

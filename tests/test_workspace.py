@@ -74,7 +74,7 @@ def test_run_workspace_writes_files(tmp_path):
     """run_workspace returns a JSON-serialisable summary and writes the PNG and JSON it names."""
     summary = run_workspace("lynxmotion", seed_ranges=True, out_dir=tmp_path, samples_per_joint=7)
     assert json.loads(json.dumps(summary)) == summary
-    assert summary["ranges"] == "seed" and summary["n_points"] == 7**4
+    assert summary["ranges"] == "seed" and summary["n_points"] == 7**4 and summary["sampling"] == "grid"
     assert summary["fixed_joints"] == [5]
     assert summary["extent"]["max_reach"] <= REACH + 1e-12
     png, js = (tmp_path / name for name in ("workspace_lynxmotion_seed.png", "workspace_lynxmotion_seed.json"))

@@ -54,6 +54,8 @@ def run_workspace(robot_name: str | Any, seed_ranges: bool = False, out_dir: Pat
         "fixed_joints": [j + 1 for j in ws.fixed],
         "samples_per_joint": samples_per_joint,
         "n_points": len(ws.points),
+        # a grid of samples_per_joint per moving joint, or seeded uniform samples where it would be larger
+        "sampling": "grid" if samples_per_joint ** (len(ws.lower) - len(ws.fixed)) <= len(ws.points) else "random",
         **dict(zip(("hull_size", "hull_kind"), hull_size(ws.points))),
         "extent": {k: list(v) if isinstance(v, tuple) else v for k, v in asdict(ws.extent).items()},
         "files": [],
