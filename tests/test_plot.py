@@ -7,6 +7,7 @@ matplotlib, or all pairwise distances, give."""
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 
 import numpy as np
@@ -139,6 +140,21 @@ def test_joints_without_jerk_or_torque_limits(tmp_path, drawn):
     assert "clipped at ±300" in _texts(j_ax) and "acceleration jump" in _texts(j_ax)
     marks = [ln for ln in j_ax.get_lines() if ln.get_marker() == "v"]
     assert marks and all(np.allclose(m.get_xdata(), 0.5, atol=2e-3) for m in marks)
+
+
+def test_limits_far_off_the_data_leave_the_axis_to_it(tmp_path, drawn):
+    """A jerk limit 200x the data's peak (a Panda's thousands of rad/s^3 against a toppra path's tens) is not
+    drawn, which would flatten the curves: the panel's axis fits the data and a note gives the limit. Limits
+    the data come near (v, a, tau here) keep their lines."""
+    samples = _joint_samples()
+    peak = float(np.abs(samples[4]).max())
+    lim = dataclasses.replace(_limits(), j_max=np.full(3, 200.0 * peak))
+    plot_joints(*samples, lim, tmp_path / "j.png")
+    q_ax, v_ax, a_ax, j_ax, tau_ax = drawn[0].axes
+    assert _hlines(j_ax) == []
+    assert f"limit ±{200 * peak:.3g} rad/s³ off the axis (peak {peak:.3g})" in _texts(j_ax)
+    assert j_ax.get_ylim()[1] < 2 * peak
+    assert len(_hlines(v_ax)) == len(_hlines(a_ax)) == len(_hlines(tau_ax)) == 6
 
 
 def test_joints_without_torque_samples(tmp_path, drawn):

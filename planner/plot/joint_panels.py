@@ -82,10 +82,20 @@ def joint_panels(t: np.ndarray, q: np.ndarray, qd: np.ndarray, qdd: np.ndarray, 
         return [envelope(t, data[:, j], COLUMNS, span) for j in range(n)]
 
     position = Panel(curves(q), *_position_limits(q, limits, colours))
-    rates = [Panel(curves(d), _rate_lines(lim, colours)) for d, lim in ((qd, limits.v_max), (qdd, limits.a_max))]
-    jerk = Panel(curves(qddd), _rate_lines(limits.j_max, colours), *_jerk_range(t, qdd, qddd, limits))
-    torque = Panel(None) if tau is None else Panel(curves(np.asarray(tau, float)), _rate_lines(limits.tau_max, colours))
+    rates = [_rate_panel(curves(d), *_shown_limits(d, lim, colours, unit))
+             for d, lim, unit in ((qd, limits.v_max, "rad/s"), (qdd, limits.a_max, "rad/s²"))]
+    jerk_lines, off_axis = _shown_limits(qddd, limits.j_max, colours, "rad/s³")
+    ylim, clipped, marks = _jerk_range(t, qdd, qddd, limits)
+    jerk = Panel(curves(qddd), jerk_lines, ylim, "; ".join(x for x in (clipped, off_axis) if x), marks)
+    torque = Panel(None)
+    if tau is not None:
+        tau = np.asarray(tau, float)
+        torque = _rate_panel(curves(tau), *_shown_limits(tau, limits.tau_max, colours, "N m"))
     return JointPanels((position, *rates, jerk, torque), n, span)
+
+
+def _rate_panel(curves: list, lines: list[LimitLine], note: str) -> Panel:
+    return Panel(curves, lines, None, note)
 
 
 def _finite(*arrays) -> np.ndarray:
@@ -102,6 +112,23 @@ def _rate_lines(bound, colours: list[str]) -> list[LimitLine]:
     if np.allclose(lower, lower[0]) and np.allclose(upper, upper[0]):
         return [LimitLine(v, LIMIT_GREY) for v in {float(lower[0]), float(upper[0])}]
     return [LimitLine(float(v), c, 0.8) for j, c in enumerate(colours) for v in (lower[j], upper[j])]
+
+
+OFF_AXIS = 0.05  # limit lines are left off a panel whose data stay below this share of every bound
+
+
+def _shown_limits(data: np.ndarray, bound, colours: list[str], unit: str) -> tuple[list[LimitLine], str]:
+    """The limit lines of a rate panel (:func:`_rate_lines`), and a note; none, and a note saying how far off
+    they are, when the data stay below :data:`OFF_AXIS` of every joint's bound: drawn, they would squash the
+    curves to a flat line (a Panda's 7500 rad/s³ jerk limits against a toppra trajectory's few hundred)."""
+    if bound is None:
+        return [], ""
+    v = np.abs(_finite(data))
+    peak = float(v.max()) if len(v) else 0.0
+    least = float(np.min(bound))
+    if peak < OFF_AXIS * least:
+        return [], f"limit ±{least:.3g} {unit} off the axis (peak {peak:.3g})"
+    return _rate_lines(bound, colours), ""
 
 
 def _position_limits(q: np.ndarray, limits: Limits, colours: list[str]):
