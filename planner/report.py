@@ -150,7 +150,8 @@ def _table_line(r: SummaryRow) -> str:
     verdict = f"✅ {feasible_label(r)}" if r.feasible else f"❌ {r.status}"
     return (f"| {r.planner} | {verdict} | {_fmt(r.duration_s, '.3f')} | {_fmt(r.speedup, '.2f')} | "
             f"{_fmt(r.max_vel_ratio, '.3f')} | {_fmt(r.max_acc_ratio, '.3f')} | "
-            f"{_fmt(r.max_jerk_ratio, '.3g')} | {_fmt(r.max_torque_ratio, '.3f')} | "
+            f"{_fmt(r.max_jerk_ratio, '.3f' if 0.1 <= (r.max_jerk_ratio or 0) < 10 else '.3g')} | "
+            f"{_fmt(r.max_torque_ratio, '.3f')} | "
             f"{_fmt(_mm(r.path_error_m), '.3g')} | {clear} | {_fmt(r.solve_ms, '.0f')} |")
 
 

@@ -90,7 +90,8 @@ class SolveResult:
         if expected.max_duration is not None:
             best = self.best_duration()
             if best is None or best > expected.max_duration:
-                return False, f"expected a feasible duration <= {expected.max_duration} s, best {best}"
+                found = "none is feasible" if best is None else f"best {best:.4f} s"
+                return False, f"expected a feasible duration <= {expected.max_duration} s, {found}"
         if getattr(expected, "min_area_mm2", None) is not None:
             area = (self.extras.get("parallel") or {}).get("area_mm2")
             if area is None or area < expected.min_area_mm2:
