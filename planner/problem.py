@@ -250,8 +250,8 @@ def _check_against_robot(problem: Problem, kind: TaskKind, robot: Any, path: Pat
         return
     n = robot.n_joints
     if robot.a_max is None and problem.limits.acceleration is None:
-        raise ProblemFileError(str(path), "limits.acceleration", f"required: robot {problem.robot!r} is a bare URDF, "
-                               f"which has no acceleration limits (rad/s^2, one for all joints or {n} values)",
+        raise ProblemFileError(str(path), "limits.acceleration", f"required: robot {problem.robot!r} gives no "
+                               f"acceleration limits (a URDF has none; rad/s^2, one for all joints or {n} values)",
                                lines.get(("limits", "acceleration")) or lines.get(("limits",)) or lines.get(("robot",)))
     for name in ("velocity", "acceleration", "jerk", "torque"):
         v = getattr(problem.limits, name)

@@ -12,7 +12,7 @@ import pytest
 from pinocchio_reference import check_against, pin_q  # tests/ is on sys.path
 
 from planner.errors import ModelFileError, ProblemFileError
-from planner.problem import load_problem
+from planner.problem import limits_for, load_problem
 from planner.robot import MODELS_DIR, load_robot
 from planner.robot.chain import Payload
 
@@ -218,12 +218,22 @@ def test_several_leaves_list_them(tmp_path):
         load_robot(PANDA_URDF)
 
 
-def test_model_file_needs_acceleration(tmp_path):
-    """A URDF model file without limits.acceleration is a located error."""
+def test_model_file_without_acceleration_leaves_it_to_the_problem(tmp_path):
+    """A URDF model file without limits.acceleration loads as a bare URDF does (none); a problem on it must give
+    them: without, it is a located error; with, it loads and plans at them."""
     (tmp_path / "slider.urdf").write_text(PRISMATIC)
     path = model_file(tmp_path, "name: s\nkind: serial\nurdf: slider.urdf\nlimits: {jerk: 10}\n")
-    with pytest.raises(ModelFileError, match=r"arm.yaml:4: limits.acceleration: required"):
-        load_robot(path)
+    assert load_robot(path).a_max is None
+    task = f"robot: {path}\ntask: {{kind: free, joint_waypoints: [[0, 0, 0], [0.2, 1.0, 1.0]]}}\n"
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(task)
+    with pytest.raises(ProblemFileError, match=r"bad.yaml:1: limits.acceleration: required: robot .* gives no "
+                                               r"acceleration limits \(a URDF has none"):
+        load_problem(bad)
+    ok = tmp_path / "ok.yaml"
+    ok.write_text(task + "limits: {acceleration: 2.0}\n")
+    problem = load_problem(ok)
+    assert list(limits_for(problem, problem.robot_model()).a_max) == [2.0, 2.0, 2.0]
 
 
 def test_bare_urdf_in_a_problem_needs_acceleration(tmp_path):

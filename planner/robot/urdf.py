@@ -248,9 +248,6 @@ def arm_from_urdf(urdf_path: Path, spec: UrdfModelSpec | None = None, model_path
         missing = [j.name for j in joints if j.limit is None or not j.limit.velocity]
         raise where.fail("limits.velocity", f"the URDF gives no <limit velocity> for {', '.join(missing)}: "
                          "set limits.velocity", ("limits", "velocity"), ("limits",))
-    if spec is not None and out["acceleration"] is None:
-        raise where.fail("limits.acceleration", "required: URDF has no acceleration limits (rad/s^2, one per "
-                         f"joint or one for all {n})", ("limits", "acceleration"), ("limits",))
     q_min, q_max = np.asarray(out["position_lower"], float), np.asarray(out["position_upper"], float)
     if np.any(q_min >= q_max):
         raise where.fail("limits", "position_lower must be below position_upper on every joint", ("limits",))
