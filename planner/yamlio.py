@@ -36,6 +36,9 @@ def load_yaml(path: Path, error: Callable[..., Exception]) -> tuple[Any, dict[tu
         lines: dict[tuple, int] = {}
         if node is not None:
             _index(node, (), lines)
+    except _DuplicateKey as e:  # YAML takes the last silently: one of the two is a mistake
+        field = ".".join(_key_text(x) for x in e.key).replace(".[", "[")
+        raise error(str(path), field, f"duplicate key (also on line {e.first}): give it once", e.line) from None
     except yaml.YAMLError as e:
         mark = getattr(e, "problem_mark", None)
         line = mark.line + 1 if mark is not None else None
@@ -63,11 +66,24 @@ def _parse(text: str, loader_class: type) -> tuple[Any, yaml.Node | None]:
         loader.dispose()
 
 
+class _DuplicateKey(Exception):
+    """A mapping gives ``key`` (a key path) twice: on line ``first`` and again on ``line``."""
+
+    def __init__(self, key: tuple, first: int, line: int):
+        super().__init__(key)
+        self.key, self.first, self.line = key, first, line
+
+
 def _index(node: yaml.Node, key: tuple, lines: dict[tuple, int]) -> None:
     lines[key] = node.start_mark.line + 1
     if isinstance(node, yaml.MappingNode):
+        seen: dict[Any, int] = {}
         for k, v in node.value:
             sub = key + (k.value,)
+            if isinstance(k, yaml.ScalarNode) and k.value != "<<":  # (a merge key may repeat)
+                if k.value in seen:
+                    raise _DuplicateKey(sub, seen[k.value], k.start_mark.line + 1)
+                seen[k.value] = k.start_mark.line + 1
             lines[sub] = k.start_mark.line + 1
             _index(v, sub, lines)
             lines[sub] = k.start_mark.line + 1

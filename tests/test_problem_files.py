@@ -99,6 +99,10 @@ CASES = [
     ("every waypoint the same", "[0.5, 0.8, -0.9, 0.2, 0.3]", "[0.0, 0.5, -0.5, 0.0, 0.0]", 5, "task.joint_waypoints",
      "every waypoint is [0.0, 0.5, -0.5, 0.0, 0.0]: there is no motion to plan"),
     ("boolean limit", "velocity: 2.0", "velocity: true", 9, "limits.velocity", "expected a number, got true"),
+    ("duplicate key", "velocity: 2.0", "velocity: 2.0\n  velocity: 3.0", 10, "limits.velocity",
+     "duplicate key (also on line 9): give it once"),
+    ("duplicate section", "planners:", "limits: {jerk: 5}\nplanners:", 11, "limits",
+     "duplicate key (also on line 8): give it once"),
     ("tool pitch in degrees", _JOINT_ROWS, "  waypoints:\n    - [0.5, 0.0, 0.5]\n    - [0.6, 0.0, 0.5]\n"
      "  tool_pitch: 45\n", 8, "task.tool_pitch",
      "must be an angle in rad within +-2 pi (6.2832), got 45 (in degrees? 45 deg is 0.7854 rad)"),
