@@ -159,6 +159,12 @@ def test_gap_and_bad_files_exit_3(case, tmp_path):
     nan = tmp_path / "nan.csv"
     nan.write_text("\n".join(lines[:5] + ["x" + lines[5]] + lines[6:]) + "\n")
     assert run("verify", nan, "--problem", problem) == 3
+    with pytest.raises(TrajectoryFileError, match=r"nan.csv:6: not a number in column t: 'x0.004'"):
+        read_trajectory_csv(nan)
+    header_only = tmp_path / "header_only.csv"
+    header_only.write_text(lines[0] + "\n")
+    with pytest.raises(TrajectoryFileError, match=r"header_only.csv:1: no samples: the file has its header only"):
+        read_trajectory_csv(header_only)
     assert run("verify", tmp_path / "none.csv", "--problem", problem) == 2
     assert run("verify", path) == 2  # --problem is required
 

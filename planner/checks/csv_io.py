@@ -117,6 +117,17 @@ def _columns(path: Path, header: list[str]) -> tuple[int, dict[str, list[int]]]:
     return n, groups
 
 
+def _first_non_number(rows: list[list[str]]) -> tuple[int, int, str]:
+    """(row, column, text) of the first cell that does not read as a number."""
+    for i, r in enumerate(rows):
+        for j, cell in enumerate(r):
+            try:
+                float(cell)
+            except ValueError:
+                return i, j, cell
+    return 0, 0, ""  # (numpy refused what float reads: not met in practice)
+
+
 def read_trajectory_csv(path: str | Path) -> SampledTrajectory:
     """Read and check a trajectory CSV (see the module docstring).
 
@@ -134,10 +145,13 @@ def read_trajectory_csv(path: str | Path) -> SampledTrajectory:
     for i, r in enumerate(rows):
         if len(r) != len(header):
             raise TrajectoryFileError(path, f"{len(r)} values for {len(header)} columns", i + 2)
+    if not rows:
+        raise TrajectoryFileError(path, "no samples: the file has its header only", 1)
     try:
         data = np.loadtxt(io.StringIO("\n".join(lines[1:])), delimiter=",", ndmin=2)
-    except ValueError as e:
-        raise TrajectoryFileError(path, f"not a number: {e}") from e
+    except ValueError:
+        i, j, cell = _first_non_number(rows)
+        raise TrajectoryFileError(path, f"not a number in column {header[j]}: {cell.strip()!r}", i + 2) from None
     bad = np.argwhere(~np.isfinite(data))
     if len(bad):
         raise TrajectoryFileError(path, f"non-finite value in column {header[bad[0, 1]]}", int(bad[0, 0]) + 2)
