@@ -56,7 +56,7 @@ def test_animation_runs_in_real_time(tmp_path, write_problem, capsys, robot):
         assert im.format == "PNG" and im.size[0] > 200
 
 
-def test_animate_a_named_planner_and_a_missing_one(tmp_path, write_problem, capsys):
+def test_animate_a_named_planner_and_a_missing_one(tmp_path, write_problem, capsys, monkeypatch):
     """--planner picks the trajectory; one that is not in the folder exits 2 and lists those that are."""
     src, out = tmp_path / "in", tmp_path / "out"
     write_problem(src, "p")
@@ -67,6 +67,19 @@ def test_animate_a_named_planner_and_a_missing_one(tmp_path, write_problem, caps
         assert im.n_frames == len(np.arange(0.0, 2.0, 0.5)) + 1  # the cubic baseline: 2 s
     assert (tmp_path / "cubic.png").exists()
     capsys.readouterr()
+    assert main(["animate", str(out / "p"), "--planner", "warp"]) == 2
+    err = capsys.readouterr().err
+    assert "no trajectory of planner 'warp'; available: cubic, toppra" in err
+    result = json.loads((out / "p" / "result.json").read_text())
+    result["planners"]["cubic"]["report"]["feasible"] = False  # as a violating trajectory's
+    (out / "p" / "result.json").write_text(json.dumps(result))
+    titled = []
+    from matplotlib.text import Text
+
+    original = Text.set_text
+    monkeypatch.setattr(Text, "set_text", lambda self, s: (titled.append(str(s)), original(self, s))[1])
+    assert main(["animate", str(out / "p"), "--planner", "cubic", "--fps", "2", "--out", str(target)]) == 0
+    assert any("p — cubic (NOT feasible): t = " in s for s in titled)
     assert main(["animate", str(out / "p"), "--planner", "warp"]) == 2
     err = capsys.readouterr().err
     assert "no trajectory of planner 'warp'; available: cubic, toppra" in err

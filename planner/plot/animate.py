@@ -23,7 +23,7 @@ from planner.plot.trajectory import planner_colour
 
 FPS = 20          # [1/s] frames per second of trajectory time: the animation runs in real time
 FIGSIZE = (4.8, 4.2)
-DPI = 80          # a 384 x 336 px GIF: small enough to commit
+DPI = 100         # a 480 x 420 px GIF: its labels legible, still small
 ARM = "#3a3a3a"
 PILLAR = "#c0504d"
 
@@ -107,6 +107,8 @@ def animate_folder(folder: Path, planner: str | None = None, out: Path | None = 
                      alpha=0.85)[0] for r in radii]
     (joints,) = ax.plot([], [], [], "o", ms=3, color="white", markeredgecolor=ARM)
     title = ax.set_title("", fontsize=9)
+    feasible = ((result.get("planners") or {}).get(name, {}).get("report") or {}).get("feasible")
+    verdict = " (NOT feasible)" if feasible is False else ""  # an animation of a violating trajectory says so
     ax.legend(loc="upper left", fontsize=7, frameon=False)
     fig.subplots_adjust(left=0, right=1, bottom=0, top=0.92)
 
@@ -117,7 +119,7 @@ def animate_folder(folder: Path, planner: str | None = None, out: Path | None = 
         joints.set_data_3d(P[1:-1, 0], P[1:-1, 1], P[1:-1, 2])
         upto = trace[trace_t <= times[k] + 1e-9]
         done.set_data_3d(upto[:, 0], upto[:, 1], upto[:, 2])
-        title.set_text(f"{folder.name} — {name}: t = {times[k]:.2f} s of {t[-1]:.2f} s")
+        title.set_text(f"{folder.name} — {name}{verdict}: t = {times[k]:.2f} s of {t[-1]:.2f} s")
         return [*links, joints, done, title]
 
     anim = FuncAnimation(fig, draw, frames=len(times), interval=1000.0 / fps, blit=False)
