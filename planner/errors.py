@@ -62,6 +62,7 @@ class UnknownNameError(PlannerError, KeyError):
         self.kind = kind
         self.name = name
         self.available = list(available)
+        self.resolved: object = None  # a path asked for: where it was looked for
         super().__init__(f"{kind} '{name}' does not exist. Available: {', '.join(self.available) or '(none)'}")
 
     def __str__(self) -> str:  # KeyError would quote the message

@@ -198,6 +198,10 @@ def load_problem(path: str | Path) -> Problem:
     try:
         robot = problem.robot_model()
     except UnknownNameError as e:  # the name quoted with repr: a newline in it must not break the line
+        if e.resolved is not None:
+            raise ProblemFileError(str(path), "robot", f"robot {e.name!r} does not exist: no such file "
+                                   f"{str(e.resolved)!r} (a path is relative to the problem file's folder)",
+                                   lines.get(("robot",))) from None
         close = difflib.get_close_matches(str(e.name), e.available, n=1)
         hint = f"; did you mean `{close[0]}`?" if close else "."
         raise ProblemFileError(str(path), "robot", f"robot {e.name!r} does not exist{hint} Available: "

@@ -187,15 +187,39 @@ def test_unreadable_files(tmp_path):
     assert str(info.value).startswith(str(bad))
 
 
-@pytest.mark.parametrize("robot", ["two\nlines", "tab\there", "", "sub/dir/none.yaml"])
+@pytest.mark.parametrize("robot", ["two\nlines", "tab\there", ""])
 def test_unknown_robot_message_is_one_line(tmp_path, robot):
-    """A robot name with a newline, a tab, nothing, or a missing path is quoted in a one-line message."""
+    """A robot name with a newline, a tab, or nothing is quoted in a one-line message."""
     path = tmp_path / "p.yaml"
     path.write_text(yaml.safe_dump({"robot": robot, "task": {"kind": "workspace"}}))
     with pytest.raises(ProblemFileError) as info:
         load_problem(path)
     assert str(info.value) == (f"{path}:1: robot: robot {robot!r} does not exist. "
                                f"Available: {', '.join(available_models())}")
+
+
+def test_missing_robot_file_names_where_it_was_looked_for(tmp_path):
+    """A robot path that does not exist names the file it resolved to, relative to the problem file."""
+    path = tmp_path / "p.yaml"
+    path.write_text(yaml.safe_dump({"robot": "sub/dir/none.yaml", "task": {"kind": "workspace"}}))
+    with pytest.raises(ProblemFileError) as info:
+        load_problem(path)
+    assert str(info.value) == (f"{path}:1: robot: robot 'sub/dir/none.yaml' does not exist: no such file "
+                               f"{str(tmp_path / 'sub/dir/none.yaml')!r} (a path is relative to the problem "
+                               "file's folder)")
+
+
+def test_missing_models_folder_says_what_to_do(tmp_path, monkeypatch):
+    """Installed without the repository's models/ (a non-editable install), a model name says where they come
+    from and how to point at them."""
+    import planner.robot
+
+    monkeypatch.setattr(planner.robot, "MODELS_DIR", tmp_path / "models")
+    from planner.errors import ModelFileError
+
+    with pytest.raises(ModelFileError, match="the models folder does not exist: the shipped models come with the "
+                                             "repository .* or set PLANNER_MODELS"):
+        planner.robot.load_robot("lynxmotion")
 
 
 def test_valid_problem_loads_with_defaults(tmp_path, free_problem_text):

@@ -26,6 +26,10 @@ def resolve_model_path(name_or_path: str | os.PathLike, relative_to: Path | None
     """``models/NAME.yaml`` for a bare name, else a path (relative to ``relative_to`` if given)."""
     s = str(name_or_path)
     if not any(c in s for c in "/\\") and not s.endswith((".yaml", ".yml", ".urdf")):
+        if not MODELS_DIR.is_dir():
+            raise ModelFileError(str(MODELS_DIR), "", "the models folder does not exist: the shipped models come "
+                                 "with the repository (install it from a clone, pip install -e .), or set "
+                                 "PLANNER_MODELS to a folder of model files")
         path = MODELS_DIR / f"{s}.yaml"
         if not path.exists():
             raise UnknownNameError("robot", s, available_models())
@@ -34,7 +38,9 @@ def resolve_model_path(name_or_path: str | os.PathLike, relative_to: Path | None
     if not path.is_absolute() and relative_to is not None:
         path = relative_to / path
     if not path.exists():
-        raise UnknownNameError("robot", s, available_models())
+        missing = UnknownNameError("robot", s, available_models())
+        missing.resolved = path  # where it was looked for
+        raise missing
     return path
 
 
