@@ -60,6 +60,9 @@ def test_position_jump_and_missed_waypoint_are_flagged(arm):
     b = cubic_segment(np.full(5, 0.2), np.full(5, 0.3), 1.0)
     rep = verify(Trajectory((a, b)), arm, Limits.from_robot(arm), 0.9)
     assert not rep.continuity_ok and any("position jump" in v for v in rep.messages)
+    (jump,) = [v for v in rep.violations if v.kind == "position_jump"]
+    assert jump.value == pytest.approx(0.1 / 1e-3, rel=1e-2)  # 0.1 rad in one 1 ms step, at rest on both sides
+    assert "the positions change 100 rad/s faster than the velocity" in str(jump)
     m = free_motion(arm, np.array([np.zeros(5), np.full(5, 0.3)]))
     rep = verify(Trajectory((cubic_segment(np.zeros(5), np.full(5, 0.29), 1.0),)), arm, Limits.from_robot(arm), 0.9, m)
     assert any("waypoint 2 missed" in v for v in rep.messages)

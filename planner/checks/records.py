@@ -56,8 +56,11 @@ class Violation:
                     f"(ratio {self.ratio:.4f})")
         if k == "position_limit":
             return f"position limit on joint {j} at t = {t:.3f} s: q = {self.value:.4f} rad outside {self.where}"
-        if k in ("position_jump", "velocity_jump"):
-            return f"{k.split('_')[0]} jump on joint {j} at t = {t:.3f} s"
+        if k in ("position_jump", "velocity_jump"):  # value: the rate beyond what the next derivative explains
+            what, rate, by = ("positions", "rad/s", "velocity") if k == "position_jump" else \
+                ("velocities", "rad/s^2", "acceleration")
+            return (f"{k.split('_')[0]} jump on joint {j} at t = {t:.3f} s: the {what} change {self.value:.4g} {rate} "
+                    f"faster than the {by} (claimed, or from the samples) explains")
         if k in ("rest_start", "rest_end"):
             return f"not at rest at the {k[5:]}: |qd| = {self.value:.3g} rad/s"
         if k == "waypoint":
