@@ -7,6 +7,7 @@ attributes, so that callers can react to it without parsing messages.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 
 class PlannerError(Exception):
@@ -56,13 +57,14 @@ class UnknownNameError(PlannerError, KeyError):
         kind: What was looked up ("robot", "planner", ...).
         name: The name asked for.
         available: The valid alternatives.
+        resolved: For a path, the file it was looked for as; else None.
     """
 
-    def __init__(self, kind: str, name: str, available: Sequence[str]):
+    def __init__(self, kind: str, name: str, available: Sequence[str], resolved: Path | None = None):
         self.kind = kind
         self.name = name
         self.available = list(available)
-        self.resolved: object = None  # a path asked for: where it was looked for
+        self.resolved = resolved
         super().__init__(f"{kind} '{name}' does not exist. Available: {', '.join(self.available) or '(none)'}")
 
     def __str__(self) -> str:  # KeyError would quote the message

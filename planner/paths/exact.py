@@ -309,7 +309,7 @@ def exact_path(robot: SerialRobot, curve: Curve, spline: SplinePath, pitch0: flo
         targets = _Targets(curve, np.eye(3), np.array([pitch0, roll]), np.array([slope, 0.0]))
         path = ExactPath(spline, _lynx_funs(robot), targets)
     else:
-        if tool is not None and tool.mode == "pose" and tool.held_rotation is None:
+        if tool is not None and tool.slerped_rotations is not None:
             return None  # a slerped orientation: y(s) is not linear in the rotation
         mode = "position" if tool is None else tool.mode
         from planner.robot.ik_numeric import TaskSpace

@@ -221,7 +221,7 @@ def _tool_line_motion(robot, points: np.ndarray, tool, q_start, stop_at_waypoint
     Qw = np.vstack([Qw, np.zeros((len(P) - 1, robot.n_joints))])
     rest = Qw[0]
     held = {"tool_rotation": tool.held_rotation, "tool_axis": tool.axis, "orientation_on_path": True,
-            "waypoint_rotations": tool.rotations if tool.held_rotation is None else None}
+            "waypoint_rotations": tool.slerped_rotations}
     if stop_at_waypoints or len(P) <= 2:
         segs = []
         for i in range(len(P) - 1):

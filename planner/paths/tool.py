@@ -52,6 +52,11 @@ class ToolTask:
             return self.rotations[0]
         return None
 
+    @property
+    def slerped_rotations(self) -> np.ndarray | None:
+        """The orientation at each waypoint (k, 3, 3) when they differ (slerped between them), else None."""
+        return self.rotations if self.held_rotation is None else None
+
     def rotation(self, i: int) -> np.ndarray | None:
         """The orientation at waypoint i (3, 3), or None."""
         return None if self.rotations is None else self.rotations[i]

@@ -38,9 +38,7 @@ def resolve_model_path(name_or_path: str | os.PathLike, relative_to: Path | None
     if not path.is_absolute() and relative_to is not None:
         path = relative_to / path
     if not path.exists():
-        missing = UnknownNameError("robot", s, available_models())
-        missing.resolved = path  # where it was looked for
-        raise missing
+        raise UnknownNameError("robot", s, available_models(), resolved=path)
     return path
 
 

@@ -70,7 +70,7 @@ class Free(ToolKind):
         motion = paths.free_motion(robot, Q, P, tuple(notes))
         if tool is not None:
             motion = replace(motion, tool_rotation=tool.held_rotation, tool_axis=tool.axis,
-                             waypoint_rotations=tool.rotations if tool.held_rotation is None else None)
+                             waypoint_rotations=tool.slerped_rotations)
         return motion
 
 
